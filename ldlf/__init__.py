@@ -1,0 +1,18 @@
+"""ldlf: LTLf and LDLf on finite traces -- syntax, semantics and transformations.
+
+Example:
+    >>> import ldlf
+    >>> f = ldlf.parse("F(a & X b)")
+    >>> ldlf.evaluate(f, [{"a"}, {"b"}])
+    True
+"""
+
+from ldlf.errors import AutomatonError, LdlfError, ParseError, SourceError, SpecError
+from ldlf.formula import FACTORY, Formula, Prop, Regex
+from ldlf.printer import to_str
+from ldlf.reader import parse
+
+__all__ = [
+    "AutomatonError", "LdlfError", "ParseError", "SourceError", "SpecError",
+    "FACTORY", "Formula", "Prop", "Regex", "parse", "to_str",
+]

@@ -1,0 +1,310 @@
+"""The parser: formula text → interned :class:`~ldlf.formula.Formula`, with located errors.
+
+The Lark grammar (``grammar/ldlf.lark``, shipped inside the wheel) is parsed with LALR(1),
+and the tree is built by callbacks run during the parse (no parse tree, no recursive
+transformer), so nesting depth costs nothing but memory.  Every Lark exception is translated
+into :class:`~ldlf.errors.ParseError` naming the line, the column and what was expected.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import lark
+from lark import Lark, Token, Transformer
+
+from ldlf import formula as F
+from ldlf.errors import ParseError
+from ldlf.formula import FACTORY
+from ldlf.traversal import fold
+
+__all__ = ["parse", "parse_entry", "Entry"]
+
+_TERMINALS = {
+    "PREFIX": "a prefix operator (X, WX, F, G)",
+    "BINTEMP": "a binary temporal operator (U, R, W, M)",
+    "CONST": "a constant",
+    "ATOM": "an atom",
+    "STRING": "a quoted atom",
+    "EQUIV": "'<->'", "IMPLIES": "'->'", "OR": "'|'", "AND": "'&'", "NOT": "'!'",
+    "LANGLE": "'<'", "RANGLE": "'>'", "LSQB": "'['", "RSQB": "']'", "LPAR": "'('",
+    "RPAR": "')'", "STAR": "'*'", "QMARK": "'?'", "PLUS": "'+'", "SEMI": "';'",
+    "AT": "'@'", "LABEL": "a name followed by ':'", "REWARD": "a number",
+    "$END": "end of input",
+}
+#: the tokens that can start a formula, reported together as "a formula"
+_FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE", "LSQB",
+                            "LPAR"})
+
+
+class _Val(NamedTuple):
+    """A parsed sub-expression and where it starts (for errors about it)."""
+
+    node: F.Node
+    line: int
+    column: int
+
+
+class Entry(NamedTuple):
+    """One parsed line of a spec file (see :mod:`ldlf.spec`)."""
+
+    name: str | None
+    formula: F.Formula
+    reward: str | None
+    reward_column: int
+
+
+def _is_propositional(f: F.Node) -> bool:
+    ok = (F.Atom, F.PropTrue, F.PropFalse, F.Not, F.And, F.Or, F.Implies, F.Equiv)
+    return fold(f, lambda n, kids: isinstance(n, ok) and all(kids))
+
+
+def _to_prop(f: F.Formula) -> F.Prop:
+    def conv(n: F.Node, k: Sequence[F.Prop]) -> F.Prop:
+        if isinstance(n, F.Atom):
+            return FACTORY.patom(n.name)
+        if isinstance(n, F.PropTrue):
+            return FACTORY.ptrue()
+        if isinstance(n, F.PropFalse):
+            return FACTORY.pfalse()
+        if isinstance(n, F.Not):
+            return FACTORY.pnot(k[0])
+        if isinstance(n, F.And):
+            return FACTORY.pand(*k)
+        if isinstance(n, F.Or):
+            return FACTORY.por(*k)
+        if isinstance(n, F.Implies):
+            return FACTORY.por(FACTORY.pnot(k[0]), k[1])
+        # Equiv: (a & b) | (!a & !b)
+        return FACTORY.por(FACTORY.pand(k[0], k[1]),
+                           FACTORY.pand(FACTORY.pnot(k[0]), FACTORY.pnot(k[1])))
+
+    return fold(f, conv)
+
+
+class _Builder(Transformer):  # type: ignore[type-arg]
+    """Lark callbacks, one per grammar rule: build interned nodes while parsing."""
+
+    # -- level checks ----------------------------------------------------------------------
+    @staticmethod
+    def _error(v: _Val | Token, message: str) -> ParseError:
+        # the source line is filled in by the caller, which has the text
+        return ParseError(message, line=v.line, column=v.column)
+
+    def _formula(self, v: _Val) -> F.Formula:
+        if isinstance(v.node, F.Regex):
+            raise self._error(v, "expected a formula, found a regular expression "
+                                 "(a regex is only allowed inside <…> or […])")
+        return v.node
+
+    def _regex(self, v: _Val) -> F.Regex:
+        if isinstance(v.node, F.Regex):
+            return v.node
+        if _is_propositional(v.node):
+            return FACTORY.rprop(_to_prop(v.node))
+        raise self._error(v, "expected a propositional formula as a regex step, found a "
+                             "temporal formula (write it as a test: (φ)?)")
+
+    # -- rules -----------------------------------------------------------------------------
+    def atom(self, c: list[Token]) -> _Val:
+        return _Val(FACTORY.atom(str(c[0])), c[0].line, c[0].column)
+
+    def quoted_atom(self, c: list[Token]) -> _Val:
+        raw = str(c[0])[1:-1]
+        out: list[str] = []
+        i = 0
+        while i < len(raw):  # a backslash takes the next character literally
+            if raw[i] == "\\" and i + 1 < len(raw):
+                i += 1
+            out.append(raw[i])
+            i += 1
+        if not out:
+            raise self._error(c[0], "expected a non-empty quoted atom name")
+        return _Val(FACTORY.atom("".join(out)), c[0].line, c[0].column)
+
+    _CONST = {"true": FACTORY.prop_true, "false": FACTORY.prop_false, "tt": FACTORY.tt,
+              "ff": FACTORY.ff, "last": FACTORY.last, "end": FACTORY.end}
+
+    def const(self, c: list[Token]) -> _Val:
+        return _Val(self._CONST[str(c[0])](), c[0].line, c[0].column)
+
+    def paren(self, c: list[Any]) -> _Val:
+        return _Val(c[1].node, c[0].line, c[0].column)
+
+    def not_(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.not_(self._formula(c[1])), c[0].line, c[0].column)
+
+    _PREFIX = {"X": FACTORY.next, "X[!]": FACTORY.next, "WX": FACTORY.weak_next,
+               "F": FACTORY.eventually, "G": FACTORY.always}
+
+    def prefix(self, c: list[Any]) -> _Val:
+        return _Val(self._PREFIX[str(c[0])](self._formula(c[1])), c[0].line, c[0].column)
+
+    def diamond(self, c: list[Any]) -> _Val:
+        node = FACTORY.diamond(self._regex(c[1]), self._formula(c[3]))
+        return _Val(node, c[0].line, c[0].column)
+
+    def box(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.box(self._regex(c[1]), self._formula(c[3])), c[0].line, c[0].column)
+
+    _BINARY = {"U": FACTORY.until, "R": FACTORY.release, "W": FACTORY.weak_until,
+               "M": FACTORY.strong_release}
+
+    def binary_temporal(self, c: list[Any]) -> _Val:
+        node = self._BINARY[str(c[1])](self._formula(c[0]), self._formula(c[2]))
+        return _Val(node, c[0].line, c[0].column)
+
+    def and_(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.and_(*(self._formula(v) for v in c[::2])), c[0].line, c[0].column)
+
+    def or_(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.or_(*(self._formula(v) for v in c[::2])), c[0].line, c[0].column)
+
+    def implies(self, c: list[Any]) -> _Val:
+        node = FACTORY.implies(self._formula(c[0]), self._formula(c[2]))
+        return _Val(node, c[0].line, c[0].column)
+
+    def equiv(self, c: list[Any]) -> _Val:
+        acc = self._formula(c[0])
+        for v in c[2::2]:  # left-associative chain
+            acc = FACTORY.equiv(acc, self._formula(v))
+        return _Val(acc, c[0].line, c[0].column)
+
+    def star(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.rstar(self._regex(c[0])), c[0].line, c[0].column)
+
+    def test(self, c: list[Any]) -> _Val:
+        if isinstance(c[0].node, F.Regex):
+            raise self._error(c[0], "expected a formula before '?', found a regular "
+                                    "expression")
+        return _Val(FACTORY.rtest(c[0].node), c[0].line, c[0].column)
+
+    def seq(self, c: list[Any]) -> _Val:
+        return _Val(FACTORY.rseq(*(self._regex(v) for v in c[::2])), c[0].line, c[0].column)
+
+    def regex(self, c: list[Any]) -> _Val:  # a choice ρ1 + … + ρn
+        return _Val(FACTORY.runion(*(self._regex(v) for v in c[::2])), c[0].line, c[0].column)
+
+    def spec_entry(self, c: list[Any]) -> Entry:
+        label, val, _at, reward = c
+        name = str(label).rstrip(": \t") if label is not None else None
+        return Entry(name, self._formula(val), None if reward is None else str(reward),
+                     0 if reward is None else reward.column)
+
+
+@functools.cache
+def _grammar_text() -> str:
+    return importlib.resources.files("grammar").joinpath("ldlf.lark").read_text("utf-8")
+
+
+@functools.cache
+def _lark() -> Lark:
+    # The callbacks are stateless, so one parser (built on first use) serves every parse;
+    # building the tree inside the LALR reductions avoids a recursive tree transformation.
+    return Lark(_grammar_text(), parser="lalr", start=["formula_start", "spec_entry"],
+                maybe_placeholders=True, transformer=_Builder())
+
+
+def _describe(expected: set[str] | frozenset[str]) -> str:
+    names = set(expected)
+    parts: list[str] = []
+    if _FORMULA_START <= names:
+        names -= _FORMULA_START
+        parts.append("a formula")
+    parts += sorted(_TERMINALS.get(n, n) for n in names)
+    if not parts:
+        return "nothing more"
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " or " + parts[-1]
+
+
+def _translate(e: lark.exceptions.UnexpectedInput, text: str,
+               lines: Sequence[str]) -> ParseError:
+    line, col = e.line, e.column
+    if isinstance(e, lark.exceptions.UnexpectedCharacters):
+        ch = text[e.pos_in_stream]
+        found = f"character {ch!r}"
+        if ch.isupper():
+            found += (" (operators are capital letters standing alone, as in 'X a';"
+                      " atom names are lower-case)")
+        expected = _describe(e.allowed or set())
+    elif isinstance(e, lark.exceptions.UnexpectedToken):
+        tok = e.token
+        if tok.type == "$END":
+            found = "end of input"
+            line, col = _end_position(lines)
+        else:
+            desc = _TERMINALS.get(tok.type, tok.type)
+            found = desc if desc.startswith("'") else f"{desc} {str(tok)!r}"
+        try:  # the tokens the parser really accepts here (LALR merges lookaheads)
+            expected = _describe(e.accepts or e.expected)
+        except Exception:  # noqa: BLE001 - fall back on the table's lookaheads
+            expected = _describe(e.expected)
+    else:  # UnexpectedEOF
+        found = "end of input"
+        line, col = _end_position(lines)
+        expected = _describe(set(getattr(e, "expected", ())))
+    if line is None or line < 1:
+        line, col = _end_position(lines)
+    src = lines[line - 1] if 0 < line <= len(lines) else ""
+    return ParseError(f"expected {expected}, found {found}", line=line, column=col,
+                      source_line=src)
+
+
+def _end_position(lines: Sequence[str]) -> tuple[int, int]:
+    if not lines:
+        return 1, 1
+    return len(lines), len(lines[-1]) + 1
+
+
+def _run(text: str, start: str, filename: str | None) -> Any:
+    if not isinstance(text, str):
+        raise TypeError(f"expected formula text (str), actually: {type(text).__name__}")
+    lines = text.splitlines() or [""]
+    try:
+        return _lark().parse(text, start=start)
+    except lark.exceptions.UnexpectedInput as e:
+        err = _translate(e, text, lines)
+    except ParseError as e:
+        src = lines[e.line - 1] if 0 < e.line <= len(lines) else ""
+        err = ParseError(e.message, line=e.line, column=e.column, source_line=src)
+    raise (err.with_file(filename) if filename is not None else err) from None
+
+
+def parse(text: str, *, filename: str | None = None) -> F.Formula:
+    """Parse LTLf/LDLf text into an interned formula.
+
+    Args:
+        text: the formula, in the syntax of DESIGN.md.
+        filename: named in error messages when given.
+
+    Raises:
+        ParseError: the text does not follow the grammar; the message names the line and
+            column, shows the line with a caret, and says what was expected.
+
+    Example:
+        >>> import ldlf
+        >>> str(ldlf.parse("F(a & X F b)"))
+        'F (a & X F b)'
+    """
+    return _run(text, "formula_start", filename).node
+
+
+def parse_entry(text: str) -> Entry:
+    """Parse one line of a spec file: ``[name:] formula [@ reward]``."""
+    return _run(text, "spec_entry", None)
+
+
+def _unpickle(cls_name: str, text: str) -> F.Node:
+    if cls_name in {"Atom", "PropTrue", "PropFalse", "TT", "FF", "Last", "End"} or issubclass(
+            getattr(F, cls_name), F.Formula):
+        return parse(text)
+    f = parse(f"<{text}>tt")
+    assert isinstance(f, F.Diamond)
+    r = f.regex
+    if cls_name in {"PAtom", "PTrue", "PFalse", "PNot", "PAnd", "POr"}:
+        assert isinstance(r, F.RProp)
+        return r.prop
+    return r

@@ -1,0 +1,78 @@
+"""Iterative post-order folds over the node DAG: no transformation ever recurses in Python.
+
+Every transformation (printing, NNF, translation, atoms, evaluation) is written as a fold:
+a function that gets a node and the already computed results of its children.  The fold
+visits each distinct node once (the DAG is shared), with an explicit stack, so a formula of
+10,000 nested operators is no deeper for Python than a formula of one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Sequence
+from typing import TypeVar
+
+from ldlf.formula import Node
+
+__all__ = ["fold", "fold_keyed", "subnodes"]
+
+R = TypeVar("R")
+K = TypeVar("K", bound=Hashable)
+
+
+def fold(root: Node, combine: Callable[[Node, Sequence[R]], R],
+         cache: dict[Node, R] | None = None) -> R:
+    """Fold ``combine`` bottom-up over the sub-nodes of ``root``.
+
+    Args:
+        root: the node to fold.
+        combine: called as ``combine(node, results_of_children)`` once per distinct node.
+        cache: optional memo shared between calls (keyed on interned nodes).
+
+    Returns:
+        ``combine`` applied at ``root``.
+    """
+    memo: dict[Node, R] = {} if cache is None else cache
+    return fold_keyed(root, lambda n: n, lambda n: n.children, lambda n, rs: combine(n, rs),
+                      memo)
+
+
+def fold_keyed(root: K, key: Callable[[K], Hashable], children: Callable[[K], Sequence[K]],
+               combine: Callable[[K, Sequence[R]], R], memo: dict[Hashable, R]) -> R:
+    """General iterative fold over items with explicit ``children`` (e.g. (node, polarity)).
+
+    Args:
+        root: the item to fold.
+        key: memo key of an item.
+        children: the items whose results ``combine`` needs, in order.
+        combine: ``combine(item, results)``.
+        memo: results already computed, updated in place.
+    """
+    rk = key(root)
+    if rk in memo:
+        return memo[rk]
+    stack: list[tuple[K, bool]] = [(root, False)]
+    while stack:
+        item, expanded = stack.pop()
+        k = key(item)
+        if k in memo:
+            continue
+        kids = children(item)
+        if expanded:
+            memo[k] = combine(item, [memo[key(c)] for c in kids])
+            continue
+        stack.append((item, True))
+        for c in reversed(kids):
+            if key(c) not in memo:
+                stack.append((c, False))
+    return memo[rk]
+
+
+def subnodes(root: Node) -> list[Node]:
+    """All distinct sub-nodes of ``root`` (root included), children before parents."""
+    order: list[Node] = []
+
+    def collect(n: Node, _: Sequence[None]) -> None:
+        order.append(n)
+
+    fold(root, collect)
+    return order
