@@ -9,10 +9,12 @@ Example:
 
 from ldlf.errors import AutomatonError, LdlfError, ParseError, SourceError, SpecError
 from ldlf.formula import FACTORY, Formula, Prop, Regex
+from ldlf.nnf import to_nnf
 from ldlf.printer import to_str
 from ldlf.reader import parse
+from ldlf.translate import to_ldlf
 
 __all__ = [
     "AutomatonError", "LdlfError", "ParseError", "SourceError", "SpecError",
-    "FACTORY", "Formula", "Prop", "Regex", "parse", "to_str",
+    "FACTORY", "Formula", "Prop", "Regex", "parse", "to_str", "to_nnf", "to_ldlf",
 ]

@@ -503,10 +503,16 @@ class NodeFactory:
     def strong_release(self, a: Formula, b: Formula) -> StrongRelease:
         return self.make(StrongRelease, a, b)
 
-    def diamond(self, r: Regex, f: Formula) -> Diamond:
+    def diamond(self, r: Regex, f: Formula) -> Formula:
+        # <ρ>ff = ff and <false>φ = ff: no path, or a path to nowhere
+        if isinstance(f, FF) or (isinstance(r, RProp) and isinstance(r.prop, PFalse)):
+            return self.ff()
         return self.make(Diamond, r, f)
 
-    def box(self, r: Regex, f: Formula) -> Box:
+    def box(self, r: Regex, f: Formula) -> Formula:
+        # [ρ]tt = tt and [false]φ = tt: vacuous
+        if isinstance(f, TT) or (isinstance(r, RProp) and isinstance(r.prop, PFalse)):
+            return self.tt()
         return self.make(Box, r, f)
 
     def fmark(self, f: Formula) -> FMark:

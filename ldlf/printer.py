@@ -42,7 +42,7 @@ def _wrap(t: Text, need: int) -> str:
     return t[0] if t[1] >= need else f"({t[0]})"
 
 
-def _print(node: F.Node, kids: Sequence[Text]) -> Text:  # noqa: PLR0911 - one case per node
+def _print(node: F.Node, kids: Sequence[Text]) -> Text:
     cls = type(node)
     if cls in _CONST:
         return _CONST[cls], _PRIMARY

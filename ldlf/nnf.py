@@ -1,0 +1,121 @@
+"""Negation normal form, for LTLf and LDLf alike.
+
+Negations are pushed inwards through the duals (¬X = WX¬, ¬F = G¬, ¬U = R with negated
+arguments, ¬W = M, ¬<ρ>φ = [ρ]¬φ, ...) and into the tests of regular expressions, until
+they rest on atoms only.  A formula in core LDLf (as produced by :func:`~ldlf.to_ldlf`)
+therefore has no negation at all in NNF: this is the input of the ∂ function.
+
+Letters (the propositional steps of regexes) are left as they are: negation inside a letter
+is ordinary Boolean negation over one interpretation and needs no normal form.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ldlf import formula as F
+from ldlf.formula import FACTORY as M
+from ldlf.traversal import fold_keyed
+
+__all__ = ["to_nnf"]
+
+Item = tuple[F.Node, bool]  # (node, positive?)
+
+_SELF_DUAL_FREE = (F.TT, F.FF, F.PropTrue, F.PropFalse, F.Last, F.End, F.Atom)
+
+
+def _children(item: Item) -> Sequence[Item]:
+    n, pos = item
+    match n:
+        case F.Not():
+            return [(n.arg, not pos)]
+        case F.And() | F.Or():
+            return [(c, pos) for c in n.args]
+        case F.Implies():
+            return [(n.left, not pos), (n.right, pos)]
+        case F.Equiv():
+            return [(n.left, True), (n.right, True), (n.left, False), (n.right, False)]
+        case (F.Next() | F.WeakNext() | F.Eventually() | F.Always() | F.Until() | F.Release()
+              | F.WeakUntil() | F.StrongRelease()):
+            return [(c, pos) for c in n.args]
+        case F.Diamond() | F.Box():
+            return [(n.regex, True), (n.arg, pos)]
+        case F.RTest():
+            return [(n.arg, True)]
+        case F.RSeq() | F.RUnion() | F.RStar():
+            return [(c, True) for c in n.args]
+        case F.FMark() | F.TMark():
+            if not pos:
+                raise ValueError("expected no negation above an auxiliary F/T mark")
+            return [(n.arg, True)]
+        case _:
+            return []
+
+
+_DUAL = {F.Next: (M.next, M.weak_next), F.WeakNext: (M.weak_next, M.next),
+         F.Eventually: (M.eventually, M.always), F.Always: (M.always, M.eventually),
+         F.Until: (M.until, M.release), F.Release: (M.release, M.until),
+         F.WeakUntil: (M.weak_until, M.strong_release),
+         F.StrongRelease: (M.strong_release, M.weak_until),
+         F.Diamond: (M.diamond, M.box), F.Box: (M.box, M.diamond)}
+
+
+def _combine(item: Item, k: Sequence[F.Node]) -> F.Node:
+    n, pos = item
+    cls = type(n)
+    if cls in _DUAL:
+        build = _DUAL[cls][0 if pos else 1]
+        return build(*k)
+    match n:
+        case F.Not():
+            return k[0]
+        case F.And():
+            return M.and_(*k) if pos else M.or_(*k)
+        case F.Or():
+            return M.or_(*k) if pos else M.and_(*k)
+        case F.Implies():
+            return M.or_(k[0], k[1]) if pos else M.and_(k[0], k[1])
+        case F.Equiv():
+            a, b, na, nb = k
+            if pos:
+                return M.and_(M.or_(na, b), M.or_(a, nb))
+            return M.or_(M.and_(a, nb), M.and_(na, b))
+        case F.TT():
+            return n if pos else M.ff()
+        case F.FF():
+            return n if pos else M.tt()
+        case F.PropTrue():  # ¬true holds exactly at the end
+            return n if pos else M.end()
+        case F.PropFalse():
+            return n if pos else M.tt()
+        case F.End():  # ¬end: there is a current letter
+            return n if pos else M.prop_true()
+        case F.Last():  # ¬last: at the end, or a next position exists
+            return n if pos else M.or_(M.end(), M.next(M.prop_true()))
+        case F.Atom():
+            return n if pos else M.make(F.Not, n)
+        case F.RTest():
+            return M.rtest(k[0])
+        case F.RSeq():
+            return M.rseq(*k)
+        case F.RUnion():
+            return M.runion(*k)
+        case F.RStar():
+            return M.rstar(k[0])
+        case F.FMark():
+            return M.fmark(k[0])
+        case F.TMark():
+            return M.tmark(k[0])
+        case _:  # letters and letter steps
+            return n
+
+
+def to_nnf(f: F.Formula) -> F.Formula:
+    """Negation normal form of ``f`` (negations only on atoms; none at all in core LDLf).
+
+    Example:
+        >>> from ldlf import parse, to_str
+        >>> to_str(to_nnf(parse("!(a U b)")))
+        '!a R !b'
+    """
+    return fold_keyed((f, True), lambda it: it, _children, _combine, {})
