@@ -1,0 +1,1 @@
+"""Reinforcement-learning tooling: product-MDP wrapper, environments, agents, options."""

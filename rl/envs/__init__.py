@@ -1,0 +1,34 @@
+"""Environments: SapientinoCase (single and batched), its maps, dynamics and labeler.
+
+Importing this package registers the gymnasium id ``ldlf/SapientinoCase-v0`` (with a
+400-step ``TimeLimit``, the step limit of the seed paper's experiments; the raw class has
+none).  Keyword arguments of :class:`SapientinoCase` pass through ``gymnasium.make``::
+
+    env = gymnasium.make("ldlf/SapientinoCase-v0", map_file="examples/maps/three_colors.txt")
+"""
+
+from __future__ import annotations
+
+import gymnasium
+
+from rl.envs.dynamics import ContinuousDynamics, DiscreteDynamics
+from rl.envs.maps import MapError, SapientinoMap, load_map, parse_map
+from rl.envs.sapientino import SapientinoCase, SapientinoLabeler, order_formula
+from rl.envs.vector import SapientinoVectorEnv
+
+__all__ = [
+    "SapientinoCase", "SapientinoVectorEnv", "SapientinoLabeler", "order_formula",
+    "SapientinoMap", "MapError", "load_map", "parse_map",
+    "DiscreteDynamics", "ContinuousDynamics", "ENV_ID",
+]
+
+#: the registered gymnasium id
+ENV_ID = "ldlf/SapientinoCase-v0"
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="rl.envs.sapientino:SapientinoCase",
+        vector_entry_point="rl.envs.vector:SapientinoVectorEnv",
+        max_episode_steps=400,
+    )

@@ -1,0 +1,109 @@
+"""Pictures of a SapientinoCase state: an RGB image (pure NumPy) and a text picture.
+
+Positions are in cell units with cell ``(c, r)`` centred on ``(c, r)``; the image shows
+cell ``(c, r)`` as the pixels ``[c·P, (c+1)·P) × [r·P, (r+1)·P)`` for ``P`` pixels per cell.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from rl.envs.maps import EMPTY, WALL, SapientinoMap
+from rl.render import draw_segment, fill_disc, fill_rect
+
+__all__ = ["render_rgb", "render_ansi", "map_image"]
+
+_BACKGROUND = (245, 245, 240)
+_WALL = (55, 55, 65)
+_GRID = (205, 205, 200)
+_ROBOT = (25, 25, 25)
+_HEADING = (255, 255, 255)
+_TRAIL = (90, 90, 200)
+
+
+def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
+    """The map alone: empty cells, walls, coloured cells and thin grid lines.
+
+    Args:
+        grid_map: the map.
+        cell_pixels: side of a cell in pixels (>= 4).
+
+    Returns:
+        ``(height·P, width·P, 3)`` uint8 image.
+    """
+    if cell_pixels < 4:
+        raise ValueError(f"expected cell_pixels >= 4, actually: {cell_pixels}")
+    p = cell_pixels
+    img = np.empty((grid_map.height * p, grid_map.width * p, 3), dtype=np.uint8)
+    img[:] = _BACKGROUND
+    for r in range(grid_map.height):
+        for c in range(grid_map.width):
+            code = int(grid_map.cells[r, c])
+            if code == EMPTY:
+                continue
+            color = _WALL if code == WALL else grid_map.rgb[code]
+            fill_rect(img, c * p, r * p, (c + 1) * p, (r + 1) * p, color)
+    img[::p, :] = _GRID
+    img[:, ::p] = _GRID
+    img[-1, :] = _GRID
+    img[:, -1] = _GRID
+    return img
+
+
+def render_rgb(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float,
+               cell_pixels: int = 24, trail: Sequence[tuple[float, float]] = (),
+               background: np.ndarray | None = None) -> np.ndarray:
+    """Draw the map with the robot at ``(x, y)`` heading along ``(hx, hy)`` (image frame).
+
+    Args:
+        grid_map: the map.
+        x: robot position, column units.
+        y: robot position, row units.
+        hx: heading direction, x component (image frame, y down).
+        hy: heading direction, y component (image frame, y down).
+        cell_pixels: side of a cell in pixels.
+        trail: earlier positions ``(x, y)``, drawn as a polyline under the robot.
+        background: a cached :func:`map_image` of the same map and cell size.
+
+    Returns:
+        ``(height·P, width·P, 3)`` uint8 image.
+    """
+    p = cell_pixels
+    img = map_image(grid_map, p) if background is None else background.copy()
+    pts = [((tx + 0.5) * p, (ty + 0.5) * p) for tx, ty in trail]
+    for (ax, ay), (bx, by) in zip(pts, pts[1:], strict=False):
+        draw_segment(img, ax, ay, bx, by, max(p / 8, 1.5), _TRAIL)
+    cx, cy = (x + 0.5) * p, (y + 0.5) * p
+    fill_disc(img, cx, cy, 0.32 * p, _ROBOT)
+    draw_segment(img, cx, cy, cx + 0.3 * p * hx, cy + 0.3 * p * hy, max(p / 8, 1.5),
+                 _HEADING)
+    return img
+
+
+def render_ansi(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float) -> str:
+    """A text picture: the map's characters with the robot as an arrow ``> v < ^``.
+
+    The arrow shows the axis direction nearest to the heading ``(hx, hy)`` (image frame).
+    A final line gives the exact position and heading.
+    """
+    col, row = int(np.floor(x + 0.5)), int(np.floor(y + 0.5))
+    horizontal = ">" if hx >= 0 else "<"
+    arrow = horizontal if abs(hx) >= abs(hy) else ("v" if hy > 0 else "^")
+    lines = []
+    for r in range(grid_map.height):
+        chars = []
+        for c in range(grid_map.width):
+            code = int(grid_map.cells[r, c])
+            if (c, r) == (col, row):
+                chars.append(arrow)
+            elif code == WALL:
+                chars.append("#")
+            elif code == EMPTY:
+                chars.append(".")
+            else:
+                chars.append(grid_map.letters[code])
+        lines.append("".join(chars))
+    lines.append(f"x={x:.2f} y={y:.2f} heading=({hx:+.2f}, {hy:+.2f})")
+    return "\n".join(lines) + "\n"
