@@ -1,0 +1,166 @@
+"""The four-rooms gridworld of Sutton, Precup & Singh (1999) as a gymnasium environment.
+
+Moves succeed in the intended direction with probability ``success_probability`` (2/3 by
+default) and otherwise go in one of the other three directions uniformly; moving into a
+wall leaves the agent in place.  Entering the goal gives ``goal_reward`` and ends the
+episode; every other transition gives ``step_reward``.  The same dynamics are exposed as an
+exact :class:`~rl.options.mdp.TabularMDP` for planning.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from rl.options.grid import MOVES, Cell, GridLayout, parse_grid_map
+from rl.options.mdp import TabularMDP
+from rl.options.tabular_env import TabularEnv
+
+__all__ = ["FOUR_ROOMS_MAP", "FourRoomsEnv", "grid_transition_model", "register_four_rooms"]
+
+#: The 13x13 four-rooms layout (104 free cells, 4 hallways).
+FOUR_ROOMS_MAP = """
+#############
+#.....#.....#
+#.....#.....#
+#...........#
+#.....#.....#
+#.....#.....#
+##.####.....#
+#.....###.###
+#.....#.....#
+#.....#.....#
+#...........#
+#.....#.....#
+#############
+"""
+
+ENV_ID = "ldlf/FourRooms-v0"
+
+
+def grid_transition_model(layout: GridLayout, success_probability: float) -> np.ndarray:
+    """Transition probabilities ``P[s, a, s']`` of the slippery grid.
+
+    Args:
+        layout: The parsed map.
+        success_probability: Probability of moving in the intended direction; the rest is
+            split evenly over the other three directions.
+
+    Returns:
+        The ``(S, 4, S)`` array.
+    """
+    if not 0.0 <= success_probability <= 1.0:
+        raise ValueError(
+            f"expected success_probability in [0, 1], actually: {success_probability}"
+        )
+    n_actions = len(MOVES)
+    slip = (1.0 - success_probability) / (n_actions - 1)
+    table = layout.neighbour_table()
+    p = np.zeros((layout.n_states, n_actions, layout.n_states))
+    for s in range(layout.n_states):
+        for a in range(n_actions):
+            for d in range(n_actions):
+                p[s, a, table[s, d]] += success_probability if d == a else slip
+    return p
+
+
+class FourRoomsEnv(TabularEnv):
+    """Slippery gridworld built from a text map (the four rooms by default).
+
+    Observations are state indices (free cells in row-major order); actions are
+    0 = up, 1 = down, 2 = left, 3 = right.
+
+    Args:
+        grid_map: Text map (``#`` wall, ``.`` empty, ``G`` goal, ``S`` start).
+        goal: Goal cell ``(row, col)``, overriding the map's ``G``; ``None`` keeps it.
+        start: Start cell, overriding the map's ``S``; if neither exists, episodes start
+            uniformly at random in a non-goal cell.
+        success_probability: Probability that a move goes where intended.
+        goal_reward: Reward for entering the goal.
+        step_reward: Reward of every other transition.
+        gamma: Discount factor of the exposed model :attr:`mdp`.
+        max_episode_steps: Truncation horizon (``None`` for none).
+    """
+
+    def __init__(
+        self,
+        grid_map: str = FOUR_ROOMS_MAP,
+        *,
+        goal: Cell | None = None,
+        start: Cell | None = None,
+        success_probability: float = 2.0 / 3.0,
+        goal_reward: float = 1.0,
+        step_reward: float = 0.0,
+        gamma: float = 0.9,
+        max_episode_steps: int | None = 1000,
+    ) -> None:
+        self.layout = parse_grid_map(grid_map)
+        self.success_probability = float(success_probability)
+        self.goal_reward = float(goal_reward)
+        self.step_reward = float(step_reward)
+        self._gamma = float(gamma)
+        self._p = grid_transition_model(self.layout, self.success_probability)
+        goal_cell = goal if goal is not None else self.layout.goal
+        self.goal_state: int | None = None
+        self.start_cell = start if start is not None else self.layout.start
+        if self.start_cell is not None:
+            self.layout.state_of(self.start_cell)
+        mdp, start_dist = self._build(goal_cell)
+        super().__init__(mdp, start_dist, max_episode_steps=max_episode_steps)
+
+    def _build(self, goal_cell: Cell | None) -> tuple[TabularMDP, np.ndarray]:
+        n = self.layout.n_states
+        terminal = np.zeros(n, dtype=bool)
+        rsas = np.full_like(self._p, self.step_reward)
+        if goal_cell is not None:
+            g = self.layout.state_of(goal_cell)
+            terminal[g] = True
+            rsas[:, :, g] = self.goal_reward
+            self.goal_state = g
+        else:
+            self.goal_state = None
+        mdp = TabularMDP.from_transition_rewards(self._p, rsas, self._gamma, terminal)
+        if self.start_cell is not None:
+            start = np.zeros(n)
+            s0 = self.layout.state_of(self.start_cell)
+            if terminal[s0]:
+                raise ValueError(
+                    f"expected a start cell other than the goal, actually: {goal_cell}"
+                )
+            start[s0] = 1.0
+        else:
+            start = (~terminal).astype(float)
+        return mdp, start
+
+    def set_goal(self, cell: Cell | None) -> None:
+        """Moves the goal (takes effect from the next step; call ``reset`` to restart)."""
+        mdp, start = self._build(cell)
+        self._set_model(mdp, start)
+
+    def model(self, gamma: float | None = None) -> TabularMDP:
+        """The exact tabular model, optionally with another discount factor."""
+        if gamma is None or gamma == self.mdp.gamma:
+            return self.mdp
+        return TabularMDP(
+            self.mdp.transitions, self.mdp.rewards, gamma, self.mdp.terminal,
+            self.mdp.transition_rewards,
+        )
+
+    def cell_of(self, state: int) -> Cell:
+        """Grid cell of a state index."""
+        if not 0 <= int(state) < self.layout.n_states:
+            raise ValueError(
+                f"expected a state in [0, {self.layout.n_states}), actually: {state}"
+            )
+        return self.layout.cells[int(state)]
+
+
+def register_four_rooms() -> str:
+    """Registers ``ldlf/FourRooms-v0`` with gymnasium (idempotent; not done at import).
+
+    Returns:
+        The environment id.
+    """
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point=FourRoomsEnv)
+    return ENV_ID
