@@ -18,3 +18,6 @@ __all__ = [
     "AutomatonError", "LdlfError", "ParseError", "SourceError", "SpecError",
     "FACTORY", "Formula", "Prop", "Regex", "parse", "to_str", "to_nnf", "to_ldlf",
 ]
+from ldlf.semantics import evaluate  # noqa: E402
+
+__all__ += ["evaluate"]
