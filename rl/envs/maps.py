@@ -19,7 +19,7 @@ the goal.  Grid characters, one per cell, row 0 at the top:
 =============  =====================================================
 ``#``          full cell (wall): cannot be entered
 ``.`` or space empty cell
-``a``-``z``    coloured cell; the letter must be declared in the legend
+``a``-``z``    coloured cell (any letter but ``v``), declared in the legend
 ``S``          the start cell (empty), robot heading east
 ``>v<^``       the start cell with the robot heading east/south/west/north
 =============  =====================================================
@@ -171,9 +171,10 @@ def _parse_legend_line(line: str, line_no: int, filename: str | None,
     """Parse ``<letter> = <name> [#rrggbb]`` (comment already removed)."""
     pos = len(line) - len(line.lstrip())
     letter = line[pos]
-    if not ("a" <= letter <= "z"):
-        raise _err(f"expected a lower-case colour letter (legend line '<letter> = <name>'), "
-                   f"found {letter!r}", line_no, pos + 1, line, filename)
+    if not ("a" <= letter <= "z") or letter == "v":
+        raise _err("expected a lower-case colour letter other than 'v' (the south-facing "
+                   f"start) in a legend line '<letter> = <name>', found {letter!r}",
+                   line_no, pos + 1, line, filename)
     pos += 1
     rest = line[pos:]
     eq = len(rest) - len(rest.lstrip())
@@ -230,7 +231,11 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
     letters: list[str] = []
     names: list[str] = []
     rgbs: list[tuple[int, int, int]] = []
-    sep = None
+    if not any(raw.strip() == _SEPARATOR for raw in lines):
+        n = len(lines)
+        raise _err(f"expected a line '{_SEPARATOR}' separating the legend from the grid, "
+                   "found end of file", n + 1 if n else 1, 1, "", filename)
+    sep = 0
     for i, raw in enumerate(lines):
         line_no = i + 1
         if raw.strip() == _SEPARATOR:
@@ -251,10 +256,6 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
         letters.append(letter)
         names.append(name)
         rgbs.append(rgb)
-    if sep is None:
-        n = len(lines)
-        raise _err(f"expected a line '{_SEPARATOR}' separating the legend from the grid, "
-                   "found end of file", n + 1 if n else 1, 1, "", filename)
     rows = lines[sep + 1:]
     while rows and not rows[-1].strip():
         rows.pop()
@@ -278,6 +279,12 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
                 continue
             if ch == "#":
                 cells[r, c] = WALL
+            elif ch in HEADINGS:
+                if start is not None:
+                    raise _err(f"expected exactly one start cell (S > v < ^), found a "
+                               f"second one (the first is at line {start_where[0]}, column "
+                               f"{start_where[1]})", line_no, c + 1, row, filename)
+                start, heading, start_where = (c, r), HEADINGS[ch], (line_no, c + 1)
             elif "a" <= ch <= "z":
                 if ch not in letters:
                     raise _err(f"expected a colour letter declared in the legend "
@@ -285,12 +292,6 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
                                line_no, c + 1, row, filename)
                 cells[r, c] = letters.index(ch)
                 seen.add(letters.index(ch))
-            elif ch in HEADINGS:
-                if start is not None:
-                    raise _err(f"expected exactly one start cell (S > v < ^), found a "
-                               f"second one (the first is at line {start_where[0]}, column "
-                               f"{start_where[1]})", line_no, c + 1, row, filename)
-                start, heading, start_where = (c, r), HEADINGS[ch], (line_no, c + 1)
             else:
                 raise _err("expected a cell character: '#' wall, '.' or space empty, a "
                            f"legend letter, or a start S > v < ^; found {ch!r}",
