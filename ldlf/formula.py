@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import weakref
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any, ClassVar
 
 __all__ = [
@@ -415,6 +415,19 @@ class NodeFactory:
     def __len__(self) -> int:
         return len(self._table)
 
+    def rebuild(self, node: Node, args: Sequence[Any]) -> Any:
+        """``node`` with its children replaced by ``args``, built canonically.
+
+        Example:
+            >>> f = FACTORY.and_(FACTORY.atom("b"), FACTORY.atom("a"))
+            >>> FACTORY.rebuild(f, [FACTORY.tt(), FACTORY.atom("c")]).args[0].name
+            'c'
+        """
+        builder = _BUILDERS.get(type(node))
+        if builder is None:  # leaves: atoms, constants
+            return node
+        return getattr(self, builder)(*args)
+
     # -- logical level --------------------------------------------------------------------
     def atom(self, name: str) -> Atom:
         if not isinstance(name, str) or not name:
@@ -584,6 +597,16 @@ class NodeFactory:
         if isinstance(r, RStar):
             return r
         return self.make(RStar, r)
+
+
+_BUILDERS: dict[type[Node], str] = {
+    Not: "not_", And: "and_", Or: "or_", Implies: "implies", Equiv: "equiv", Next: "next",
+    WeakNext: "weak_next", Eventually: "eventually", Always: "always", Until: "until",
+    Release: "release", WeakUntil: "weak_until", StrongRelease: "strong_release",
+    Diamond: "diamond", Box: "box", FMark: "fmark", TMark: "tmark", PNot: "pnot",
+    PAnd: "pand", POr: "por", RProp: "rprop", RTest: "rtest", RSeq: "rseq", RUnion: "runion",
+    RStar: "rstar",
+}
 
 
 def _sort_key(n: Node) -> tuple[int, str, bytes]:

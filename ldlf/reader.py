@@ -211,7 +211,7 @@ def _lark() -> Lark:
 def _describe(expected: set[str] | frozenset[str]) -> str:
     names = set(expected)
     parts: list[str] = []
-    if _FORMULA_START <= names:
+    if names >= _FORMULA_START:
         names -= _FORMULA_START
         parts.append("a formula")
     parts += sorted(_TERMINALS.get(n, n) for n in names)

@@ -1,0 +1,209 @@
+"""Multi-terminal BDDs over the atoms of a formula: the symbolic alphabet of the compiler.
+
+A node is an int.  Internal nodes test one variable (an atom, by its index in the sorted atom
+tuple) and have a low (atom false) and a high (atom true) child; terminal nodes carry a
+value (a DNF of successor formulas while compiling, a state or block number afterwards).
+Nodes are hash-consed in one :class:`MTBDD` manager, so equal functions are equal ints and
+``apply`` is memoised on node pairs.  A manager belongs to one construction; it holds no
+global state.
+
+Variable order is the sorted atom order, so a diagram only ever splits on the atoms a state
+actually reads: ``G(a0 | … | a29)`` has 31 nodes, not 2^30 letters.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Iterator
+from typing import Any
+
+__all__ = ["MTBDD"]
+
+
+class MTBDD:
+    """A manager of hash-consed multi-terminal decision diagrams.
+
+    Args:
+        nvars: the number of variables (atoms); variable i is tested before i + 1.
+
+    Example:
+        >>> m = MTBDD(2)
+        >>> a = m.node(0, m.leaf(False), m.leaf(True))
+        >>> b = m.node(1, m.leaf(False), m.leaf(True))
+        >>> f = m.apply(lambda x, y: x and y, a, b, {})
+        >>> m.evaluate(f, 0b11), m.evaluate(f, 0b01)
+        (True, False)
+    """
+
+    def __init__(self, nvars: int) -> None:
+        self.nvars = nvars
+        self.var: list[int] = []
+        self.lo: list[int] = []
+        self.hi: list[int] = []
+        self.value: list[Any] = []
+        self._unique: dict[tuple[int, int, int], int] = {}
+        self._leaves: dict[Hashable, int] = {}
+
+    def __len__(self) -> int:
+        return len(self.var)
+
+    def leaf(self, value: Hashable) -> int:
+        """The terminal node carrying ``value``."""
+        n = self._leaves.get(value)
+        if n is None:
+            n = len(self.var)
+            self.var.append(self.nvars)
+            self.lo.append(-1)
+            self.hi.append(-1)
+            self.value.append(value)
+            self._leaves[value] = n
+        return n
+
+    def node(self, v: int, lo: int, hi: int) -> int:
+        """The node testing variable ``v`` (reduced: equal children give the child)."""
+        if lo == hi:
+            return lo
+        key = (v, lo, hi)
+        n = self._unique.get(key)
+        if n is None:
+            n = len(self.var)
+            self.var.append(v)
+            self.lo.append(lo)
+            self.hi.append(hi)
+            self.value.append(None)
+            self._unique[key] = n
+        return n
+
+    def is_leaf(self, n: int) -> bool:
+        return self.var[n] == self.nvars
+
+    def apply(self, fn: Callable[[Any, Any], Hashable], a: int, b: int,
+              memo: dict[tuple[int, int], int]) -> int:
+        """Combine two diagrams pointwise with ``fn`` on their terminal values.
+
+        ``memo`` must be kept by the caller per ``fn`` (it is the operation's cache).
+        """
+        var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
+        # iterative post-order: diagrams are shallow, but this also keeps Python frames flat
+        stack: list[tuple[int, int, int]] = [(a, b, 0)]
+        out: list[int] = []
+        while stack:
+            x, y, phase = stack.pop()
+            if phase == 0:
+                r = memo.get((x, y))
+                if r is not None:
+                    out.append(r)
+                    continue
+                vx, vy = var[x], var[y]
+                if vx == nv and vy == nv:
+                    r = self.leaf(fn(self.value[x], self.value[y]))
+                    memo[(x, y)] = r
+                    out.append(r)
+                    continue
+                v = vx if vx < vy else vy
+                x0, x1 = (lo[x], hi[x]) if vx == v else (x, x)
+                y0, y1 = (lo[y], hi[y]) if vy == v else (y, y)
+                stack.append((x, y, 1))
+                stack.append((x1, y1, 0))
+                stack.append((x0, y0, 0))
+            else:
+                r1 = out.pop()
+                r0 = out.pop()
+                v = min(var[x], var[y])
+                r = self.node(v, r0, r1)
+                memo[(x, y)] = r
+                out.append(r)
+        return out[0]
+
+    def map_leaves(self, fn: Callable[[Any], Hashable], a: int,
+                   memo: dict[int, int]) -> int:
+        """The diagram ``a`` with every terminal value ``x`` replaced by ``fn(x)``."""
+        r = memo.get(a)
+        if r is not None:
+            return r
+        if self.var[a] == self.nvars:
+            r = self.leaf(fn(self.value[a]))
+        else:
+            r = self.node(self.var[a], self.map_leaves(fn, self.lo[a], memo),
+                          self.map_leaves(fn, self.hi[a], memo))
+        memo[a] = r
+        return r
+
+    def leaves(self, a: int) -> list[int]:
+        """Terminal nodes reachable from ``a``, in a fixed order (low branch first)."""
+        seen: set[int] = set()
+        order: list[int] = []
+        stack = [a]
+        while stack:
+            n = stack.pop()
+            if n in seen:
+                continue
+            seen.add(n)
+            if self.var[n] == self.nvars:
+                order.append(n)
+            else:
+                stack.append(self.hi[n])
+                stack.append(self.lo[n])
+        return order
+
+    def evaluate(self, a: int, mask: int) -> Any:
+        """The terminal value of ``a`` at the letter whose atom i is true iff bit i is set."""
+        var, nv = self.var, self.nvars
+        while var[a] != nv:
+            a = self.hi[a] if (mask >> var[a]) & 1 else self.lo[a]
+        return self.value[a]
+
+    def paths(self, a: int) -> Iterator[tuple[dict[int, bool], Any]]:
+        """Every path of ``a`` as (partial assignment, terminal value), low branch first."""
+        stack: list[tuple[int, dict[int, bool]]] = [(a, {})]
+        while stack:
+            n, cube = stack.pop()
+            if self.var[n] == self.nvars:
+                yield cube, self.value[n]
+                continue
+            v = self.var[n]
+            stack.append((self.hi[n], {**cube, v: True}))
+            stack.append((self.lo[n], {**cube, v: False}))
+
+    def export(self, a: int, leaf_code: Callable[[Any], int],
+               nodes: list[tuple[int, int, int]], memo: dict[int, int]) -> int:
+        """Copy ``a`` into a flat table ``nodes`` of ``(var, lo, hi)`` rows.
+
+        Terminals become negative codes ``-1 - leaf_code(value)``; internal nodes their row
+        index.  Shared sub-diagrams are exported once (``memo``).
+        """
+        r = memo.get(a)
+        if r is not None:
+            return r
+        if self.var[a] == self.nvars:
+            r = -1 - leaf_code(self.value[a])
+        else:
+            lo = self.export(self.lo[a], leaf_code, nodes, memo)
+            hi = self.export(self.hi[a], leaf_code, nodes, memo)
+            r = len(nodes)
+            nodes.append((self.var[a], lo, hi))
+        memo[a] = r
+        return r
+
+    def load(self, nodes: tuple[tuple[int, int, int], ...], root: int,
+             var_map: tuple[int, ...], leaf: Callable[[int], Hashable],
+             memo: dict[int, int]) -> int:
+        """Import a flat table (see :meth:`export`) into this manager.
+
+        Args:
+            nodes: the table; root: its entry point.
+            var_map: the variable of this manager for each variable of the table
+                (must be increasing, so the order is kept).
+            leaf: the terminal value for each leaf code.
+            memo: cache for this table.
+        """
+        r = memo.get(root)
+        if r is not None:
+            return r
+        if root < 0:
+            r = self.leaf(leaf(-1 - root))
+        else:
+            v, lo, hi = nodes[root]
+            r = self.node(var_map[v], self.load(nodes, lo, var_map, leaf, memo),
+                          self.load(nodes, hi, var_map, leaf, memo))
+        memo[root] = r
+        return r

@@ -1,0 +1,259 @@
+"""The DFA type: immutable, complete, with symbolic transitions and a fast ``step``.
+
+A DFA's transitions are one flat table of decision-diagram rows ``(atom, low, high)``; the
+transition function of state q starts at ``roots[q]``, and a negative entry ``-1 - t`` means
+"go to state t".  Automata built by :func:`automata.compile` are minimal and numbered
+canonically (state 0 is initial).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from automata.guards import Cube, cube_letter, guard_text, merge_cubes
+from ldlf.errors import AutomatonError
+
+__all__ = ["DFA"]
+
+_TABLE_LIMIT = 20  # at most 2^20 letters per row in a dense table
+
+
+@dataclass(frozen=True, eq=False)
+class DFA:
+    """A complete deterministic automaton over sets of atoms.
+
+    Attributes:
+        atoms: the alphabet's atoms, sorted; a letter is a set of them.
+        nodes: decision-diagram rows ``(atom index, low, high)``.
+        roots: per state, the entry of its transition diagram.
+        accepting: the accepting states.
+        initial: the initial state (0 for compiled automata).
+    """
+
+    atoms: tuple[str, ...]
+    nodes: tuple[tuple[int, int, int], ...]
+    roots: tuple[int, ...]
+    accepting: frozenset[int]
+    initial: int = 0
+    _index: dict[str, int] = field(init=False, repr=False, compare=False)
+    _cache: dict[tuple[int, int], int] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.roots)
+        if n == 0:
+            raise AutomatonError("expected at least one state, actually: none")
+        if list(self.atoms) != sorted(set(self.atoms)):
+            raise AutomatonError(f"expected sorted, distinct atoms, actually: {self.atoms}")
+        if not 0 <= self.initial < n:
+            raise AutomatonError(f"expected an initial state in 0..{n - 1}, "
+                                 f"actually: {self.initial}")
+        bad = [q for q in self.accepting if not 0 <= q < n]
+        if bad:
+            raise AutomatonError(f"expected accepting states in 0..{n - 1}, actually: {bad}")
+        for i, (v, lo, hi) in enumerate(self.nodes):
+            if not 0 <= v < len(self.atoms):
+                raise AutomatonError(f"expected an atom index in row {i}, actually: {v}")
+            for child in (lo, hi):
+                if child >= i or -1 - child >= n:
+                    raise AutomatonError(f"expected row {i} to point to earlier rows or "
+                                         f"states, actually: {child}")
+        for r in self.roots:
+            if r >= len(self.nodes) or -1 - r >= n:
+                raise AutomatonError(f"expected a diagram entry, actually: {r}")
+        object.__setattr__(self, "_index", {a: i for i, a in enumerate(self.atoms)})
+        object.__setattr__(self, "_cache", {})
+
+    # -- basic API ------------------------------------------------------------------------
+    @property
+    def num_states(self) -> int:
+        return len(self.roots)
+
+    @property
+    def states(self) -> range:
+        return range(len(self.roots))
+
+    def letter_mask(self, letter: Iterable[str]) -> int:
+        """The bitmask of a letter (bit i = ``atoms[i]``); atoms not in the alphabet are ignored."""
+        if isinstance(letter, str):
+            raise TypeError(f"expected a letter as a set of atom names, actually: {letter!r}")
+        mask = 0
+        index = self._index
+        for a in letter:
+            i = index.get(a)
+            if i is not None:
+                mask |= 1 << i
+        return mask
+
+    def step_mask(self, q: int, mask: int) -> int:
+        """The successor of ``q`` on the letter with bitmask ``mask``."""
+        key = (q, mask)
+        t = self._cache.get(key)
+        if t is None:
+            n = self.roots[q]
+            nodes = self.nodes
+            while n >= 0:
+                v, lo, hi = nodes[n]
+                n = hi if (mask >> v) & 1 else lo
+            t = -1 - n
+            self._cache[key] = t
+        return t
+
+    def step(self, q: int, letter: Iterable[str]) -> int:
+        """The successor of ``q`` on ``letter`` (a set of true atom names; others ignored)."""
+        return self.step_mask(q, self.letter_mask(letter))
+
+    def run(self, trace: Iterable[Iterable[str]]) -> list[int]:
+        """The states visited on ``trace``, the initial one included."""
+        q = self.initial
+        out = [q]
+        for letter in trace:
+            q = self.step(q, letter)
+            out.append(q)
+        return out
+
+    def accepts(self, trace: Iterable[Iterable[str]]) -> bool:
+        """Whether the automaton accepts the finite trace (a sequence of letters)."""
+        q = self.initial
+        for letter in trace:
+            q = self.step(q, letter)
+        return q in self.accepting
+
+    # -- structure ------------------------------------------------------------------------
+    def cubes(self, q: int) -> dict[int, list[Cube]]:
+        """Per successor of ``q``: the disjoint cubes of the diagram leading to it."""
+        out: dict[int, list[Cube]] = {}
+        stack: list[tuple[int, tuple[tuple[int, bool], ...]]] = [(self.roots[q], ())]
+        while stack:
+            n, lits = stack.pop()
+            if n < 0:
+                out.setdefault(-1 - n, []).append(frozenset(lits))
+                continue
+            v, lo, hi = self.nodes[n]
+            stack.append((hi, (*lits, (v, True))))
+            stack.append((lo, (*lits, (v, False))))
+        return out
+
+    def successors(self, q: int) -> list[int]:
+        """The distinct successors of ``q``, sorted."""
+        return sorted(self.cubes(q))
+
+    def transitions(self, q: int) -> list[tuple[str, int]]:
+        """Symbolic edges of ``q``: ``(guard in formula syntax, target)``, one per target."""
+        return [(guard_text(merge_cubes(cs), self.atoms), t)
+                for t, cs in sorted(self.cubes(q).items())]
+
+    @property
+    def num_transitions(self) -> int:
+        """The number of symbolic edges (distinct (source, target) pairs)."""
+        return sum(len(self.cubes(q)) for q in self.states)
+
+    def is_trap(self, q: int) -> bool:
+        """Every letter leads from ``q`` back to ``q``."""
+        return self.roots[q] == -1 - q
+
+    @property
+    def sinks(self) -> frozenset[int]:
+        """Rejecting traps: once there, the trace can never be accepted."""
+        return frozenset(q for q in self.states if self.is_trap(q) and q not in self.accepting)
+
+    def table(self) -> np.ndarray:
+        """Dense transitions: ``table[q, mask]`` (for ≤ 20 atoms), an int32 array."""
+        k = len(self.atoms)
+        if k > _TABLE_LIMIT:
+            raise AutomatonError(f"expected at most {_TABLE_LIMIT} atoms for a dense table, "
+                                 f"actually: {k}")
+        out = np.empty((self.num_states, 1 << k), dtype=np.int32)
+        masks = np.arange(1 << k)
+        for q in self.states:
+            for t, cs in self.cubes(q).items():
+                for c in cs:
+                    sel = np.ones(1 << k, dtype=bool)
+                    for v, pos in c:
+                        bit = (masks >> v) & 1
+                        sel &= bit.astype(bool) if pos else ~bit.astype(bool)
+                    out[q, sel] = t
+        return out
+
+    def example_letter(self, q: int, target: int) -> frozenset[str]:
+        """A letter leading from ``q`` to ``target`` (its positive atoms only)."""
+        cs = self.cubes(q).get(target)
+        if not cs:
+            raise AutomatonError(f"expected an edge {q} -> {target}, actually: none")
+        return cube_letter(min(cs, key=len), self.atoms)
+
+    # -- equality -------------------------------------------------------------------------
+    def _identity(self) -> tuple[object, ...]:
+        return (self.atoms, self.nodes, self.roots, self.accepting, self.initial)
+
+    def __eq__(self, other: object) -> bool:
+        """Structural equality (for canonical minimal DFAs: same language, same atoms)."""
+        return isinstance(other, DFA) and self._identity() == other._identity()
+
+    def __hash__(self) -> int:
+        return hash(self._identity())
+
+    def __getstate__(self) -> dict[str, object]:
+        return {"atoms": self.atoms, "nodes": self.nodes, "roots": self.roots,
+                "accepting": self.accepting, "initial": self.initial}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+        self.__post_init__()
+
+    def __repr__(self) -> str:
+        return (f"DFA(atoms={self.atoms}, states={self.num_states}, "
+                f"accepting={sorted(self.accepting)})")
+
+    # -- exports and language operations (thin, defined in their own modules) --------------
+    def to_dot(self, *, hide_sink: bool = False, name: str = "dfa") -> str:
+        """Graphviz DOT text (see :func:`automata.export.to_dot`)."""
+        from automata.export import to_dot
+
+        return to_dot(self, hide_sink=hide_sink, name=name)
+
+    def to_json(self) -> str:
+        """JSON text: atoms, initial, accepting, transitions."""
+        from automata.export import to_json
+
+        return to_json(self)
+
+    def complement(self) -> DFA:
+        """The automaton of the complement language (same atoms, same numbering)."""
+        return DFA(self.atoms, self.nodes, self.roots,
+                   frozenset(self.states) - self.accepting, self.initial)
+
+    def intersection(self, other: DFA) -> DFA:
+        from automata.ops import product
+
+        return product(self, other, lambda x, y: x and y)
+
+    def union(self, other: DFA) -> DFA:
+        from automata.ops import product
+
+        return product(self, other, lambda x, y: x or y)
+
+    def is_empty(self) -> bool:
+        """No trace is accepted."""
+        return self.witness() is None
+
+    def witness(self) -> list[frozenset[str]] | None:
+        """A shortest accepted trace, or None if the language is empty."""
+        from automata.ops import shortest_accepted
+
+        return shortest_accepted(self)
+
+    def equivalent(self, other: DFA) -> bool:
+        """Same language (over the union of both alphabets)."""
+        return self.counterexample(other) is None
+
+    def counterexample(self, other: DFA) -> list[frozenset[str]] | None:
+        """A shortest trace accepted by exactly one of the two automata, or None."""
+        from automata.ops import product, shortest_accepted
+
+        return shortest_accepted(product(self, other, lambda x, y: x != y))
+
+

@@ -1,0 +1,63 @@
+"""Guards: the letters of an edge, as a small formula in the project's syntax.
+
+The paths of a decision diagram to one target are disjoint cubes (conjunctions of literals).
+They are merged into an irredundant sum of products by repeated consensus on one literal
+(``a & b | a & !b`` → ``a``) and absorption, then printed in a fixed order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from ldlf.printer import atom_text
+
+__all__ = ["Cube", "merge_cubes", "guard_text", "cube_letter"]
+
+#: a conjunction of literals: (variable index, polarity) pairs
+Cube = frozenset[tuple[int, bool]]
+
+
+def merge_cubes(cubes: Iterable[Cube]) -> list[Cube]:
+    """An equivalent, smaller list of cubes (merging and absorption until nothing changes)."""
+    current = set(cubes)
+    changed = True
+    while changed:
+        changed = False
+        by_rest: dict[tuple[Cube, int], list[Cube]] = {}
+        for c in current:
+            for lit in c:
+                by_rest.setdefault((c - {lit}, lit[0]), []).append(c)
+        merged: set[Cube] = set()
+        used: set[Cube] = set()
+        for (rest, _v), group in by_rest.items():
+            if len(group) == 2 and group[0] != group[1]:
+                merged.add(rest)
+                used.update(group)
+        if merged:
+            current = (current - used) | merged
+            changed = True
+        # absorption: a cube that contains another one adds nothing
+        kept = [c for c in current if not any(o < c for o in current)]
+        if len(kept) != len(current):
+            current = set(kept)
+            changed = True
+    return sorted(current, key=lambda c: (len(c), sorted(c)))
+
+
+def guard_text(cubes: Sequence[Cube], atoms: Sequence[str]) -> str:
+    """The guard in formula syntax: ``true``, ``false``, or a sum of products."""
+    if not cubes:
+        return "false"
+    terms = []
+    for c in cubes:
+        if not c:
+            return "true"
+        lits = [(atom_text(atoms[v]) if pos else "!" + atom_text(atoms[v]))
+                for v, pos in sorted(c)]
+        terms.append(" & ".join(lits))
+    return " | ".join(terms)
+
+
+def cube_letter(cube: Cube, atoms: Sequence[str]) -> frozenset[str]:
+    """The smallest letter satisfying ``cube`` (its positive literals)."""
+    return frozenset(atoms[v] for v, pos in cube if pos)

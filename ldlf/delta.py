@@ -1,0 +1,297 @@
+"""The ∂ function of LDLf2NFA, symbolic in the letter.
+
+Definitions (De Giacomo & Vardi, IJCAI 2015, Fig. 1; Brafman, De Giacomo & Patrizi, AAAI
+2018, Sect. 4), on formulas in negation normal form over core LDLf::
+
+    ∂(tt, Π) = true                  ∂(ff, Π) = false
+    ∂(φ1 ∧ φ2, Π) = ∂(φ1, Π) ∧ ∂(φ2, Π)            (∨ likewise)
+    ∂(<p>φ, Π) = E(φ) if Π ⊨ p else false          ∂([p]φ, Π) = E(φ) if Π ⊨ p else true
+    ∂(<ψ?>φ, Π) = ∂(ψ, Π) ∧ ∂(φ, Π)                ∂([ψ?]φ, Π) = ∂(nnf(¬ψ), Π) ∨ ∂(φ, Π)
+    ∂(<ρ1+ρ2>φ, Π) = ∂(<ρ1>φ, Π) ∨ ∂(<ρ2>φ, Π)     ∂([ρ1+ρ2]φ, Π) = ∧ of the same
+    ∂(<ρ1;ρ2>φ, Π) = ∂(<ρ1><ρ2>φ, Π)               ∂([ρ1;ρ2]φ, Π) = ∂([ρ1][ρ2]φ, Π)
+    ∂(<ρ*>φ, Π) = ∂(φ, Π) ∨ ∂(<ρ>F_{<ρ*>φ}, Π)     ∂([ρ*]φ, Π) = ∂(φ, Π) ∧ ∂([ρ]T_{[ρ*]φ}, Π)
+    ∂(F_ψ, Π) = false                  ∂(T_ψ, Π) = true
+
+``E(φ)`` replaces every ``F_ψ``/``T_ψ`` in φ by ``E(ψ)``.  The marks stop a star whose body
+reads no letter (``(ψ?)*``) from looping: after a letter is read they become the star formula
+again.  ``∂(φ, ε)`` -- the same table with ``∂(<p>φ, ε) = false`` and ``∂([p]φ, ε) = true`` --
+says whether the empty remainder of a trace satisfies φ: it decides acceptance.
+
+Symbolic letters: instead of one interpretation Π at a time, ∂ is computed once per formula
+as a value of a :class:`LetterAlgebra` -- a function from letters to positive Boolean
+combinations of successor formulas.  The compiler uses multi-terminal BDDs (so only the atoms
+that matter are ever split on); :class:`ConcreteLetter` evaluates ∂ at one letter (tests and
+explanation).  ∂ never re-normalises: its input is NNF and every result is memoised on the
+interned formula.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Generic, Protocol, TypeVar
+
+from ldlf import formula as F
+from ldlf.formula import FACTORY as M
+from ldlf.nnf import to_nnf
+from ldlf.traversal import fold_keyed
+
+__all__ = ["LetterAlgebra", "Delta", "ConcreteLetter", "DNF", "dnf_and", "dnf_or",
+           "successor_dnf", "DNF_TRUE", "DNF_FALSE"]
+
+T = TypeVar("T")
+
+#: A positive Boolean formula over successor formulas, as a set of conjunctions (NFA states).
+DNF = frozenset[frozenset[F.Formula]]
+DNF_FALSE: DNF = frozenset()
+DNF_TRUE: DNF = frozenset({frozenset()})
+
+
+class LetterAlgebra(Protocol[T]):
+    """What ∂ needs of its values: functions from letters to positive Boolean formulas."""
+
+    def false(self) -> T: ...
+
+    def true(self) -> T: ...
+
+    def letter(self, p: F.Prop) -> T:
+        """True on the letters that satisfy ``p``, false elsewhere."""
+        ...
+
+    def successor(self, f: F.Formula) -> T:
+        """On every letter: the obligation ``f`` for the rest of the trace."""
+        ...
+
+    def and_(self, a: T, b: T) -> T: ...
+
+    def or_(self, a: T, b: T) -> T: ...
+
+
+def _absorb(cs: set[frozenset[F.Formula]]) -> DNF:
+    if len(cs) <= 1:
+        return frozenset(cs)
+    # a conjunction that contains another one is implied by it: drop it (c ∨ (c ∧ d) = c)
+    ordered = sorted(cs, key=len)
+    kept: list[frozenset[F.Formula]] = []
+    for c in ordered:
+        if not any(k <= c for k in kept):
+            kept.append(c)
+    return frozenset(kept)
+
+
+def dnf_and(a: DNF, b: DNF) -> DNF:
+    """Conjunction of two DNFs (with absorption)."""
+    if not a or not b:
+        return DNF_FALSE
+    if a == DNF_TRUE:
+        return b
+    if b == DNF_TRUE:
+        return a
+    return _absorb({x | y for x in a for y in b})
+
+
+def dnf_or(a: DNF, b: DNF) -> DNF:
+    """Disjunction of two DNFs (with absorption)."""
+    if not a:
+        return b
+    if not b:
+        return a
+    return _absorb(set(a) | set(b))
+
+
+def successor_dnf(f: F.Formula) -> DNF:
+    """The obligation ``f`` as a DNF: ``tt``/``ff`` folded, a top-level ∧ split into a set."""
+    if isinstance(f, F.TT):
+        return DNF_TRUE
+    if isinstance(f, F.FF):
+        return DNF_FALSE
+    if isinstance(f, F.And):
+        return frozenset({frozenset(f.args)})
+    if isinstance(f, F.Or):
+        return _absorb({frozenset(d.args) if isinstance(d, F.And) else frozenset({d})
+                        for d in f.args})
+    return frozenset({frozenset({f})})
+
+
+class ConcreteLetter:
+    """∂ at one given letter: values are DNFs.
+
+    Example:
+        >>> from ldlf import parse, to_nnf, to_ldlf
+        >>> d = Delta(ConcreteLetter({"a"}))
+        >>> d(to_nnf(to_ldlf(parse("a")))) == DNF_TRUE
+        True
+    """
+
+    def __init__(self, letter: set[str] | frozenset[str]) -> None:
+        self._letter = frozenset(letter)
+
+    def false(self) -> DNF:
+        return DNF_FALSE
+
+    def true(self) -> DNF:
+        return DNF_TRUE
+
+    def letter(self, p: F.Prop) -> DNF:
+        return DNF_TRUE if prop_holds(p, self._letter) else DNF_FALSE
+
+    def successor(self, f: F.Formula) -> DNF:
+        return successor_dnf(f)
+
+    def and_(self, a: DNF, b: DNF) -> DNF:
+        return dnf_and(a, b)
+
+    def or_(self, a: DNF, b: DNF) -> DNF:
+        return dnf_or(a, b)
+
+
+def prop_holds(p: F.Prop, letter: frozenset[str]) -> bool:
+    """Does the letter (set of true atoms) satisfy the propositional formula ``p``?"""
+
+    def ev(n: F.Node, k: Sequence[bool]) -> bool:
+        match n:
+            case F.PAtom():
+                return n.name in letter
+            case F.PTrue():
+                return True
+            case F.PFalse():
+                return False
+            case F.PNot():
+                return not k[0]
+            case F.PAnd():
+                return all(k)
+            case _:
+                return any(k)
+
+    return fold_keyed(p, lambda n: n, lambda n: n.children, ev, {})
+
+
+def _children(f: F.Formula) -> Sequence[F.Formula]:
+    """The formulas whose ∂ the ∂ of ``f`` is made of (one row of the table above)."""
+    match f:
+        case F.TT() | F.FF() | F.FMark() | F.TMark():
+            return ()
+        case F.And() | F.Or():
+            return f.args
+        case F.Diamond(args=(r, phi)) | F.Box(args=(r, phi)):
+            diamond = isinstance(f, F.Diamond)
+            modal = M.diamond if diamond else M.box
+            match r:
+                case F.RProp():
+                    return ()
+                case F.RTest(args=(psi,)):
+                    return (psi, phi) if diamond else (_negate(psi), phi)
+                case F.RUnion():
+                    return tuple(modal(ri, phi) for ri in r.args)
+                case F.RSeq(args=(first, *rest)):
+                    return (modal(first, modal(M.rseq(*rest), phi)),)
+                case F.RStar(args=(body,)):
+                    mark = M.fmark(f) if diamond else M.tmark(f)
+                    return (phi, modal(body, mark))
+    raise TypeError(f"expected core LDLf in negation normal form, actually: {f!r} "
+                    "(apply ldlf.to_nnf(ldlf.to_ldlf(f)) first)")
+
+
+def _negate(f: F.Formula) -> F.Formula:
+    return to_nnf(M.not_(f))
+
+
+class Delta(Generic[T]):
+    """∂ over one letter algebra, memoised on interned formulas (one instance per compile).
+
+    Example:
+        >>> from ldlf import parse, to_nnf, to_ldlf
+        >>> d = Delta(ConcreteLetter(set()))
+        >>> f = to_nnf(to_ldlf(parse("F a")))
+        >>> d(f) == successor_dnf(f), d.accepts_empty(f)
+        (True, False)
+    """
+
+    def __init__(self, algebra: LetterAlgebra[T]) -> None:
+        self.algebra = algebra
+        self._delta: dict[F.Formula, T] = {}
+        self._eps: dict[F.Formula, bool] = {}
+        self._expand: dict[F.Node, F.Node] = {}
+
+    def __call__(self, f: F.Formula) -> T:
+        """∂(f) as a function of the letter."""
+        return fold_keyed(f, _ident, _children, self._combine, self._delta)
+
+    def accepts_empty(self, f: F.Formula) -> bool:
+        """∂(f, ε): does the empty trace (the end of a trace) satisfy ``f``?"""
+        return fold_keyed(f, _ident, _children, _combine_eps, self._eps)
+
+    def expand(self, f: F.Formula) -> F.Formula:
+        """E(f): every auxiliary mark replaced by the formula it stands for."""
+
+        def comb(n: F.Node, k: Sequence[F.Node]) -> F.Node:
+            if isinstance(n, (F.FMark, F.TMark)):
+                return k[0]
+            if not k or all(a is b for a, b in zip(k, n.children, strict=True)):
+                return n
+            return M.rebuild(n, list(k))
+
+        return fold_keyed(f, _ident, lambda n: n.children, comb, self._expand)
+
+    def _combine(self, f: F.Formula, k: Sequence[T]) -> T:
+        alg = self.algebra
+        match f:
+            case F.TT() | F.TMark():
+                return alg.true()
+            case F.FF() | F.FMark():
+                return alg.false()
+            case F.And():
+                return _reduce(alg.and_, k)
+            case F.Or():
+                return _reduce(alg.or_, k)
+        r = f.args[0]
+        diamond = isinstance(f, F.Diamond)
+        match r:
+            case F.RProp(args=(p,)):
+                nxt = alg.successor(self.expand(f.args[1]))
+                if diamond:
+                    return alg.and_(alg.letter(p), nxt)
+                return alg.or_(alg.letter(M.pnot(p)), nxt)
+            case F.RSeq():
+                return k[0]
+            case F.RTest() | F.RStar():
+                return alg.and_(k[0], k[1]) if diamond == isinstance(r, F.RTest) else \
+                    alg.or_(k[0], k[1])
+            case _:  # RUnion
+                return _reduce(alg.or_ if diamond else alg.and_, k)
+
+
+def _combine_eps(f: F.Formula, k: Sequence[bool]) -> bool:
+    match f:
+        case F.TT() | F.TMark():
+            return True
+        case F.FF() | F.FMark():
+            return False
+        case F.And():
+            return all(k)
+        case F.Or():
+            return any(k)
+    r = f.args[0]
+    diamond = isinstance(f, F.Diamond)
+    match r:
+        case F.RProp():
+            return not diamond
+        case F.RSeq():
+            return k[0]
+        case F.RTest() | F.RStar():
+            both = k[0] and k[1]
+            either = k[0] or k[1]
+            return both if diamond == isinstance(r, F.RTest) else either
+        case _:
+            return any(k) if diamond else all(k)
+
+
+def _ident(n: F.Node) -> F.Node:
+    return n
+
+
+def _reduce(op: object, items: Sequence[T]) -> T:
+    it = iter(items)
+    acc = next(it)
+    for x in it:
+        acc = op(acc, x)  # type: ignore[operator]
+    return acc
