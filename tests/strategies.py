@@ -66,9 +66,12 @@ def regexes(tests: st.SearchStrategy[Formula], atoms: Sequence[str] = ATOMS,
 
     Every regex form is generated: a step, a test ``φ?``, ``;``, ``+`` and ``*``.
     """
+    # deferred keeps the repr of ``tests`` (often a large recursive strategy) out of the
+    # reprs hypothesis builds while validating
+    test_formulas: st.SearchStrategy[Formula] = st.deferred(lambda: tests)
     base = st.one_of(
         props(atoms, max_leaves=3).map(FACTORY.rprop),
-        tests.map(FACTORY.rtest),
+        test_formulas.map(FACTORY.rtest),
     )
 
     def extend(children: st.SearchStrategy[Regex]) -> st.SearchStrategy[Regex]:
