@@ -54,6 +54,7 @@ def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
 
 def render_rgb(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float,
                cell_pixels: int = 24, trail: Sequence[tuple[float, float]] = (),
+               marks: Sequence[tuple[float, float]] = (),
                background: np.ndarray | None = None) -> np.ndarray:
     """Draw the map with the robot at ``(x, y)`` heading along ``(hx, hy)`` (image frame).
 
@@ -65,6 +66,7 @@ def render_rgb(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float
         hy: heading direction, y component (image frame, y down).
         cell_pixels: side of a cell in pixels.
         trail: earlier positions ``(x, y)``, drawn as a polyline under the robot.
+        marks: positions ``(x, y)`` marked with rings (e.g. beeps), under the robot.
         background: a cached :func:`map_image` of the same map and cell size.
 
     Returns:
@@ -75,10 +77,15 @@ def render_rgb(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float
     pts = [((tx + 0.5) * p, (ty + 0.5) * p) for tx, ty in trail]
     for (ax, ay), (bx, by) in zip(pts, pts[1:], strict=False):
         draw_segment(img, ax, ay, bx, by, max(p / 8, 1.5), _TRAIL)
+    for mx, my in marks:
+        fill_disc(img, (mx + 0.5) * p, (my + 0.5) * p, 0.22 * p, _ROBOT)
+        fill_disc(img, (mx + 0.5) * p, (my + 0.5) * p, 0.14 * p, _HEADING)
     cx, cy = (x + 0.5) * p, (y + 0.5) * p
+    width = max(p / 8, 1.5)
+    # a dark nose beyond the body and a white stripe inside it show the heading
+    draw_segment(img, cx, cy, cx + 0.47 * p * hx, cy + 0.47 * p * hy, width, _ROBOT)
     fill_disc(img, cx, cy, 0.32 * p, _ROBOT)
-    draw_segment(img, cx, cy, cx + 0.3 * p * hx, cy + 0.3 * p * hy, max(p / 8, 1.5),
-                 _HEADING)
+    draw_segment(img, cx, cy, cx + 0.26 * p * hx, cy + 0.26 * p * hy, width, _HEADING)
     return img
 
 
