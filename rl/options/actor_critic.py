@@ -1,0 +1,106 @@
+"""Primitive-action actor-critic baseline for the option-critic experiments.
+
+It is the single-option special case of :class:`~rl.options.option_critic.TabularOptionCritic`
+(where ``Q_Omega`` reduces to ``V`` and ``Q_U`` to ``Q``), with the same step sizes::
+
+    target = r + gamma V(s')
+    V(s) += alpha_c (target - V(s)),  Q(s, a) += alpha_c (target - Q(s, a))
+    theta[s] += alpha_theta (Q(s, a) - V(s)) (e_a - pi(.|s))
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from rl.options.option_critic import LearningEpisode, softmax
+
+__all__ = ["ActorCritic"]
+
+
+class ActorCritic:
+    """Tabular softmax actor-critic over primitive actions.
+
+    Args:
+        n_states: Number of states.
+        n_actions: Number of actions.
+        gamma: Discount factor.
+        critic_lr: Step size of ``V`` and ``Q``.
+        policy_lr: Step size of the policy logits.
+        temperature: Softmax temperature.
+        baseline: Whether to subtract ``V(s)`` from ``Q(s, a)`` in the policy gradient.
+        seed: Seed of the agent's generator.
+    """
+
+    def __init__(
+        self,
+        n_states: int,
+        n_actions: int,
+        *,
+        gamma: float = 0.99,
+        critic_lr: float = 0.5,
+        policy_lr: float = 0.25,
+        temperature: float = 0.01,
+        baseline: bool = True,
+        seed: int | None = None,
+    ) -> None:
+        if not 0.0 <= gamma <= 1.0:
+            raise ValueError(f"expected gamma in [0, 1], actually: {gamma}")
+        for name, value in (("critic_lr", critic_lr), ("policy_lr", policy_lr),
+                            ("temperature", temperature)):
+            if not value > 0:
+                raise ValueError(f"expected a positive {name}, actually: {value}")
+        self.gamma, self.critic_lr, self.policy_lr = float(gamma), critic_lr, policy_lr
+        self.temperature = float(temperature)
+        self.baseline = bool(baseline)
+        self.rng = np.random.default_rng(seed)
+        self.theta = np.zeros((n_states, n_actions))
+        self.v = np.zeros(n_states)
+        self.q = np.zeros((n_states, n_actions))
+
+    def policy(self, state: int) -> np.ndarray:
+        """``pi(.|s)``."""
+        return softmax(self.theta[state], self.temperature)
+
+    def act(self, state: int) -> int:
+        """Samples an action."""
+        probs = self.policy(state)
+        u, acc = self.rng.random(), 0.0
+        for a, p in enumerate(probs):
+            acc += p
+            if u < acc:
+                return a
+        return len(probs) - 1
+
+    def update(
+        self, state: int, action: int, reward: float, next_state: int, terminated: bool
+    ) -> float:
+        """One actor-critic step; returns the TD error of ``V(s)``."""
+        target = reward if terminated else reward + self.gamma * self.v[next_state]
+        error = target - self.v[state]
+        self.v[state] += self.critic_lr * error
+        self.q[state, action] += self.critic_lr * (target - self.q[state, action])
+        grad = -self.policy(state)
+        grad[action] += 1.0
+        advantage = self.q[state, action] - (self.v[state] if self.baseline else 0.0)
+        self.theta[state] += self.policy_lr * advantage * grad
+        return float(error)
+
+    def run_episode(
+        self, env: gym.Env, *, seed: int | None = None, max_steps: int = 100_000,
+        learn: bool = True,
+    ) -> LearningEpisode:
+        """Plays one episode, learning online (``durations`` holds the episode length)."""
+        state, _ = env.reset(seed=seed)
+        steps, total, terminated = 0, 0.0, False
+        while steps < max_steps:
+            action = self.act(state)
+            nxt, reward, terminated, truncated, _ = env.step(action)
+            if learn:
+                self.update(state, action, float(reward), int(nxt), bool(terminated))
+            steps += 1
+            total += float(reward)
+            state = int(nxt)
+            if terminated or truncated:
+                break
+        return LearningEpisode(steps, total, bool(terminated), (steps,))
