@@ -1,0 +1,69 @@
+"""The printer: ``parse(to_str(f)) is f`` for every formula, with minimal parentheses."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from strategies import KINDS, formulas
+
+from ldlf import formula as F
+from ldlf import parse, to_str
+from ldlf.formula import FACTORY
+from ldlf.printer import atom_text
+
+ROUND_TRIP = settings(max_examples=200)
+ODD_NAMES = ("red cell", "true", "X", 'q"uote', "back\\slash", "U", "a")
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_round_trip(kind: str) -> None:
+    @ROUND_TRIP
+    @given(formulas(kind, ("a", "b", "c"), max_leaves=10))
+    def check(f: F.Formula) -> None:
+        text = to_str(f)
+        assert parse(text) is f, text
+        assert str(f) == text
+
+    check()
+
+
+@ROUND_TRIP
+@given(formulas("mixed", ODD_NAMES, max_leaves=6))
+def test_round_trip_with_names_that_need_quotes(f: F.Formula) -> None:
+    assert parse(to_str(f)) is f, to_str(f)
+
+
+@pytest.mark.parametrize(("text", "printed"), [
+    ("F(a & X F b)", "F (a & X F b)"),
+    ("G(req -> F grant)", "G (req -> F grant)"),
+    ("a U (b R !c)", "a U b R !c"),
+    ("(a U b) U c", "(a U b) U c"),
+    ("(a -> b) -> c", "(a -> b) -> c"),
+    ("a <-> (b <-> c)", "a <-> (b <-> c)"),
+    ("!(a & b)", "!(a & b)"),
+    ("(!a) U b", "!a U b"),
+    ("<(a + b)*; c>tt", "<(a + b)* ; c>tt"),
+    ("<(a; b)*>tt", "<(a ; b)*>tt"),
+    ("<(a & !b)?; true>end", "<(a & !b)? ; true>end"),
+    ("X[!] a", "X a"),
+    ('"red cell" U done', '"red cell" U done'),
+    ("<(F a)?>tt", "<(F a)?>tt"),
+    ("<(!a)*>tt", "<(!a)*>tt"),
+    ("[true*](<red>tt -> <true*; green>tt)", "[true*](<red>tt -> <true* ; green>tt)"),
+])
+def test_printed_text(text: str, printed: str) -> None:
+    assert to_str(parse(text)) == printed
+    assert parse(printed) is parse(text)
+
+
+@pytest.mark.parametrize(("name", "text"), [
+    ("a", "a"), ("red_1", "red_1"), ("red cell", '"red cell"'), ("true", '"true"'),
+    ("Red", '"Red"'), ('q"x', '"q\\"x"'), ("b\\s", '"b\\\\s"'), ("9lives", '"9lives"'),
+])
+def test_atom_text(name: str, text: str) -> None:
+    assert atom_text(name) == text
+    assert parse(text) is FACTORY.atom(name)
+
+
+def test_repr_names_the_class() -> None:
+    assert repr(parse("a U b")) == "Until('a U b')"
