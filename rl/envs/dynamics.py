@@ -19,6 +19,9 @@ environments compute bit-identical trajectories.
   into a wall or off the grid is cancelled and the speed drops to 0 (the package clips
   at the border instead; here the border is a wall).  Observation: ``x, y, cos θ, sin θ,
   v cos θ, v sin θ, beep`` where beep is 1.0 on the step of a beep action.
+
+In both models only the destination cell of a move is checked: a forward step longer than
+a cell can jump over a wall, and a diagonal move can cut the corner between two walls.
 """
 
 from __future__ import annotations

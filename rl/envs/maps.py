@@ -297,7 +297,7 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
                            f"legend letter, or a start S > v < ^; found {ch!r}",
                            line_no, c + 1, row, filename)
         if len(row) < width:
-            hint = " (use '.' for empty cells)" if not row.strip() else ""
+            hint = " (use '.' for empty cells: editors strip trailing spaces)"
             raise _err(f"expected every grid row to have width {width} (the width of the "
                        f"first row), found a row of width {len(row)}{hint}",
                        line_no, len(row) + 1, row, filename)
