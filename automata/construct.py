@@ -16,10 +16,18 @@ from dataclasses import dataclass
 from automata.bdd import MTBDD
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
-from ldlf.delta import DNF, DNF_FALSE, DNF_TRUE, Delta, dnf_and, dnf_or, successor_dnf
+from ldlf.delta import (
+    DNF,
+    DNF_FALSE,
+    DNF_TRUE,
+    Delta,
+    dnf_and,
+    dnf_or,
+    prepare,
+    successor_dnf,
+)
 from ldlf.errors import AutomatonError
-from ldlf.nnf import to_nnf
-from ldlf.translate import to_ldlf
+from ldlf.implication import Implication
 from ldlf.traversal import fold_keyed
 
 __all__ = ["SymbolicLetters", "Explored", "explore", "core"]
@@ -28,9 +36,12 @@ __all__ = ["SymbolicLetters", "Explored", "explore", "core"]
 class SymbolicLetters:
     """The letter algebra of ∂ as MTBDDs with DNF terminals (see :mod:`ldlf.delta`)."""
 
-    def __init__(self, mgr: MTBDD, index: dict[str, int]) -> None:
+    def __init__(self, mgr: MTBDD, index: dict[str, int],
+                 implication: Implication | None = None) -> None:
         self.mgr = mgr
         self.index = index
+        self._reduce = implication.reduce if implication is not None else (lambda d: d)
+        self._reduced: dict[DNF, DNF] = {}
         self._false = mgr.leaf(DNF_FALSE)
         self._true = mgr.leaf(DNF_TRUE)
         self._and: dict[tuple[int, int], int] = {}
@@ -53,14 +64,29 @@ class SymbolicLetters:
             return b
         if b == self._true:
             return a
-        return self.mgr.apply(dnf_and, min(a, b), max(a, b), self._and)
+        return self.mgr.apply(self._leaf_and, min(a, b), max(a, b), self._and)
 
     def or_(self, a: int, b: int) -> int:
         if a == self._false:
             return b
         if b == self._false:
             return a
-        return self.mgr.apply(dnf_or, min(a, b), max(a, b), self._or)
+        return self.mgr.apply(self._leaf_or, min(a, b), max(a, b), self._or)
+
+    def _canonical(self, d: DNF) -> DNF:
+        r = self._reduced.get(d)
+        if r is None:
+            r = self._reduce(d)
+            self._reduced[d] = r
+        return r
+
+    def _leaf_and(self, a: DNF, b: DNF) -> DNF:
+        # terminals are kept reduced, so equal obligations share one terminal and the
+        # diagrams stay as small as the automaton they describe
+        return self._canonical(dnf_and(a, b))
+
+    def _leaf_or(self, a: DNF, b: DNF) -> DNF:
+        return self._canonical(dnf_or(a, b))
 
     def letter(self, p: F.Prop) -> int:
         def build(n: F.Node, k: Sequence[int]) -> int:
@@ -106,8 +132,8 @@ class Explored:
 
 
 def core(formula: F.Formula) -> F.Formula:
-    """The input of ∂: core LDLf in negation normal form."""
-    return to_nnf(to_ldlf(formula))
+    """The input of ∂ (see :func:`ldlf.delta.prepare`)."""
+    return prepare(formula)
 
 
 def explore(formula: F.Formula, *, max_states: int | None = None,
@@ -125,11 +151,13 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
     f = core(formula)
     names = tuple(sorted(atoms_of(f))) if atoms is None else tuple(atoms)
     mgr = MTBDD(len(names))
-    alg = SymbolicLetters(mgr, {a: i for i, a in enumerate(names)})
+    implication = Implication()
+    alg = SymbolicLetters(mgr, {a: i for i, a in enumerate(names)}, implication)
     delta = Delta(alg)
-    init = successor_dnf(f)
+    init = implication.reduce(successor_dnf(f))
     order: list[DNF] = [init]
     number: dict[DNF, int] = {init: 0}
+    canon: dict[DNF, int] = {}  # raw successor DNF -> state number
     raw_roots: list[int] = []
     accepting: list[bool] = []
     conj: dict[frozenset[F.Formula], int] = {}
@@ -147,7 +175,10 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
         raw_roots.append(root)
         accepting.append(any(all(delta.accepts_empty(psi) for psi in c) for c in state))
         for leaf in mgr.leaves(root):
-            succ = mgr.value[leaf]
+            raw = mgr.value[leaf]
+            if raw in canon:
+                continue
+            succ = implication.reduce(raw)
             if succ not in number:
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(
@@ -155,8 +186,9 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
                         f"{_short(formula)} reached more (raise --max-states)")
                 number[succ] = len(order)
                 order.append(succ)
+            canon[raw] = number[succ]
     memo: dict[int, int] = {}
-    roots = tuple(mgr.map_leaves(number.__getitem__, r, memo) for r in raw_roots)
+    roots = tuple(mgr.map_leaves(canon.__getitem__, r, memo) for r in raw_roots)
     return Explored(names, mgr, roots, tuple(accepting))
 
 

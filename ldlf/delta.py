@@ -33,10 +33,11 @@ from typing import Generic, Protocol, TypeVar
 from ldlf import formula as F
 from ldlf.formula import FACTORY as M
 from ldlf.nnf import to_nnf
+from ldlf.translate import to_ldlf
 from ldlf.traversal import fold_keyed
 
 __all__ = ["LetterAlgebra", "Delta", "ConcreteLetter", "DNF", "dnf_and", "dnf_or",
-           "successor_dnf", "DNF_TRUE", "DNF_FALSE"]
+           "successor_dnf", "DNF_TRUE", "DNF_FALSE", "prepare"]
 
 T = TypeVar("T")
 
@@ -175,24 +176,66 @@ def _children(f: F.Formula) -> Sequence[F.Formula]:
         case F.Diamond(args=(r, phi)) | F.Box(args=(r, phi)):
             diamond = isinstance(f, F.Diamond)
             modal = M.diamond if diamond else M.box
-            match r:
+            match r:  # after prepare() only RProp and RStar occur here
                 case F.RProp():
                     return ()
                 case F.RTest(args=(psi,)):
                     return (psi, phi) if diamond else (_negate(psi), phi)
                 case F.RUnion():
                     return tuple(modal(ri, phi) for ri in r.args)
-                case F.RSeq(args=(first, *rest)):
-                    return (modal(first, modal(M.rseq(*rest), phi)),)
+                case F.RSeq():
+                    return (modal_unfold(diamond, r, phi),)
                 case F.RStar(args=(body,)):
                     mark = M.fmark(f) if diamond else M.tmark(f)
-                    return (phi, modal(body, mark))
+                    return (phi, modal_unfold(diamond, body, mark))
     raise TypeError(f"expected core LDLf in negation normal form, actually: {f!r} "
                     "(apply ldlf.to_nnf(ldlf.to_ldlf(f)) first)")
 
 
 def _negate(f: F.Formula) -> F.Formula:
     return to_nnf(M.not_(f))
+
+
+def modal_unfold(diamond: bool, r: F.Regex, phi: F.Formula) -> F.Formula:
+    """``<ρ>φ`` (or ``[ρ]φ``) with the top of ρ unfolded by the ∂ equivalences.
+
+    ``<ρ1;ρ2>φ = <ρ1><ρ2>φ``, ``<ρ1+ρ2>φ = <ρ1>φ ∨ <ρ2>φ``, ``<ψ?>φ = ψ ∧ φ``, and dually
+    ``[ρ1+ρ2]φ = [ρ1]φ ∧ [ρ2]φ``, ``[ψ?]φ = nnf(¬ψ) ∨ φ``; only letters and stars remain
+    at the top of a modality.  Unfolding once, the same way everywhere, makes the successors
+    that ∂ produces syntactically equal to the states they are equal to.
+    """
+    match r:
+        case F.RSeq():
+            for step in reversed(r.args):
+                phi = modal_unfold(diamond, step, phi)
+            return phi
+        case F.RUnion():
+            parts = [modal_unfold(diamond, ri, phi) for ri in r.args]
+            return M.or_(*parts) if diamond else M.and_(*parts)
+        case F.RTest(args=(psi,)):
+            return M.and_(psi, phi) if diamond else M.or_(_negate(psi), phi)
+    return M.diamond(r, phi) if diamond else M.box(r, phi)
+
+
+def _unfold(n: F.Node, k: Sequence[F.Node]) -> F.Node:
+    if isinstance(n, (F.Diamond, F.Box)):
+        return modal_unfold(isinstance(n, F.Diamond), k[0], k[1])
+    return M.rebuild(n, list(k)) if k else n
+
+
+def prepare(f: F.Formula) -> F.Formula:
+    """The input of ∂: core LDLf in NNF, with the regex of every modality unfolded.
+
+    ``<ρ1;ρ2>φ`` becomes ``<ρ1><ρ2>φ``, ``<ρ1+ρ2>φ`` becomes ``<ρ1>φ ∨ <ρ2>φ`` and tests
+    become conjunctions (boxes dually): the equivalences ∂ itself applies, done once up
+    front so that the successors ∂ produces are syntactically the states they equal.
+
+    Example:
+        >>> from ldlf import parse
+        >>> str(prepare(parse("<a ; b>c")))
+        '<a><b><c>tt'
+    """
+    return fold_keyed(to_nnf(to_ldlf(f)), _ident, lambda n: n.children, _unfold, {})
 
 
 class Delta(Generic[T]):
