@@ -21,3 +21,6 @@ __all__ = [
 from ldlf.semantics import evaluate  # noqa: E402
 
 __all__ += ["evaluate"]
+from ldlf.spec import RewardSpec, load_spec  # noqa: E402
+
+__all__ += ["RewardSpec", "load_spec"]
