@@ -66,6 +66,7 @@ _PALETTE: dict[str, tuple[int, int, int]] = {
 #: The built-in default map: the two-colour layout of ``examples/maps/two_colors.txt``.
 DEFAULT_MAP_TEXT = """\
 ; Two colours (seed paper, Fig. 6): beep on red, then on green.
+; The figure's layout is not in the paper's text: this grid is a reconstruction.
 r = red
 g = green
 ---
