@@ -73,7 +73,8 @@ class SymbolicLetters:
             return a
         return self.mgr.apply(self._leaf_or, min(a, b), max(a, b), self._or)
 
-    def _canonical(self, d: DNF) -> DNF:
+    def canonical(self, d: DNF) -> DNF:
+        """The reduced form of a DNF (cached)."""
         r = self._reduced.get(d)
         if r is None:
             r = self._reduce(d)
@@ -83,10 +84,10 @@ class SymbolicLetters:
     def _leaf_and(self, a: DNF, b: DNF) -> DNF:
         # terminals are kept reduced, so equal obligations share one terminal and the
         # diagrams stay as small as the automaton they describe
-        return self._canonical(dnf_and(a, b))
+        return self.canonical(dnf_and(a, b))
 
     def _leaf_or(self, a: DNF, b: DNF) -> DNF:
-        return self._canonical(dnf_or(a, b))
+        return self.canonical(dnf_or(a, b))
 
     def letter(self, p: F.Prop) -> int:
         def build(n: F.Node, k: Sequence[int]) -> int:
@@ -178,7 +179,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
             raw = mgr.value[leaf]
             if raw in canon:
                 continue
-            succ = implication.reduce(raw)
+            succ = alg.canonical(raw)
             if succ not in number:
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(

@@ -141,9 +141,44 @@ class DFA:
         return sorted(self.cubes(q))
 
     def transitions(self, q: int) -> list[tuple[str, int]]:
-        """Symbolic edges of ``q``: ``(guard in formula syntax, target)``, one per target."""
-        return [(guard_text(merge_cubes(cs), self.atoms), t)
-                for t, cs in sorted(self.cubes(q).items())]
+        """Symbolic edges of ``q``: ``(guard in formula syntax, target)``, one per target.
+
+        Guards are sums of prime implicants: every literal that can be dropped without
+        letting in a letter that leads elsewhere is dropped.
+        """
+        out = []
+        for t, cs in sorted(self.cubes(q).items()):
+            primes = {self._expand(q, c, t) for c in cs}
+            out.append((guard_text(merge_cubes(primes), self.atoms), t))
+        return out
+
+    def _expand(self, q: int, cube: Cube, t: int) -> Cube:
+        for lit in sorted(cube, reverse=True):
+            smaller = cube - {lit}
+            if self._only_to(q, dict(smaller), t):
+                cube = smaller
+        return cube
+
+    def _only_to(self, q: int, assign: dict[int, bool], t: int) -> bool:
+        """Do all letters agreeing with ``assign`` lead from ``q`` to ``t``?"""
+        stack = [self.roots[q]]
+        seen: set[int] = set()
+        while stack:
+            n = stack.pop()
+            if n < 0:
+                if -1 - n != t:
+                    return False
+                continue
+            if n in seen:
+                continue
+            seen.add(n)
+            v, lo, hi = self.nodes[n]
+            val = assign.get(v)
+            if val is None:
+                stack.extend((lo, hi))
+            else:
+                stack.append(hi if val else lo)
+        return True
 
     @property
     def num_transitions(self) -> int:

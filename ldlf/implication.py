@@ -10,6 +10,7 @@ Rules (each a valid law of LDLf on finite traces):
 
 * x ⇒ x;  ff ⇒ y;  x ⇒ tt;  ∧/∨ decomposed in the usual way;
 * ψ ⇒ <ρ*>ψ (zero iterations) and [ρ*]ψ ⇒ ψ;
+* <ρ*>A ⇒ <ρ*>B if A ⇒ <ρ*>B, and [ρ*]A ⇒ [ρ*]B if [ρ*]A ⇒ B (star is transitive);
 * <p>χ ⇒ <q>ω and [q]χ ⇒ [p]ω when the letter p implies q and χ ⇒ ω;
 * <p>χ ⇒ ¬end (``<true>tt``): a letter is read; <ρ*>χ ⇒ ¬end when χ ⇒ ¬end.
 """
@@ -80,10 +81,18 @@ class Implication:
                 if isinstance(r, F.RStar):
                     return imp(x.arg, y, d)
             return False
-        if isinstance(y, F.Diamond) and isinstance(y.regex, F.RStar) and imp(x, y.arg, d):
-            return True
-        if isinstance(x, F.Box) and isinstance(x.regex, F.RStar) and imp(x.arg, y, d):
-            return True
+        if isinstance(y, F.Diamond) and isinstance(y.regex, F.RStar):
+            if imp(x, y.arg, d):
+                return True
+            # <ρ*>A ⇒ <ρ*>B when A ⇒ <ρ*>B  (<ρ*><ρ*>B = <ρ*>B)
+            if isinstance(x, F.Diamond) and x.regex is y.regex and imp(x.arg, y, d):
+                return True
+        if isinstance(x, F.Box) and isinstance(x.regex, F.RStar):
+            if imp(x.arg, y, d):
+                return True
+            # [ρ*]A ⇒ [ρ*]B when [ρ*]A ⇒ B  ([ρ*]A = [ρ*][ρ*]A)
+            if isinstance(y, F.Box) and x.regex is y.regex and imp(x, y.arg, d):
+                return True
         if (isinstance(x, F.Diamond) and isinstance(y, F.Diamond)
                 and isinstance(x.regex, F.RProp) and isinstance(y.regex, F.RProp)):
             return _letter_implies(x.regex.prop, y.regex.prop) and imp(x.arg, y.arg, d)
@@ -98,9 +107,14 @@ class Implication:
     def reduce(self, dnf: frozenset[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
         """An equivalent DNF without conjuncts implied by others, nor disjuncts that imply
         another disjunct."""
+        if len(dnf) <= 1 and all(len(c) <= 1 for c in dnf):
+            return dnf
         imp = self.implies
         conjs = []
         for c in dnf:
+            if len(c) <= 1:
+                conjs.append(c)
+                continue
             items = sorted(c, key=F.Node.sort_key.fget)  # type: ignore[attr-defined]
             kept = [a for i, a in enumerate(items)
                     if not any(j != i and imp(b, a) and not (imp(a, b) and j > i)
