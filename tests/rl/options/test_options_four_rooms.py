@@ -1,0 +1,160 @@
+"""The four-rooms environment, its exact model and the hallway options."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
+from rl.options.grid import parse_grid_map
+from rl.options.hallway import hallway_options
+from rl.options.models import exact_option_models
+
+HALLWAYS = [(3, 6), (6, 2), (7, 9), (10, 6)]
+
+
+def test_layout_has_four_rooms_and_four_hallways() -> None:
+    layout = parse_grid_map(FOUR_ROOMS_MAP)
+    assert layout.n_states == 104
+    assert [layout.cells[h] for h in layout.hallways()] == HALLWAYS
+    assert sorted(len(r) for r in layout.rooms()) == [20, 25, 25, 30]
+    for room in layout.rooms():
+        assert len(layout.room_hallways(room)) == 2
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("#x#", "expected one of"),
+        ("###\n##", "equal length"),
+        ("G.G", "at most one 'G'"),
+        ("###", "at least one free cell"),
+        ("", "non-empty"),
+    ],
+)
+def test_bad_maps(text: str, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        parse_grid_map(text)
+
+
+def test_transition_model_slips_and_walls() -> None:
+    env = FourRoomsEnv()
+    p, layout = env.mdp.transitions, env.layout
+    s = layout.state_of((2, 2))
+    up, down, left, right = (layout.state_of(c) for c in [(1, 2), (3, 2), (2, 1), (2, 3)])
+    assert p[s, 0, up] == pytest.approx(2 / 3)
+    for other in (down, left, right):
+        assert p[s, 0, other] == pytest.approx(1 / 9)
+    corner = layout.state_of((1, 1))
+    # Up and left both bump into walls: 2/3 + 1/9 of staying put.
+    assert p[corner, 0, corner] == pytest.approx(7 / 9)
+    np.testing.assert_allclose(p.sum(axis=2), 1.0)
+
+
+def test_rewards_terminal_and_goal_move() -> None:
+    env = FourRoomsEnv(goal=(7, 9), goal_reward=1.0, step_reward=-0.5)
+    g = env.layout.state_of((7, 9))
+    assert env.goal_state == g and env.mdp.terminal[g] and env.mdp.terminal.sum() == 1
+    below = env.layout.state_of((8, 9))
+    assert env.mdp.rewards[below, 0] == pytest.approx(2 / 3 * 1.0 + 1 / 3 * -0.5)
+    env.set_goal((11, 11))
+    assert env.goal_state == env.layout.state_of((11, 11)) and not env.mdp.terminal[g]
+    assert env.model(0.5).gamma == 0.5 and env.model().gamma == env.mdp.gamma
+
+
+def test_gymnasium_api_and_seeded_reproducibility() -> None:
+    env = FourRoomsEnv(max_episode_steps=50)
+    assert isinstance(env, gym.Env)
+    assert env.observation_space.n == 104 and env.action_space.n == 4
+
+    def rollout(seed: int) -> list[tuple[int, float, bool, bool]]:
+        obs, info = env.reset(seed=seed)
+        out = [(obs, 0.0, False, False)]
+        rng = np.random.default_rng(seed)
+        for _ in range(50):
+            obs, reward, terminated, truncated, _ = env.step(int(rng.integers(4)))
+            assert env.observation_space.contains(obs)
+            out.append((obs, reward, terminated, truncated))
+            if terminated or truncated:
+                break
+        return out
+
+    first, again, other = rollout(1), rollout(1), rollout(2)
+    assert first == again and first != other
+    assert first[-1][3] and not first[-1][2]  # no goal: truncated, not terminated
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="expected an action"):
+        env.step(4)
+
+
+def test_reaching_the_goal_terminates_not_truncates() -> None:
+    env = FourRoomsEnv(goal=(1, 2), start=(1, 1), success_probability=1.0)
+    obs, _ = env.reset(seed=0)
+    assert env.cell_of(obs) == (1, 1)
+    obs, reward, terminated, truncated, _ = env.step(3)
+    assert (env.cell_of(obs), reward, terminated, truncated) == ((1, 2), 1.0, True, False)
+
+
+def test_sampled_transitions_follow_the_model() -> None:
+    env = FourRoomsEnv()
+    s = env.layout.state_of((4, 8))
+    counts = np.zeros(env.layout.n_states)
+    for i in range(3000):
+        env.reset(seed=i if i == 0 else None, options={"state": s})
+        counts[env.step(3)[0]] += 1
+    np.testing.assert_allclose(counts / counts.sum(), env.mdp.transitions[s, 3], atol=0.03)
+
+
+def test_register_and_make() -> None:
+    env_id = register_four_rooms()
+    assert env_id == "ldlf/FourRooms-v0" and register_four_rooms() == env_id
+    env = gym.make(env_id, goal=(7, 9))
+    obs, _ = env.reset(seed=0)
+    assert 0 <= obs < 104
+    env.close()
+
+
+def test_hallway_options_structure() -> None:
+    layout = parse_grid_map(FOUR_ROOMS_MAP)
+    options = hallway_options(layout)
+    assert len(options) == 8
+    rooms = layout.rooms()
+    halls = set(layout.hallways())
+    for k, option in enumerate(options):
+        room = rooms[k // 2]
+        target = layout.room_hallways(room)[k % 2]
+        init = set(np.flatnonzero(option.initiation_vector(layout.n_states)))
+        assert init == set(room) | (set(layout.room_hallways(room)) - {target})
+        beta = option.termination_vector(layout.n_states)
+        assert all(beta[s] == 0.0 for s in room)
+        assert all(beta[s] == 1.0 for s in halls)
+    narrow = hallway_options(layout, include_entry_hallways=False)
+    assert set(np.flatnonzero(narrow[0].initiation_vector(104))) == set(rooms[0])
+
+
+def test_hallway_options_reach_their_target_hallway() -> None:
+    env = FourRoomsEnv(goal=None, success_probability=1.0)
+    options = hallway_options(env.layout)
+    models = exact_option_models(env.model(0.99), options)
+    rooms = env.layout.rooms()
+    for k in range(8):
+        room = rooms[k // 2]
+        target = env.layout.room_hallways(room)[k % 2]
+        for s in room:
+            row = models.transition[k, s]
+            # Deterministic moves: all (discounted) mass at the target hallway.
+            assert np.flatnonzero(row > 1e-12).tolist() == [target]
+
+
+def test_slippery_hallway_options_mostly_reach_target() -> None:
+    env = FourRoomsEnv(goal=None)
+    options = hallway_options(env.layout)
+    models = exact_option_models(env.model(0.999999), options)
+    for k in range(8):
+        room = env.layout.rooms()[k // 2]
+        target = env.layout.room_hallways(room)[k % 2]
+        success = models.transition[k, list(room), target]
+        assert success.mean() > 0.8
