@@ -23,7 +23,8 @@ from ldlf.errors import ParseError, SourceError, SpecError
 from ldlf.formula import Formula
 from ldlf.reader import parse_entry
 
-__all__ = ["RewardSpec", "load_spec", "parse_spec", "check_spec", "DEFAULT_REWARD"]
+__all__ = ["RewardSpec", "load_spec", "parse_spec", "check_spec", "scan_spec", "read_spec_text",
+           "DEFAULT_REWARD"]
 
 #: the reward of a line without ``@ reward``
 DEFAULT_REWARD = 1.0
@@ -148,6 +149,18 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
             specs.append(RewardSpec(name, entry.formula, reward, lineno))
     errors.sort(key=lambda e: (e.line, e.column))
     return specs, errors
+
+
+def scan_spec(text: str,
+              filename: str | None = None) -> tuple[list[RewardSpec], list[SourceError]]:
+    """The goals of the valid lines and every error of a spec file's text.
+
+    Example:
+        >>> specs, errors = scan_spec("a: F x\\nb: G (\\n")
+        >>> [s.name for s in specs], [e.located() for e in errors]
+        (['a'], ['<string>:2:7: expected a formula, found end of input'])
+    """
+    return _scan(text, filename)
 
 
 def check_spec(text: str, filename: str | None = None) -> list[SourceError]:

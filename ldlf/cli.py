@@ -1,0 +1,144 @@
+"""The ``ldlf`` command line: a thin layer over the library (DESIGN.md, "Command line").
+
+One function per subcommand (``cmd_<name>(args) -> exit status``), registered by one
+``_add_<name>`` function in :func:`_build_parser`; new subcommands (``compile``, ``sat``,
+``equiv`` on top of :mod:`automata`) plug in the same way.  Exit status: 0 success, 1 bad
+input, 2 bad usage (argparse).  Errors in the user's input never show a traceback: every
+:class:`~ldlf.errors.LdlfError` and :class:`OSError` is reported as a message.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from typing import TextIO
+
+from ldlf.errors import LdlfError, SourceError
+from ldlf.spec import read_spec_text, scan_spec
+
+__all__ = ["main", "cmd_check", "format_error", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_USAGE"]
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
+
+Command = Callable[[argparse.Namespace], int]
+
+
+def format_error(err: SourceError, *, excerpt: bool = True) -> str:
+    """``FILE:LINE:COL: message``, followed by the offending line and a caret.
+
+    An error without a position (e.g. an unreadable file) is just its message.
+
+    Example:
+        >>> from ldlf.errors import ParseError
+        >>> print(format_error(ParseError("expected a formula, found ')'", line=1, column=6,
+        ...                               source_line="G(a ->)", filename="g.ltlf")))
+        g.ltlf:1:6: expected a formula, found ')'
+            G(a ->)
+                 ^
+    """
+    if not err.line:
+        return err.message
+    head = err.located()
+    ex = err.excerpt() if excerpt else ""
+    return f"{head}\n{ex}" if ex else head
+
+
+# --- ldlf check --------------------------------------------------------------------------
+def _add_check(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "check", help="parse spec files and report every error",
+        description="Parse reward-specification files (one '[name:] formula [@ reward]' "
+                    "per line) and report every error as FILE:LINE:COL: message.")
+    p.add_argument("files", nargs="+", metavar="FILE", help="spec files to check")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="print errors only (no per-file summary, no source excerpts)")
+    p.set_defaults(run=cmd_check)
+
+
+def cmd_check(args: argparse.Namespace, out: TextIO | None = None,
+              err: TextIO | None = None) -> int:
+    """``ldlf check FILE...``: 0 when every file parses, 1 if any has an error.
+
+    Every error of every file is printed on ``err`` as ``FILE:LINE:COL: message`` (with the
+    offending line and a caret below unless ``--quiet``); a file without errors gets the
+    summary line ``FILE: N formulas OK`` on ``out``.
+
+    Example:
+        >>> import argparse, io, pathlib, tempfile
+        >>> p = pathlib.Path(tempfile.mkdtemp()) / "g.ltlf"
+        >>> _ = p.write_text("a: F x\\nb: G y @ -1\\n")
+        >>> cmd_check(argparse.Namespace(files=[str(p)], quiet=False), out=io.StringIO())
+        0
+    """
+    out = sys.stdout if out is None else out
+    err = sys.stderr if err is None else err
+    status = EXIT_OK
+    for path in args.files:
+        try:
+            specs, errors = scan_spec(read_spec_text(path), filename=path)
+        except SourceError as e:  # unreadable file
+            specs, errors = [], [e]
+        if errors:
+            status = EXIT_BAD_INPUT
+            for e in errors:
+                print(format_error(e, excerpt=not args.quiet), file=err)
+            continue
+        if not args.quiet:
+            count = len(specs)
+            print(f"{path}: {count} formula{'' if count == 1 else 's'} OK", file=out)
+    return status
+
+
+# --- the parser and the entry point --------------------------------------------------------
+def _version() -> str:
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+    except ImportError:  # pragma: no cover - Python without importlib.metadata
+        return "unknown"
+    try:
+        return version("ldlf")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="ldlf",
+        description="LTLf/LDLf on finite traces: check formula files, compile them to "
+                    "minimal DFAs.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add_check(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``ldlf`` command line.
+
+    Args:
+        argv: the arguments without the program name (``sys.argv[1:]`` when None).
+
+    Returns:
+        The exit status: 0 success, 1 bad input, 2 bad usage.
+
+    Example:
+        >>> main(["check", "no/such/file.ltlf"])
+        1
+    """
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse has printed the usage error (or --help/--version)
+        return e.code if isinstance(e.code, int) else EXIT_USAGE
+    run: Command = args.run
+    try:
+        return run(args)
+    except LdlfError as e:
+        print(f"ldlf {args.command}: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as e:
+        print(f"ldlf {args.command}: {e.strerror or e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
