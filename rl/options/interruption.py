@@ -71,11 +71,11 @@ def evaluate_interruption(
     Returns:
         The :class:`InterruptionResult`.
     """
+    pi, beta, available = markov_option_arrays(mdp, options)
+    mu = check_option_policy(mu, available, mdp.terminal)
     models = exact_option_models(mdp, options)
-    mu = check_option_policy(mu, models.available, models.terminal)
     values = evaluate_with_models(models, mu)
     q = option_values(models, values)
-    pi, beta, _ = markov_option_arrays(mdp, options)
     interrupt = interruption_mask(q, values, tolerance) & ~mdp.terminal[None, :]
     continuation = (1.0 - beta) * ~interrupt
     chain = evaluate_pair_chain(mdp, pi, continuation, mu * mdp.continuation[:, None])
