@@ -1,0 +1,288 @@
+"""TemporalGoalWrapper: the product MDP of an environment and LTLf/LDLf goals.
+
+The wrapper runs one minimal DFA per goal over the *trace of labels* of the episode: the
+labeler maps each observation (with its ``info``) to a set of atoms, and the trace is the
+labels of ``s0, s1, ...``.  After ``reset`` the automata have read the label of ``s0``;
+after each step, the label of the new observation.  The observation is
+``{"automata": MultiDiscrete states, "obs": base observation}`` with the canonical state
+numbers of :func:`automata.compile`, so the product is Markovian and two processes agree.
+
+Rewards and termination follow the rules of :mod:`rl.product` (``reward_on`` and
+``terminate_on``); the per-goal rewards are not summed away but reported in ``info``:
+
+* ``info["goal_rewards"]`` -- float64 array, what each goal paid at this step;
+* ``info["automata"]`` -- int64 array, the automaton states (as in the observation);
+* ``info["satisfied"]`` -- bool array, which goals the trace so far satisfies;
+* ``info["base_reward"]`` -- the base environment's reward (the step's reward is this plus
+  the sum of ``goal_rewards``).
+
+Every call returns fresh arrays (``info["automata"]`` is the observation's array).  The base
+environment's ``terminated`` and ``truncated`` pass through (``terminated`` is or-ed with the
+automata's rule).  Labels: the labeler must return a set (or another iterable) of ``str``;
+atoms that no goal mentions are ignored, or rejected with ``strict_labels=True``.  Episodes
+read their first letter at ``reset`` but rewards are paid on steps only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, Protocol, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from automata import DFA
+from ldlf.errors import LdlfError
+from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, resolve_goals
+from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+
+__all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
+
+
+class LabelError(LdlfError, TypeError, ValueError):
+    """A labeler returned something that is not a set of atom names (or, with
+    ``strict_labels=True``, an atom that no goal mentions)."""
+
+
+class Labeler(Protocol):
+    """``labeler(obs, info) -> set of atom names``; an optional ``reset()`` runs at env reset."""
+
+    def __call__(self, obs: Any, info: Mapping[str, Any]) -> Iterable[str]: ...
+
+
+def _labels_set(labels: object) -> frozenset[str]:
+    """Validate a labeler output that is not a set (the fast path handles sets)."""
+    if isinstance(labels, str | bytes) or not isinstance(labels, Iterable):
+        raise LabelError(f"expected the labeler to return a set of atom names (str), "
+                         f"actually: {type(labels).__name__} {labels!r}")
+    out = frozenset(labels)
+    bad = [a for a in out if not isinstance(a, str)]
+    if bad:
+        raise LabelError(f"expected the labeler to return atom names (str), actually: "
+                         f"{bad[0]!r} in {labels!r}")
+    return out
+
+
+class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
+    """The product MDP of ``env`` with temporal goals (see the module docstring).
+
+    Args:
+        env: the base environment.
+        goals: a reward-spec file path, or a list of :class:`~ldlf.spec.RewardSpec` or
+            ``(formula, reward)`` pairs (formula text or Formula; named ``goal<i>``).
+        labeler: ``labeler(obs, info) -> set[str]``; if it has a ``reset()`` method, that
+            is called at every ``reset`` before the base environment is reset.
+        reward_on: ``"accepting"`` (pay ``r_i`` at every step whose trace satisfies
+            ``φ_i``) or ``"enter"`` (only on entering acceptance).
+        terminate_on: ``"sink_or_accept"`` (every goal accepting or lost), ``"trap"``
+            (every automaton in a trap), ``"sink"`` (some goal lost) or ``"never"``.
+        dfa_cache: where compiled DFAs come from; the process-wide
+            :data:`rl.goals.DEFAULT_DFA_CACHE` when None.
+        strict_labels: raise :class:`LabelError` on atoms that no goal mentions (default:
+            ignore them).
+
+    Example:
+        >>> from rl.envs import SapientinoCase, SapientinoLabeler
+        >>> base = SapientinoCase()  # the built-in two-colour map
+        >>> env = TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler())
+        >>> obs, info = env.reset(seed=0)
+        >>> obs["automata"].tolist(), env.goal_names, env.observation_space["automata"]
+        ([0], ('goal0',), MultiDiscrete([4]))
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], goals: Goals,
+                 labeler: Labeler | Callable[[Any, Mapping[str, Any]], Iterable[str]], *,
+                 reward_on: str = "accepting", terminate_on: str = "sink_or_accept",
+                 dfa_cache: DFACache | None = None, strict_labels: bool = False) -> None:
+        """Compile the goals and build the product spaces (see the class docstring)."""
+        super().__init__(env)
+        if reward_on not in REWARD_ON:
+            raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
+        if terminate_on not in TERMINATE_ON:
+            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: "
+                             f"{terminate_on!r}")
+        if not callable(labeler):
+            raise TypeError(f"expected a labeler callable as labeler(obs, info), actually: "
+                            f"{type(labeler).__name__}")
+        if dfa_cache is not None and not isinstance(dfa_cache, DFACache):
+            raise TypeError(f"expected dfa_cache as a DFACache or None, actually: "
+                            f"{type(dfa_cache).__name__}")
+        cache = DEFAULT_DFA_CACHE if dfa_cache is None else dfa_cache
+        self.goals = resolve_goals(goals, cache)
+        self.product = GoalProduct([g.dfa for g in self.goals], [g.reward for g in self.goals],
+                                   reward_on=reward_on, terminate_on=terminate_on,
+                                   tables=[cache.table(g.formula) for g in self.goals])
+        self.reward_on = reward_on
+        self.terminate_on = terminate_on
+        self.strict_labels = bool(strict_labels)
+        self.labeler = labeler
+        reset = getattr(labeler, "reset", None)
+        self._labeler_reset: Callable[[], object] | None = reset if callable(reset) else None
+        self.observation_space = spaces.Dict(
+            {"automata": spaces.MultiDiscrete(self.product.nvec.copy()),
+             "obs": env.observation_space})
+        self._zeros = self.product.transition(0, 0)[3] * 0.0
+        self._zeros.flags.writeable = False
+        self._joint = 0
+        # hot-path references (attribute lookups through gymnasium properties cost)
+        self._env_step = env.step
+        self._bits = self.product.bits
+        self._succ = self.product.succ
+
+    # -- public views ---------------------------------------------------------------------
+    @property
+    def dfas(self) -> tuple[DFA, ...]:
+        """One minimal DFA per goal, in goal order."""
+        return self.product.dfas
+
+    @property
+    def goal_names(self) -> tuple[str, ...]:
+        """The goal names, in goal order."""
+        return tuple(g.name for g in self.goals)
+
+    @property
+    def goal_rewards(self) -> tuple[float, ...]:
+        """The reward ``r_i`` of each goal (``info["goal_rewards"]`` is what a step paid)."""
+        return tuple(g.reward for g in self.goals)
+
+    @property
+    def atoms(self) -> tuple[str, ...]:
+        """The sorted union of the goals' atoms (the labels that matter)."""
+        return self.product.atoms
+
+    @property
+    def nvec(self) -> np.ndarray:
+        """The number of states of each goal's DFA (the ``MultiDiscrete`` sizes)."""
+        return self.product.nvec
+
+    @property
+    def automaton_states(self) -> tuple[int, ...]:
+        """The current state of each goal's DFA."""
+        return self.product.states(self._joint)
+
+    # -- labels ---------------------------------------------------------------------------
+    def _unknown(self, atom: object, labels: object) -> None:
+        if not isinstance(atom, str):
+            raise LabelError(f"expected the labeler to return atom names (str), actually: "
+                             f"{atom!r} in {labels!r}")
+        if self.strict_labels:
+            raise LabelError(f"expected labels among the goals' atoms {list(self.atoms)}, "
+                             f"actually: {atom!r} (strict_labels=True)")
+
+    def label_mask(self, labels: object) -> int:
+        """The letter bitmask (over :attr:`atoms`) of a labeler output, validated.
+
+        Example:
+            >>> from rl.envs import SapientinoCase
+            >>> no_labels = lambda obs, info: set()
+            >>> env = TemporalGoalWrapper(SapientinoCase(), [("F a & F b", 1.0)], no_labels)
+            >>> env.label_mask({"b"}), env.label_mask(["a", "b", "other"])
+            (2, 3)
+        """
+        if labels.__class__ is not set and labels.__class__ is not frozenset:
+            labels = _labels_set(labels)
+        bits = self._bits
+        mask = 0
+        for a in labels:  # type: ignore[union-attr]
+            b = bits.get(a)
+            if b is None:
+                self._unknown(a, labels)
+            else:
+                mask |= b
+        return mask
+
+    # -- the environment API --------------------------------------------------------------
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Reset the labeler (if it can), the base environment and the automata.
+
+        The automata start in their initial states and read the label of the reset
+        observation; ``info`` gets the keys of the module docstring (``goal_rewards`` all
+        zero, ``base_reward`` 0.0).
+        """
+        if self._labeler_reset is not None:
+            self._labeler_reset()
+        obs, info = self.env.reset(seed=seed, options=options)
+        t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
+        self._joint = t[0]
+        states = t[1].copy()
+        info["automata"] = states
+        info["goal_rewards"] = self._zeros.copy()
+        info["satisfied"] = t[4].copy()
+        info["base_reward"] = 0.0
+        return {"automata": states, "obs": obs}, info
+
+    def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool,
+                                         dict[str, Any]]:
+        """Step the base environment and the automata; see the module docstring."""
+        obs, reward, terminated, truncated, info = self._env_step(action)
+        labels = self.labeler(obs, info)
+        # inline label_mask: sets of known atoms take no call
+        if labels.__class__ is not set and labels.__class__ is not frozenset:
+            labels = _labels_set(labels)
+        bits = self._bits
+        mask = 0
+        for a in labels:
+            b = bits.get(a)
+            if b is None:
+                self._unknown(a, labels)
+            else:
+                mask |= b
+        t = self._succ[self._joint].get(mask)
+        if t is None:
+            t = self.product.transition(self._joint, mask)
+        self._joint, states, paid, per_goal, satisfied, done = t
+        # fresh arrays at every call (users keep them; gymnasium's check_env checks it)
+        states = states.copy()
+        info["automata"] = states
+        info["goal_rewards"] = per_goal.copy()
+        info["satisfied"] = satisfied.copy()
+        info["base_reward"] = reward
+        return ({"automata": states, "obs": obs}, reward + paid, terminated or done,
+                truncated, info)
+
+
+def one_hot_automata(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.ndarray:
+    """Concatenated one-hot codes of automaton states, for a network input.
+
+    Args:
+        automata: states, shape ``[..., m]`` (the ``"automata"`` observation, batched or not).
+        nvec: the number of states of each of the ``m`` automata.
+
+    Returns:
+        float32 array of shape ``[..., sum(nvec)]``.
+
+    Raises:
+        ValueError: a state out of range, or a shape that does not match ``nvec``.
+
+    Example:
+        >>> one_hot_automata(np.array([1, 0]), [3, 2]).tolist()
+        [0.0, 1.0, 0.0, 1.0, 0.0]
+    """
+    a = np.asarray(automata)
+    n = np.asarray(nvec, dtype=np.int64)
+    if a.shape[-1:] != n.shape:
+        raise ValueError(f"expected automata of shape [..., {n.size}], actually: {a.shape}")
+    if a.size and ((a < 0).any() or (a >= n).any()):
+        raise ValueError(f"expected automaton states below {n.tolist()}, actually: "
+                         f"{a.tolist()}")
+    offsets = np.concatenate(([0], np.cumsum(n)[:-1]))
+    out = np.zeros((*a.shape[:-1], int(n.sum())), dtype=np.float32)
+    np.put_along_axis(out, a.astype(np.int64) + offsets, 1.0, axis=-1)
+    return out
+
+
+def joint_index(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.ndarray:
+    """The index of the joint automaton state in ``0..prod(nvec)-1`` (row-major), e.g. to pick
+    one actor/critic head per product state.
+
+    Example:
+        >>> joint_index(np.array([[1, 0], [2, 1]]), [3, 2]).tolist()
+        [2, 5]
+    """
+    a = np.asarray(automata)
+    n = tuple(int(x) for x in np.asarray(nvec).ravel())
+    if a.shape[-1:] != (len(n),):
+        raise ValueError(f"expected automata of shape [..., {len(n)}], actually: {a.shape}")
+    return np.asarray(np.ravel_multi_index(tuple(np.moveaxis(a, -1, 0)), n))
