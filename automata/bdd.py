@@ -117,32 +117,61 @@ class MTBDD:
     def map_leaves(self, fn: Callable[[Any], Hashable], a: int,
                    memo: dict[int, int]) -> int:
         """The diagram ``a`` with every terminal value ``x`` replaced by ``fn(x)``."""
-        r = memo.get(a)
-        if r is not None:
-            return r
-        if self.var[a] == self.nvars:
-            r = self.leaf(fn(self.value[a]))
-        else:
-            r = self.node(self.var[a], self.map_leaves(fn, self.lo[a], memo),
-                          self.map_leaves(fn, self.hi[a], memo))
-        memo[a] = r
-        return r
+        return self._rebuild(a, memo, lambda n: self.leaf(fn(self.value[n])))
+
+    def _rebuild(self, a: int, memo: dict[int, int], at_leaf: Callable[[int], int]) -> int:
+        # iterative post-order copy (diagrams may be as deep as there are atoms)
+        var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
+        stack = [a]
+        while stack:
+            n = stack[-1]
+            if n in memo:
+                stack.pop()
+                continue
+            if var[n] == nv:
+                memo[n] = at_leaf(n)
+                stack.pop()
+                continue
+            r0 = memo.get(lo[n])
+            r1 = memo.get(hi[n])
+            if r0 is None or r1 is None:
+                if r1 is None:
+                    stack.append(hi[n])
+                if r0 is None:
+                    stack.append(lo[n])
+                continue
+            memo[n] = self.node(var[n], r0, r1)
+            stack.pop()
+        return memo[a]
 
     def leaves(self, a: int) -> list[int]:
         """Terminal nodes reachable from ``a``, in a fixed order (low branch first)."""
         seen: set[int] = set()
+        return self.new_leaves(a, seen)
+
+    def new_leaves(self, a: int, visited: set[int]) -> list[int]:
+        """The terminals of ``a`` not under a node in ``visited``, low branch first.
+
+        ``visited`` is updated.  In a breadth-first construction every terminal under an
+        already visited node has already been discovered, so passing one set for the whole
+        search makes it cost the number of distinct nodes, not the sum of diagram sizes --
+        and keeps the discovery order of a plain search.
+        """
+        if a in visited:
+            return []
+        var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
         order: list[int] = []
         stack = [a]
         while stack:
             n = stack.pop()
-            if n in seen:
+            if n in visited:
                 continue
-            seen.add(n)
-            if self.var[n] == self.nvars:
+            visited.add(n)
+            if var[n] == nv:
                 order.append(n)
             else:
-                stack.append(self.hi[n])
-                stack.append(self.lo[n])
+                stack.append(hi[n])
+                stack.append(lo[n])
         return order
 
     def evaluate(self, a: int, mask: int) -> Any:
@@ -169,41 +198,51 @@ class MTBDD:
         """Copy ``a`` into a flat table ``nodes`` of ``(var, lo, hi)`` rows.
 
         Terminals become negative codes ``-1 - leaf_code(value)``; internal nodes their row
-        index.  Shared sub-diagrams are exported once (``memo``).
+        index (children always before parents).  Shared sub-diagrams are exported once.
         """
-        r = memo.get(a)
-        if r is not None:
-            return r
-        if self.var[a] == self.nvars:
-            r = -1 - leaf_code(self.value[a])
-        else:
-            lo = self.export(self.lo[a], leaf_code, nodes, memo)
-            hi = self.export(self.hi[a], leaf_code, nodes, memo)
-            r = len(nodes)
-            nodes.append((self.var[a], lo, hi))
-        memo[a] = r
-        return r
+        var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
+        stack = [a]
+        while stack:
+            n = stack[-1]
+            if n in memo:
+                stack.pop()
+                continue
+            if var[n] == nv:
+                memo[n] = -1 - leaf_code(self.value[n])
+                stack.pop()
+                continue
+            r0 = memo.get(lo[n])
+            r1 = memo.get(hi[n])
+            if r0 is None or r1 is None:
+                if r1 is None:
+                    stack.append(hi[n])
+                if r0 is None:
+                    stack.append(lo[n])
+                continue
+            memo[n] = len(nodes)
+            nodes.append((var[n], r0, r1))
+            stack.pop()
+        return memo[a]
 
-    def load(self, nodes: tuple[tuple[int, int, int], ...], root: int,
-             var_map: tuple[int, ...], leaf: Callable[[int], Hashable],
-             memo: dict[int, int]) -> int:
+    def load(self, nodes: tuple[tuple[int, int, int], ...], roots: tuple[int, ...],
+             var_map: tuple[int, ...], leaf: Callable[[int], Hashable]) -> list[int]:
         """Import a flat table (see :meth:`export`) into this manager.
 
         Args:
-            nodes: the table; root: its entry point.
+            nodes: the table (rows only point to earlier rows or to terminals).
+            roots: the entries to import.
             var_map: the variable of this manager for each variable of the table
                 (must be increasing, so the order is kept).
             leaf: the terminal value for each leaf code.
-            memo: cache for this table.
+
+        Returns:
+            The node of each entry of ``roots``.
         """
-        r = memo.get(root)
-        if r is not None:
-            return r
-        if root < 0:
-            r = self.leaf(leaf(-1 - root))
-        else:
-            v, lo, hi = nodes[root]
-            r = self.node(var_map[v], self.load(nodes, lo, var_map, leaf, memo),
-                          self.load(nodes, hi, var_map, leaf, memo))
-        memo[root] = r
-        return r
+        rows: list[int] = []
+
+        def entry(r: int) -> int:
+            return self.leaf(leaf(-1 - r)) if r < 0 else rows[r]
+
+        for v, r0, r1 in nodes:  # one pass in row order: children are already loaded
+            rows.append(self.node(var_map[v], entry(r0), entry(r1)))
+        return [entry(r) for r in roots]

@@ -1,23 +1,50 @@
-"""``automata.compile``: LTLf/LDLf formula → minimal, complete, canonically numbered DFA."""
+"""``automata.compile``: LTLf/LDLf formula → minimal, complete, canonically numbered DFA.
+
+Two constructions, chosen per formula:
+
+* **monolithic** -- on-the-fly determinisation of LDLf2NFA for the whole formula
+  (:mod:`automata.construct`), then minimisation;
+* **compositional** -- for a top-level conjunction or disjunction (after translation to
+  core LDLf in NNF), compile each operand, minimise it, and combine the minimal automata
+  two at a time, smallest first, by an on-the-fly product that is minimised again.  The
+  intermediate automata stay as small as the minimal automata of the partial
+  conjunctions, where the monolithic subset construction may first build every
+  combination of the operands' obligations (``GF p1 | … | GF pn``: 2 states instead of 2^n
+  explored).  This is the compositional idea that makes Lydia fast, applied only where it
+  can pay.
+
+``strategy="auto"`` (the default) takes the compositional route exactly for top-level
+∧/∨ of two or more operands, recursively, and the monolithic one elsewhere.
+"""
 
 from __future__ import annotations
+
+import heapq
+from typing import Literal
 
 from automata.construct import explore
 from automata.dfa import DFA
 from automata.minimize import minimize
-from ldlf.formula import Formula
+from automata.ops import product
+from ldlf import formula as F
+from ldlf.delta import prepare
+from ldlf.errors import AutomatonError
 from ldlf.reader import parse
 
-__all__ = ["compile"]
+__all__ = ["compile", "Strategy"]
+
+Strategy = Literal["auto", "monolithic", "compositional"]
 
 
-def compile(formula: Formula | str, *, max_states: int | None = None) -> DFA:  # noqa: A001
+def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa: A001
+            strategy: Strategy = "auto") -> DFA:
     """Compile a formula (or formula text) to its minimal DFA.
 
     Args:
         formula: an ldlf formula, or text in the formula syntax.
-        max_states: give up with :class:`ldlf.AutomatonError` beyond this many states
-            during construction (protects against state explosion).
+        max_states: give up with :class:`ldlf.AutomatonError` when a construction step
+            reaches more states than this (protects against state explosion).
+        strategy: ``"auto"``, ``"monolithic"`` or ``"compositional"`` (see the module).
 
     Raises:
         ParseError: the text does not parse.
@@ -29,6 +56,42 @@ def compile(formula: Formula | str, *, max_states: int | None = None) -> DFA:  #
         >>> dfa.num_states, dfa.accepts([{"a"}, {"b"}]), dfa.accepts([{"b"}])
         (3, True, False)
     """
+    if strategy not in ("auto", "monolithic", "compositional"):
+        raise ValueError(f"expected strategy 'auto', 'monolithic' or 'compositional', "
+                         f"actually: {strategy!r}")
     f = parse(formula) if isinstance(formula, str) else formula
-    ex = explore(f, max_states=max_states)
-    return minimize(ex.atoms, ex.mgr, ex.roots, ex.accepting)
+    if not isinstance(f, F.Formula):
+        raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
+    core = prepare(f)
+    if strategy == "monolithic":
+        return _monolithic(core, max_states)
+    return _build(core, max_states)
+
+
+def _monolithic(core: F.Formula, max_states: int | None) -> DFA:
+    ex = explore(core, max_states=max_states, prepared=True)
+    return minimize(ex.atoms, ex.mgr, ex.roots, ex.accepting, reachable=True)
+
+
+def _build(core: F.Formula, max_states: int | None) -> DFA:
+    # An explicit work list instead of recursion: operands of operands are expanded too.
+    if not isinstance(core, (F.And, F.Or)):
+        return _monolithic(core, max_states)
+    conj = isinstance(core, F.And)
+    heap: list[tuple[int, int, DFA]] = []
+    for i, part in enumerate(core.args):
+        d = _build(part, max_states) if isinstance(part, (F.And, F.Or)) else \
+            _monolithic(part, max_states)
+        heap.append((d.num_states, i, d))
+    heapq.heapify(heap)
+    tick = len(heap)
+    while len(heap) > 1:
+        _, _, a = heapq.heappop(heap)
+        _, _, b = heapq.heappop(heap)
+        c = product(a, b, (lambda x, y: x and y) if conj else (lambda x, y: x or y))
+        if max_states is not None and c.num_states > max_states:
+            raise AutomatonError(f"expected at most {max_states} states, but a product "
+                                 f"reached {c.num_states} (raise --max-states)")
+        heapq.heappush(heap, (c.num_states, tick, c))
+        tick += 1
+    return heap[0][2]

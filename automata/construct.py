@@ -138,18 +138,19 @@ def core(formula: F.Formula) -> F.Formula:
 
 
 def explore(formula: F.Formula, *, max_states: int | None = None,
-            atoms: Sequence[str] | None = None) -> Explored:
+            atoms: Sequence[str] | None = None, prepared: bool = False) -> Explored:
     """Determinise LDLf2NFA of ``formula`` on the fly from its initial state.
 
     Args:
         formula: any LTLf/LDLf formula.
         max_states: stop with :class:`AutomatonError` when more DFA states are reached.
         atoms: the alphabet (sorted); defaults to the formula's own atoms.
+        prepared: ``formula`` is already the output of :func:`ldlf.delta.prepare`.
 
     Raises:
         AutomatonError: the state limit was exceeded.
     """
-    f = core(formula)
+    f = formula if prepared else core(formula)
     names = tuple(sorted(atoms_of(f))) if atoms is None else tuple(atoms)
     mgr = MTBDD(len(names))
     implication = Implication()
@@ -162,6 +163,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
     raw_roots: list[int] = []
     accepting: list[bool] = []
     conj: dict[frozenset[F.Formula], int] = {}
+    visited: set[int] = set()
     while len(raw_roots) < len(order):
         state = order[len(raw_roots)]
         root = alg.false()
@@ -175,7 +177,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
             root = alg.or_(root, node)
         raw_roots.append(root)
         accepting.append(any(all(delta.accepts_empty(psi) for psi in c) for c in state))
-        for leaf in mgr.leaves(root):
+        for leaf in mgr.new_leaves(root, visited):
             raw = mgr.value[leaf]
             if raw in canon:
                 continue

@@ -22,7 +22,8 @@ __all__ = ["minimize", "canonical_dfa"]
 
 
 def minimize(atoms: tuple[str, ...], mgr: MTBDD, roots: tuple[int, ...],
-             accepting: tuple[bool, ...], initial: int = 0) -> DFA:
+             accepting: tuple[bool, ...], initial: int = 0, *,
+             reachable: bool = False) -> DFA:
     """The minimal, canonically numbered DFA of a complete symbolic automaton.
 
     Args:
@@ -31,8 +32,10 @@ def minimize(atoms: tuple[str, ...], mgr: MTBDD, roots: tuple[int, ...],
         roots: per state, its transition diagram (terminals are state numbers).
         accepting: per state, whether it accepts.
         initial: the initial state.
+        reachable: every state is known to be reachable from ``initial`` (as after an
+            on-the-fly construction), so no search is needed.
     """
-    reach = _reachable(mgr, roots, initial)
+    reach = list(range(len(roots))) if reachable else _reachable(mgr, roots, initial)
     block = {q: int(accepting[q]) for q in reach}
     count = len(set(block.values()))
     while True:
@@ -60,9 +63,10 @@ def canonical_dfa(atoms: tuple[str, ...], mgr: MTBDD, roots: dict[int, int],
     """Renumber states breadth-first in diagram order and freeze them into a :class:`DFA`."""
     number = {initial: 0}
     order = [initial]
+    visited: set[int] = set()
     i = 0
     while i < len(order):
-        for leaf in mgr.leaves(roots[order[i]]):
+        for leaf in mgr.new_leaves(roots[order[i]], visited):
             s = mgr.value[leaf]
             if s not in number:
                 number[s] = len(order)
@@ -78,9 +82,10 @@ def canonical_dfa(atoms: tuple[str, ...], mgr: MTBDD, roots: dict[int, int],
 def _reachable(mgr: MTBDD, roots: tuple[int, ...], initial: int) -> list[int]:
     seen = {initial}
     order = [initial]
+    visited: set[int] = set()
     i = 0
     while i < len(order):
-        for leaf in mgr.leaves(roots[order[i]]):
+        for leaf in mgr.new_leaves(roots[order[i]], visited):
             s = mgr.value[leaf]
             if s not in seen:
                 seen.add(s)

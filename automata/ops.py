@@ -15,8 +15,7 @@ __all__ = ["product", "product_all", "shortest_accepted", "load_into"]
 def load_into(mgr: MTBDD, index: dict[str, int], dfa: DFA) -> list[int]:
     """Import the transition diagrams of ``dfa`` into ``mgr`` (terminals: state numbers)."""
     var_map = tuple(index[a] for a in dfa.atoms)
-    memo: dict[int, int] = {}
-    return [mgr.load(dfa.nodes, r, var_map, int, memo) for r in dfa.roots]
+    return mgr.load(dfa.nodes, dfa.roots, var_map, int)
 
 
 def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> DFA:
@@ -45,10 +44,11 @@ def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> 
     number = {start: 0}
     order = [start]
     raw: list[int] = []
+    visited: set[int] = set()
     while len(raw) < len(order):
         node = diagram(order[len(raw)])
         raw.append(node)
-        for leaf in mgr.leaves(node):
+        for leaf in mgr.new_leaves(node, visited):
             s = mgr.value[leaf]
             if s not in number:
                 number[s] = len(order)
@@ -57,7 +57,7 @@ def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> 
     roots = tuple(mgr.map_leaves(number.__getitem__, r, memo) for r in raw)
     acc = tuple(accept(tuple(q in d.accepting for q, d in zip(s, dfas, strict=True)))
                 for s in order)
-    return minimize(atoms, mgr, roots, acc)
+    return minimize(atoms, mgr, roots, acc, reachable=True)
 
 
 def product(a: DFA, b: DFA, accept: Callable[[bool, bool], bool]) -> DFA:

@@ -141,7 +141,13 @@ class _Builder(Transformer):  # type: ignore[type-arg]
                "F": FACTORY.eventually, "G": FACTORY.always}
 
     def prefix(self, c: list[Any]) -> _Val:
-        return _Val(self._PREFIX[str(c[0])](self._formula(c[1])), c[0].line, c[0].column)
+        op = str(c[0])
+        node = self._formula(c[1])
+        if op in self._PREFIX:
+            return _Val(self._PREFIX[op](node), c[0].line, c[0].column)
+        for letter in reversed(op):  # GF a = G (F a)
+            node = self._PREFIX[letter](node)
+        return _Val(node, c[0].line, c[0].column)
 
     def diamond(self, c: list[Any]) -> _Val:
         node = FACTORY.diamond(self._regex(c[1]), self._formula(c[3]))
