@@ -194,6 +194,9 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     def regex(self, c: list[Any]) -> _Val:  # a choice ρ1 + … + ρn
         return _Val(FACTORY.runion(*(self._regex(v) for v in c[::2])), c[0].line, c[0].column)
 
+    def formula_start(self, c: list[Any]) -> _Val:
+        return _Val(self._formula(c[0]), c[0].line, c[0].column)
+
     def spec_entry(self, c: list[Any]) -> Entry:
         label, val, _at, reward = c
         name = str(label).rstrip(": \t") if label is not None else None

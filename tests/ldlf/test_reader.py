@@ -148,8 +148,6 @@ def test_malformed_input(text: str, line: int, column: int, fragment: str) -> No
     assert isinstance(err, ValueError) and isinstance(err, LdlfError)
 
 
-@pytest.mark.xfail(strict=True, reason="lead's reader: a regex at the top level is returned "
-                                        "as a Regex node instead of a ParseError")
 @pytest.mark.parametrize("text", ["a*", "(a + b)", "a?", "tt?", "(a; b)"])
 def test_regex_at_top_level_is_an_error(text: str) -> None:
     with pytest.raises(ParseError, match="expected a formula"):
