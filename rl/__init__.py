@@ -12,10 +12,12 @@ Example:
 from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goal, resolve_goals
 from rl.labelers import FunctionLabeler, IndexLabeler, InfoKeyLabeler, UnionLabeler
 from rl.product import GoalProduct
+from rl.vector_wrapper import VectorTemporalGoalWrapper
 from rl.wrapper import LabelError, TemporalGoalWrapper, joint_index, one_hot_automata
 
 __all__ = [
-    "TemporalGoalWrapper", "LabelError", "one_hot_automata", "joint_index",
+    "TemporalGoalWrapper", "VectorTemporalGoalWrapper", "LabelError", "one_hot_automata",
+    "joint_index",
     "DFACache", "DEFAULT_DFA_CACHE", "Goal", "resolve_goals", "GoalProduct",
     "FunctionLabeler", "InfoKeyLabeler", "UnionLabeler", "IndexLabeler",
 ]
