@@ -59,6 +59,7 @@ REPO = Path(__file__).resolve().parent.parent
 DEFAULT_BENCH_DIR = Path(os.environ.get("LDLF_BENCH_DIR", "/work/shared/benchmarks"))
 DEFAULT_OUT = REPO / "benchmarks" / "results"
 TOOL_TITLE = {"ldlf": "ldlf", "ltlf2dfa": "LTLf2DFA", "flloat": "FLLOAT"}
+TOOL_COLOR = {"ldlf": "tab:blue", "ltlf2dfa": "tab:orange", "flloat": "tab:green"}
 SETUP_TIMEOUT = 120.0  # seconds allowed for a worker's imports, on a loaded machine
 TABLE_N = (1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20)
 
@@ -101,6 +102,7 @@ class Run:
     timeout: float
     clock: str = "cpu"
     jobs: int = 1
+    started: str = ""  # ldlf version and load average when the run started
     results: dict[tuple[str, str, int], Result] = field(default_factory=dict)
     stop: dict[tuple[str, str], Result | None] = field(default_factory=dict)
     cap: dict[str, int] = field(default_factory=dict)
@@ -340,7 +342,9 @@ def _run_pair(fam: Family, tool: str, instances: list[tuple[int, str]], timeout:
     """
     if missing:
         print(f"[{fam.name}] {tool}: {missing}", file=sys.stderr, flush=True)
-        return [], Result(fam.name, 0, tool, "missing", error=missing)
+        first = instances[0][0] if instances else 0
+        res = Result(fam.name, first, tool, "missing", error=missing)
+        return [res], res
     results: list[Result] = []
     for n, formula in instances:
         res = Result(fam.name, n, tool, "fail", formula=formula)
@@ -375,7 +379,8 @@ def benchmark(families: list[Family], tools: list[str], timeout: float,
     With ``jobs > 1`` that many (family, tool) pairs run at the same time (each still one
     compile at a time, in increasing n); use it only with the CPU clock.
     """
-    run = Run(families, tools, timeout, clock, jobs)
+    run = Run(families, tools, timeout, clock, jobs,
+              started=f"ldlf {tool_version('ldlf')}, load average {os.getloadavg()[0]:.2f}")
     missing = {tool: tool_missing(tool) for tool in tools}
     pairs = []
     for fam in families:
@@ -390,6 +395,35 @@ def benchmark(families: list[Family], tools: list[str], timeout: float,
         run.stop[(fam.name, tool)] = stop
         for res in results:
             run.results[(fam.name, tool, res.n)] = res
+    return run
+
+
+def load_csv(path: Path, families: list[Family], tools: list[str], timeout: float,
+             max_n: int | None, clock: str, jobs: int) -> Run:
+    """Rebuild a :class:`Run` from a results CSV (to re-render the report without rerunning).
+
+    A tool stopped on a family at its last row there if that row is not ``ok``.  The run
+    parameters (timeout, clock, jobs) are not in the CSV: pass the original ones.
+    """
+    run = Run(families, tools, timeout, clock, jobs, started=f"re-rendered from {path}")
+    by_name = {fam.name: fam for fam in families}
+    for fam in families:
+        ns = [n for n, _ in fam.instances if max_n is None or n <= max_n]
+        run.cap[fam.name] = ns[-1] if ns else 0
+        for tool in tools:
+            run.stop[(fam.name, tool)] = None
+    with path.open(encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            if row["family"] not in by_name or row["tool"] not in tools:
+                continue
+            res = Result(row["family"], int(row["n"]), row["tool"], row["status"],
+                         states=int(row["states"]) if row["states"] else None,
+                         cpu_ms=float(row["cpu_ms"]) if row["cpu_ms"] else None,
+                         wall_ms=float(row["wall_ms"]) if row["wall_ms"] else None,
+                         error=row["error"], formula=row["formula"])
+            res.ms = res.cpu_ms if clock == "cpu" else res.wall_ms
+            run.results[(res.family, res.tool, res.n)] = res
+            run.stop[(res.family, res.tool)] = None if res.status == "ok" else res
     return run
 
 
@@ -459,8 +493,9 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
         "",
         f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Linux {platform.release()}, "
         f"Python {platform.python_version()}, load average at the end "
-        f"{os.getloadavg()[0]:.2f} (other work may share the machine).  Versions: "
-        + ", ".join(f"{TOOL_TITLE[t]} {tool_version(t)}" for t in peers.TOOLS) + ".",
+        f"{os.getloadavg()[0]:.2f} (other work may share the machine).  Versions at the end: "
+        + ", ".join(f"{TOOL_TITLE[t]} {tool_version(t)}" for t in peers.TOOLS)
+        + f"; at the start: {run.started}.",
         "",
         "## 1. Largest n compiled within the timeout", "",
         "`≥ N`: every instance up to the family's last line (or `--max-n`) compiled; "
@@ -568,6 +603,50 @@ def write_csv(run: Run, path: Path) -> None:
                         "" if r.wall_ms is None else f"{r.wall_ms:.3f}", r.error, r.formula])
 
 
+def plot_csv(csv_path: Path, png_path: Path) -> bool:
+    """Plot time against n per family (one line per tool, log scale) from a results CSV.
+
+    Returns ``False`` (and writes nothing) when matplotlib is not installed.
+    """
+    try:
+        import matplotlib  # noqa: PLC0415
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt  # noqa: PLC0415
+    except ImportError:
+        return False
+    series: dict[str, dict[str, list[tuple[int, float]]]] = {}
+    with csv_path.open(encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            if row["status"] == "ok" and row["cpu_ms"]:
+                fam = series.setdefault(row["family"], {})
+                fam.setdefault(row["tool"], []).append((int(row["n"]), float(row["cpu_ms"])))
+    if not series:
+        return False
+    names = sorted(series)
+    cols = 4
+    rows = (len(names) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3 * rows), squeeze=False)
+    for ax, name in zip(axes.flat, names, strict=False):
+        for tool in peers.TOOLS:
+            pts = sorted(series[name].get(tool, []))
+            if pts:
+                ax.plot([n for n, _ in pts], [ms for _, ms in pts], marker="o", ms=3,
+                        label=TOOL_TITLE[tool], color=TOOL_COLOR[tool])
+        ax.set_yscale("log")
+        ax.set_title(name)
+        ax.set_xlabel("n")
+        ax.set_ylabel("CPU ms")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=100)
+    plt.close(fig)
+    return True
+
+
 def _split(values: list[str] | None) -> list[str] | None:
     if not values:
         return None
@@ -588,6 +667,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mem-mb", type=int, default=6144, help="address-space limit per worker")
     ap.add_argument("--jobs", type=int, default=1,
                     help="(family, tool) pairs run in parallel (default 1; CPU clock only)")
+    ap.add_argument("--from-csv", type=Path, default=None,
+                    help="do not run: re-render the report from this CSV (give the run's "
+                         "original --timeout/--clock/--jobs/--max-n)")
     ap.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
                     help="what the timeout and the tables measure (default: CPU time of the "
                          "worker and its children, robust to other load on the machine)")
@@ -609,8 +691,12 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"no family files in {args.bench_dir}")
     families = [load_family(p) for p in paths]
 
-    run = benchmark(families, tools, args.timeout, args.max_n, args.mem_mb, args.clock,
-                    args.jobs)
+    if args.from_csv is not None:
+        run = load_csv(args.from_csv, families, tools, args.timeout, args.max_n, args.clock,
+                       args.jobs)
+    else:
+        run = benchmark(families, tools, args.timeout, args.max_n, args.mem_mb, args.clock,
+                        args.jobs)
     command = "python benchmarks/compile.py " + " ".join(sys.argv[1:] if argv is None else argv)
     text = report(run, TABLE_N, command.strip())
     print(text)
@@ -619,6 +705,8 @@ def main(argv: list[str] | None = None) -> int:
         (args.out / "compile.md").write_text(text + "\n", encoding="utf-8")
         write_csv(run, args.out / "compile.csv")
         print(f"wrote {args.out / 'compile.md'} and {args.out / 'compile.csv'}", file=sys.stderr)
+        if plot_csv(args.out / "compile.csv", args.out / "compile.png"):
+            print(f"wrote {args.out / 'compile.png'}", file=sys.stderr)
     dis = disagreements(run)
     if dis:
         print(f"!!! {len(dis)} STATE-COUNT DISAGREEMENT(S) — see section 4 !!!", file=sys.stderr)
