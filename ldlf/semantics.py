@@ -119,9 +119,8 @@ class _Evaluator:
     def _next(self, phi: _Vec, weak: bool) -> _Vec:
         """X φ at i iff i+1 < n ∧ φ(i+1);  WX φ at i iff i+1 ≥ n ∨ φ(i+1)."""
         out = self._vec(weak)
-        for i in range(self.positions):
-            if i + 1 < self.n:
-                out[i] = phi[i + 1]
+        # the positions i with i + 1 < n (i.e. i < n - 1) read φ at i + 1
+        out[:max(self.n - 1, 0)] = phi[1:self.n]
         return out
 
     def _letter_atom(self, name: str) -> _Vec:
