@@ -63,25 +63,29 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
     if not isinstance(f, F.Formula):
         raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
     core = prepare(f)
-    if strategy == "monolithic":
-        return _monolithic(core, max_states)
-    return _build(core, max_states)
+    label = _short(f)
+    if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
+        return _monolithic(core, max_states, label)
+    return _build(core, max_states, label)
 
 
-def _monolithic(core: F.Formula, max_states: int | None) -> DFA:
-    ex = explore(core, max_states=max_states, prepared=True)
+def _short(f: F.Formula, limit: int = 60) -> str:
+    text = str(f)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _monolithic(core: F.Formula, max_states: int | None, label: str) -> DFA:
+    ex = explore(core, max_states=max_states, prepared=True, label=label)
     return minimize(ex.atoms, ex.mgr, ex.roots, ex.accepting, reachable=True)
 
 
-def _build(core: F.Formula, max_states: int | None) -> DFA:
-    # An explicit work list instead of recursion: operands of operands are expanded too.
-    if not isinstance(core, (F.And, F.Or)):
-        return _monolithic(core, max_states)
+def _build(core: F.Formula, max_states: int | None, label: str) -> DFA:
     conj = isinstance(core, F.And)
     heap: list[tuple[int, int, DFA]] = []
     for i, part in enumerate(core.args):
-        d = _build(part, max_states) if isinstance(part, (F.And, F.Or)) else \
-            _monolithic(part, max_states)
+        # operands of operands alternate ∧/∨, so this recursion is as deep as that nesting
+        d = _build(part, max_states, label) if isinstance(part, (F.And, F.Or)) else \
+            _monolithic(part, max_states, f"{label} (operand {_short(part, 40)})")
         heap.append((d.num_states, i, d))
     heapq.heapify(heap)
     tick = len(heap)
@@ -90,8 +94,8 @@ def _build(core: F.Formula, max_states: int | None) -> DFA:
         _, _, b = heapq.heappop(heap)
         c = product(a, b, (lambda x, y: x and y) if conj else (lambda x, y: x or y))
         if max_states is not None and c.num_states > max_states:
-            raise AutomatonError(f"expected at most {max_states} states, but a product "
-                                 f"reached {c.num_states} (raise --max-states)")
+            raise AutomatonError(f"expected at most {max_states} states, but a product for "
+                                 f"{label} reached {c.num_states} (raise --max-states)")
         heapq.heappush(heap, (c.num_states, tick, c))
         tick += 1
     return heap[0][2]

@@ -40,8 +40,10 @@ class SymbolicLetters:
                  implication: Implication | None = None) -> None:
         self.mgr = mgr
         self.index = index
+        self._implication = implication
         self._reduce = implication.reduce if implication is not None else (lambda d: d)
         self._reduced: dict[DNF, DNF] = {}
+        self._unions: dict[tuple[DNF, DNF], DNF] = {}
         self._false = mgr.leaf(DNF_FALSE)
         self._true = mgr.leaf(DNF_TRUE)
         self._and: dict[tuple[int, int], int] = {}
@@ -87,7 +89,15 @@ class SymbolicLetters:
         return self.canonical(dnf_and(a, b))
 
     def _leaf_or(self, a: DNF, b: DNF) -> DNF:
-        return self.canonical(dnf_or(a, b))
+        # both operands are reduced already: only pairs across them need comparing
+        if self._implication is None:
+            return dnf_or(a, b)
+        key = (a, b)
+        r = self._unions.get(key)
+        if r is None:
+            r = self._implication.union(a, b)
+            self._unions[key] = r
+        return r
 
     def letter(self, p: F.Prop) -> int:
         def build(n: F.Node, k: Sequence[int]) -> int:
@@ -138,7 +148,8 @@ def core(formula: F.Formula) -> F.Formula:
 
 
 def explore(formula: F.Formula, *, max_states: int | None = None,
-            atoms: Sequence[str] | None = None, prepared: bool = False) -> Explored:
+            atoms: Sequence[str] | None = None, prepared: bool = False,
+            label: str | None = None) -> Explored:
     """Determinise LDLf2NFA of ``formula`` on the fly from its initial state.
 
     Args:
@@ -146,6 +157,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
         max_states: stop with :class:`AutomatonError` when more DFA states are reached.
         atoms: the alphabet (sorted); defaults to the formula's own atoms.
         prepared: ``formula`` is already the output of :func:`ldlf.delta.prepare`.
+        label: how error messages name the formula (default: its text).
 
     Raises:
         AutomatonError: the state limit was exceeded.
@@ -186,7 +198,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(
                         f"expected at most {max_states} states, but the construction of "
-                        f"{_short(formula)} reached more (raise --max-states)")
+                        f"{label or _short(formula)} reached more (raise --max-states)")
                 number[succ] = len(order)
                 order.append(succ)
             canon[raw] = number[succ]

@@ -51,12 +51,14 @@ class Implication:
 
     def implies(self, x: F.Formula, y: F.Formula, depth: int = 0) -> bool:
         """True only if ``x`` implies ``y`` (False: unknown)."""
+        key = (x, y)
+        r = self._memo.get(key)
+        if r is not None:
+            return r
         if x is y or isinstance(y, F.TT) or isinstance(x, F.FF):
             return True
         if depth > _MAX_DEPTH:
             return False
-        key = (x, y)
-        r = self._memo.get(key)
         if r is None:
             self._memo[key] = False  # guards against cycles through the same pair
             r = self._check(x, y, depth + 1)
@@ -104,31 +106,65 @@ class Implication:
             return imp(x.arg, y.arg, d)
         return False
 
+    def conj_implies(self, c: frozenset[F.Formula], e: frozenset[F.Formula]) -> bool:
+        """Does the conjunction ``c`` imply the conjunction ``e``?"""
+        if e <= c:
+            return True
+        imp = self.implies
+        if len(c) == 1 and len(e) == 1:  # the common case, without generators
+            (a,) = c
+            (b,) = e
+            return imp(a, b)
+        return all(b in c or any(imp(a, b) for a in c) for b in e)
+
+    def reduce_conj(self, c: frozenset[F.Formula]) -> frozenset[F.Formula]:
+        """``c`` without conjuncts implied by the others."""
+        if len(c) <= 1:
+            return c
+        imp = self.implies
+        kept: list[F.Formula] = []
+        for a in sorted(c, key=_key):
+            if any(imp(k, a) for k in kept):
+                continue  # implied by a kept conjunct
+            kept = [k for k in kept if not imp(a, k)]
+            kept.append(a)
+        return frozenset(kept)
+
     def reduce(self, dnf: frozenset[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
-        """An equivalent DNF without conjuncts implied by others, nor disjuncts that imply
-        another disjunct."""
+        """An equivalent DNF without redundant conjuncts or disjuncts.
+
+        Greedy, in a fixed order: a disjunct that implies a kept one is dropped, and a new
+        disjunct evicts the kept ones that imply it.  Every dropped disjunct implies a kept
+        one (implication is transitive), so the meaning is unchanged.
+        """
         if len(dnf) <= 1 and all(len(c) <= 1 for c in dnf):
             return dnf
-        imp = self.implies
-        conjs = []
-        for c in dnf:
-            if len(c) <= 1:
-                conjs.append(c)
+        conjs = sorted({self.reduce_conj(c) for c in dnf}, key=_conj_key)
+        return self._absorb_into([], conjs)
+
+    def union(self, a: frozenset[frozenset[F.Formula]],
+              b: frozenset[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
+        """The reduced disjunction of two reduced DNFs (only cross pairs are compared)."""
+        if not a:
+            return b
+        if not b:
+            return a
+        return self._absorb_into(sorted(a, key=_conj_key), sorted(b - a, key=_conj_key))
+
+    def _absorb_into(self, kept: list[frozenset[F.Formula]],
+                     new: list[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
+        imp = self.conj_implies
+        for c in new:
+            if any(imp(c, k) for k in kept):
                 continue
-            items = sorted(c, key=F.Node.sort_key.fget)  # type: ignore[attr-defined]
-            kept = [a for i, a in enumerate(items)
-                    if not any(j != i and imp(b, a) and not (imp(a, b) and j > i)
-                               for j, b in enumerate(items))]
-            conjs.append(frozenset(kept))
-        conjs = sorted(set(conjs), key=lambda c: (len(c), sorted(x.sort_key for x in c)))
-        out: list[frozenset[F.Formula]] = []
-        for i, c in enumerate(conjs):
-            # c implies another disjunct e (every element of e is implied by c): drop c;
-            # of two equivalent disjuncts the first one is kept
-            absorbed = any(
-                all(any(imp(a, b) for a in c) for b in e)
-                and not (j > i and all(any(imp(b, a) for b in e) for a in c))
-                for j, e in enumerate(conjs) if j != i)
-            if not absorbed:
-                out.append(c)
-        return frozenset(out)
+            kept = [k for k in kept if not imp(k, c)]
+            kept.append(c)
+        return frozenset(kept)
+
+
+def _key(f: F.Formula) -> tuple[int, str, bytes]:
+    return f.sort_key
+
+
+def _conj_key(c: frozenset[F.Formula]) -> tuple[int, list[tuple[int, str, bytes]]]:
+    return (len(c), sorted(x.sort_key for x in c))
