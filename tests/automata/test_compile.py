@@ -58,6 +58,14 @@ def check_shape(dfa: DFA, atoms: tuple[str, ...]) -> None:
     assert len(set(blocks)) == dfa.num_states, f"not minimal: Moore blocks {blocks}"
 
 
+def same_automaton(x: DFA, y: DFA) -> bool:
+    """Equal canonical DFAs; when a simplification dropped an atom from one alphabet (e.g.
+    ``a M false`` folds to ``ff``), the same language with the same number of states."""
+    if x.atoms == y.atoms:
+        return x == y
+    return x.num_states == y.num_states and x.equivalent(y)
+
+
 # --- against the reference semantics ---------------------------------------------------------
 @FAST
 @given(formulas(kind="ltlf", atoms=AB, max_leaves=8))
@@ -129,8 +137,8 @@ def test_rich_negation_is_complement(f: Formula) -> None:
 @given(rich_formulas(AB, max_leaves=9))
 def test_rich_translations_same_automaton(f: Formula) -> None:
     dfa = automata.compile(f)
-    assert automata.compile(to_nnf(f)) == dfa
-    assert automata.compile(to_ldlf(f)) == dfa
+    assert same_automaton(automata.compile(to_nnf(f)), dfa)
+    assert same_automaton(automata.compile(to_ldlf(f)), dfa)
 
 
 # hand-picked formulas that exercise each operator, the constants and the empty trace
@@ -172,13 +180,13 @@ def test_negation_is_complement(f: Formula) -> None:
 @FAST
 @given(formulas(kind="ltlf", atoms=AB, max_leaves=8))
 def test_to_ldlf_same_automaton(f: Formula) -> None:
-    assert automata.compile(to_ldlf(f)) == automata.compile(f)
+    assert same_automaton(automata.compile(to_ldlf(f)), automata.compile(f))
 
 
 @FAST
 @given(formulas(kind="mixed", atoms=AB, max_leaves=8))
 def test_to_nnf_same_automaton(f: Formula) -> None:
-    assert automata.compile(to_nnf(f)) == automata.compile(f)
+    assert same_automaton(automata.compile(to_nnf(f)), automata.compile(f))
 
 
 @FEW
