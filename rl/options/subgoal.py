@@ -19,7 +19,7 @@ from rl.options.mdp import TabularMDP, iterate_backups
 from rl.options.option import Option
 from rl.options.schedules import VisitStepSize
 
-__all__ = ["SubgoalOptionLearner", "exact_subgoal_values"]
+__all__ = ["SubgoalOptionLearner", "exact_subgoal_values", "subgoal_policy_values"]
 
 
 def _check_subgoals(
@@ -66,6 +66,37 @@ def exact_subgoal_values(
 
     result = iterate_backups(lambda v: q_of(v).max(axis=1), mdp.n_states, tolerance=tolerance)
     return q_of(result.values)
+
+
+def subgoal_policy_values(
+    mdp: TabularMDP,
+    policy: np.ndarray,
+    termination: np.ndarray,
+    subgoal_values: np.ndarray,
+) -> np.ndarray:
+    """Exact subgoal value ``V_g^pi(s)`` of running ``pi`` until ``beta`` stops it.
+
+    Args:
+        mdp: The MDP.
+        policy: ``pi[S, A]``.
+        termination: ``beta[S]``.
+        subgoal_values: ``g[S]``.
+
+    Returns:
+        ``V[S]``: expected discounted reward until termination plus discounted ``g`` there.
+    """
+    beta, g, _ = _check_subgoals(termination, subgoal_values, np.ones_like(termination, bool))
+    beta, g = beta[0], g[0]
+    pi = np.asarray(policy, dtype=float)
+    if pi.shape != (mdp.n_states, mdp.n_actions):
+        raise ValueError(
+            f"expected a policy of shape {(mdp.n_states, mdp.n_actions)}, actually: {pi.shape}"
+        )
+    live = mdp.continuation
+    p_pi = np.einsum("sa,sat->st", pi, mdp.transitions) * live[None, :]
+    r_pi = (pi * mdp.rewards).sum(axis=1) + mdp.gamma * p_pi @ (beta * g)
+    a = np.eye(mdp.n_states) - mdp.gamma * p_pi * (1.0 - beta)[None, :]
+    return np.linalg.solve(a, r_pi)
 
 
 class SubgoalOptionLearner:

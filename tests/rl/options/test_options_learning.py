@@ -13,7 +13,11 @@ from rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
 from rl.options.models import exact_option_models, option_values, smdp_value_iteration
 from rl.options.option import Option, primitive_options
 from rl.options.smdp_q import SMDPQLearning
-from rl.options.subgoal import SubgoalOptionLearner, exact_subgoal_values
+from rl.options.subgoal import (
+    SubgoalOptionLearner,
+    exact_subgoal_values,
+    subgoal_policy_values,
+)
 from rl.options.tabular_env import TabularEnv
 
 
@@ -173,3 +177,22 @@ def test_subgoal_learner_matches_exact_subgoal_values() -> None:
     assert options[0].termination_vector(6).tolist() == beta[0].tolist()
     with pytest.raises(ValueError, match="equal shape"):
         SubgoalOptionLearner(6, 2, beta, g[:1], domain, gamma=0.7)
+
+
+def test_subgoal_policy_values_of_greedy_policy_are_optimal() -> None:
+    rng = np.random.default_rng(8)
+    mdp = random_mdp(rng, 5, 3, gamma=0.8)
+    beta = np.array([0.0, 0.3, 0.0, 1.0, 1.0])
+    g = np.array([0.0, 0.5, 0.0, 2.0, -1.0])
+    q = exact_subgoal_values(mdp, beta, g)
+    greedy = np.eye(3)[q.argmax(axis=1)]
+    live = ~mdp.terminal
+    np.testing.assert_allclose(subgoal_policy_values(mdp, greedy, beta, g)[live],
+                               q.max(axis=1)[live], atol=1e-9)
+    uniform = subgoal_policy_values(mdp, np.full((5, 3), 1 / 3), beta, g)
+    assert np.all(uniform[live] <= q.max(axis=1)[live] + 1e-12)
+    # Hand check: beta = 1 everywhere gives one step of reward plus discounted g.
+    ones = np.ones(5)
+    expected = (mdp.rewards + 0.8 * mdp.transitions @ (g * mdp.continuation)).mean(axis=1)
+    np.testing.assert_allclose(subgoal_policy_values(mdp, np.full((5, 3), 1 / 3), ones, g),
+                               expected, atol=1e-12)

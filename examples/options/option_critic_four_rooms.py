@@ -1,0 +1,156 @@
+"""Option-critic vs primitive actor-critic on four-rooms with a goal change (Bacon et al. 2017).
+
+The goal starts in the east hallway; after ``--switch`` episodes it moves to a random cell
+of the lower-right room (the same cell for every agent of a seed).  Starts are uniform over
+the other cells, moves are slippery (2/3 intended), reward +1 at the goal, gamma = 0.99,
+episodes are cut at 1000 steps.  Agents: primitive actor-critic (AC) and option-critic with
+4 and 8 options, all with the step sizes of the paper (critic 0.5, policy 0.25,
+termination 0.25, temperature 0.01, epsilon 0.01 over options).
+
+Usage::
+
+    python examples/options/option_critic_four_rooms.py --seeds 0 1 2 3 4 5 6 7 8 9 --workers 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from rl.options.actor_critic import ActorCritic  # noqa: E402
+from rl.options.four_rooms import FourRoomsEnv  # noqa: E402
+from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+
+START_GOAL = (7, 9)
+AGENTS = ("AC", "OC-4", "OC-8")
+
+
+def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float):
+    """Builds one of the compared agents."""
+    if name == "AC":
+        return ActorCritic(n_states, 4, seed=seed)
+    n_options = int(name.split("-")[1])
+    config = OptionCriticConfig(n_options=n_options, deliberation_cost=deliberation_cost)
+    return TabularOptionCritic(n_states, 4, config, seed=seed)
+
+
+def new_goal(env: FourRoomsEnv, seed: int) -> tuple[int, int]:
+    """The post-switch goal of a seed: a random cell of the lower-right room."""
+    room = sorted(env.layout.rooms()[3])
+    rng = np.random.default_rng(10_000 + seed)
+    return env.layout.cells[room[int(rng.integers(len(room)))]]
+
+
+def run(job: tuple[str, int, int, int, float]) -> dict:
+    """Trains one agent for one seed; returns per-episode steps and option durations."""
+    name, seed, episodes, switch, deliberation_cost = job
+    env = FourRoomsEnv(goal=START_GOAL, gamma=0.99, max_episode_steps=1000)
+    agent = make_agent(name, env.layout.n_states, seed, deliberation_cost)
+    goal = new_goal(env, seed)
+    steps, durations = [], []
+    start = time.time()
+    for episode in range(episodes):
+        if episode == switch:
+            env.set_goal(goal)
+        result = agent.run_episode(env, seed=seed if episode == 0 else None)
+        steps.append(result.steps)
+        durations.append(float(np.mean(result.durations)))
+    return {"agent": name, "seed": seed, "goal": goal, "steps": steps,
+            "durations": durations, "seconds": time.time() - start}
+
+
+def summarise(runs: list[dict], switch: int) -> dict:
+    """Per-agent statistics over seeds."""
+    out = {}
+    for name in sorted({r["agent"] for r in runs}):
+        steps = np.array([r["steps"] for r in runs if r["agent"] == name], dtype=float)
+        windows = {
+            "before switch (last 100)": steps[:, switch - 100:switch].mean(axis=1),
+            "after switch (first 100)": steps[:, switch:switch + 100].mean(axis=1),
+            "after switch (first 500)": steps[:, switch:switch + 500].mean(axis=1),
+            "end (last 100)": steps[:, -100:].mean(axis=1),
+        }
+        out[name] = {
+            "seeds": int(steps.shape[0]),
+            **{k: {"mean": float(v.mean()), "std": float(v.std()),
+                   "median": float(np.median(v))} for k, v in windows.items()},
+            "truncated episodes after switch": float((steps[:, switch:] >= 1000).mean()),
+        }
+    return out
+
+
+def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20) -> None:
+    """Mean steps per episode with an inter-quartile band over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    kernel = np.ones(smooth) / smooth
+    for name in AGENTS:
+        steps = np.array([r["steps"] for r in runs if r["agent"] == name], dtype=float)
+        if steps.size == 0:
+            continue
+        smoothed = np.array([np.convolve(s, kernel, mode="valid") for s in steps])
+        x = np.arange(smoothed.shape[1]) + smooth
+        ax.plot(x, smoothed.mean(axis=0), label=f"{name} (mean of {steps.shape[0]} seeds)")
+        lo, hi = np.percentile(smoothed, [25, 75], axis=0)
+        ax.fill_between(x, lo, hi, alpha=0.2)
+    ax.axvline(switch, color="k", ls="--", lw=0.8)
+    ax.set_yscale("log")
+    ax.set_xlabel("episode")
+    ax.set_ylabel(f"steps per episode ({smooth}-episode average)")
+    ax.set_title(f"Four-rooms, goal moved at episode {switch} (band: 25-75% of seeds)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    """Runs all agents over the seeds in parallel and writes the summary and figure."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
+    parser.add_argument("--episodes", type=int, default=2000)
+    parser.add_argument("--switch", type=int, default=1000)
+    parser.add_argument("--agents", nargs="+", default=list(AGENTS), choices=AGENTS)
+    parser.add_argument("--deliberation-cost", type=float, default=0.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    args = parser.parse_args()
+    if not 100 <= args.switch <= args.episodes - 100:
+        raise SystemExit(f"expected 100 <= switch <= episodes - 100, actually: {args.switch}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    jobs = [(a, s, args.episodes, args.switch, args.deliberation_cost)
+            for s in args.seeds for a in args.agents]
+    runs = []
+    with Pool(args.workers) as pool:
+        for result in pool.imap_unordered(run, jobs):
+            runs.append(result)
+            steps = np.array(result["steps"])
+            print(f"{result['agent']:5s} seed {result['seed']:3d}: "
+                  f"steps before switch {steps[args.switch - 100:args.switch].mean():7.1f}, "
+                  f"after {steps[args.switch:args.switch + 100].mean():7.1f}, "
+                  f"end {steps[-100:].mean():7.1f}  ({result['seconds']:.0f}s, "
+                  f"{len(runs)}/{len(jobs)})", flush=True)
+    summary = summarise(runs, args.switch)
+    print(json.dumps(summary, indent=2))
+    (args.out / "option_critic_four_rooms.json").write_text(json.dumps(
+        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary,
+         "runs": runs}))
+    path = args.out / "option_critic_four_rooms.png"
+    plot(runs, args.switch, path)
+    print("saved", path)
+
+
+if __name__ == "__main__":
+    main()
