@@ -24,3 +24,6 @@ __all__ += ["evaluate"]
 from ldlf.spec import RewardSpec, load_spec  # noqa: E402
 
 __all__ += ["RewardSpec", "load_spec"]
+from ldlf.atoms import atoms  # noqa: E402
+
+__all__ += ["atoms"]

@@ -41,6 +41,7 @@ _UNARY_LTL: tuple[Callable[[Formula], Formula], ...] = (
 _BINARY_LTL: tuple[Callable[[Formula, Formula], Formula], ...] = (
     FACTORY.until, FACTORY.release, FACTORY.weak_until, FACTORY.strong_release,
 )
+_SUGAR: tuple[Callable[[Formula, Formula], Formula], ...] = (FACTORY.implies, FACTORY.equiv)
 
 
 def props(atoms: Sequence[str] = ATOMS, max_leaves: int = 4) -> st.SearchStrategy[Prop]:
@@ -87,11 +88,12 @@ def regexes(tests: st.SearchStrategy[Formula], atoms: Sequence[str] = ATOMS,
 def _leaves(kind: str, atoms: Sequence[str]) -> st.SearchStrategy[Formula]:
     if kind == "core":
         return st.sampled_from([FACTORY.tt(), FACTORY.ff()])
-    return st.one_of(
-        st.sampled_from([FACTORY.atom(a) for a in atoms]),
-        st.sampled_from([FACTORY.prop_true(), FACTORY.prop_false(), FACTORY.tt(),
-                         FACTORY.ff(), FACTORY.last(), FACTORY.end()]),
-    )
+    constants = [FACTORY.prop_true(), FACTORY.prop_false(), FACTORY.tt(), FACTORY.ff(),
+                 FACTORY.last(), FACTORY.end()]
+    # about three leaves in four are atoms: constants fold away (a & ff = ff) and make
+    # small automata; atoms first, so that examples shrink towards atoms
+    repeat = max(1, -(-3 * len(constants) // max(len(atoms), 1)))
+    return st.sampled_from([FACTORY.atom(a) for a in atoms] * repeat + constants)
 
 
 def formulas(kind: str = "mixed", atoms: Sequence[str] = ATOMS,
@@ -117,13 +119,13 @@ def formulas(kind: str = "mixed", atoms: Sequence[str] = ATOMS,
             st.lists(children, min_size=2, max_size=3).map(lambda fs: FACTORY.or_(*fs)),
         ]
         if full_boolean:
-            options += [pairs.map(lambda p: FACTORY.implies(*p)),
-                        pairs.map(lambda p: FACTORY.equiv(*p))]
-        if ltl:
-            options += [st.tuples(st.sampled_from(_UNARY_LTL), children).map(
-                lambda t: t[0](t[1]))]
-            options += [st.tuples(st.sampled_from(_BINARY_LTL), children, children).map(
-                lambda t: t[0](t[1], t[2]))]
+            options.append(st.tuples(st.sampled_from(_SUGAR), pairs).map(
+                lambda t: t[0](*t[1])))
+        if ltl:  # two branches each for the unary and the binary operators
+            options += [st.tuples(st.sampled_from(ops), children).map(lambda t: t[0](t[1]))
+                        for ops in (_UNARY_LTL[:2], _UNARY_LTL[2:])]
+            options += [st.tuples(st.sampled_from(ops), pairs).map(lambda t: t[0](*t[1]))
+                        for ops in (_BINARY_LTL[:2], _BINARY_LTL[2:])]
         if modal:
             rx = regexes(children, atoms, max_leaves=4)
             options += [

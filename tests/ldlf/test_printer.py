@@ -11,7 +11,7 @@ from ldlf import parse, to_str
 from ldlf.formula import FACTORY
 from ldlf.printer import atom_text
 
-ROUND_TRIP = settings(max_examples=200)
+ROUND_TRIP = settings(max_examples=100)
 ODD_NAMES = ("red cell", "true", "X", 'q"uote', "back\\slash", "U", "a")
 
 

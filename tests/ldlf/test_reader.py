@@ -60,7 +60,8 @@ PRECEDENCE = [
 
 # spelling variants: the same node
 SYNONYMS = [("~a", "!a"), ("a && b", "a & b"), ("a || b", "a | b"), ("a => b", "a -> b"),
-            ("a <=> b", "a <-> b"), ("X[!] a", "X a"), ("a # comment\n & b", "a & b"),
+            ("a <=> b", "a <-> b"), ("X[!] a", "X a"), ("GF a", "G F a"), ("FG a", "F G a"),
+            ("XX a", "X X a"), ("a # comment\n & b", "a & b"),
             ("  a\t&\n\nb  ", "a & b"), ("b & a", "a & b"), ("a | a", "a"), ("!!a", "a")]
 
 
