@@ -161,7 +161,7 @@ class IndexLabeler:
     def indices(self, info: Mapping[str, Any]) -> np.ndarray:
         """``info[key]`` validated: an integer array of indices in ``-1..len(atoms)-1``."""
         idx = np.asarray(info[self.key])
-        if idx.ndim != 1 or not np.issubdtype(idx.dtype, np.integer):
+        if idx.ndim != 1 or idx.dtype.kind not in "iu":  # (cheaper than np.issubdtype)
             raise TypeError(f"expected info[{self.key!r}] as a 1-d integer array, actually: "
                             f"{idx.dtype} array of shape {idx.shape}")
         if idx.size and (idx.min() < -1 or idx.max() >= len(self.atoms)):

@@ -33,6 +33,7 @@ Termination rules (``terminate_on``), checked on the joint state after each step
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -43,8 +44,9 @@ __all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition"]
 REWARD_ON = ("accepting", "enter")
 TERMINATE_ON = ("sink_or_accept", "trap", "sink", "never")
 
-#: ``(successor id, automaton states, reward paid, per-goal rewards, satisfied, done)``
-Transition = tuple[int, np.ndarray, float, np.ndarray, np.ndarray, bool]
+#: ``(successor id, automaton states, reward paid, per-goal rewards, satisfied, done,
+#: the successor's memo of transitions by letter mask)``
+Transition = tuple[int, np.ndarray, float, np.ndarray, np.ndarray, bool, dict[int, Any]]
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -65,7 +67,7 @@ class GoalProduct:
     Example:
         >>> import automata
         >>> p = GoalProduct([automata.compile("F a")], [1.0])
-        >>> j, states, paid, per_goal, sat, done = p.transition(0, p.letter_mask({"a"}))
+        >>> j, states, paid, per_goal, sat, done, _ = p.transition(0, p.letter_mask({"a"}))
         >>> states.tolist(), paid, sat.tolist(), done
         ([1], 1.0, [True], True)
     """
@@ -165,6 +167,6 @@ class GoalProduct:
         per_goal = np.where(paying, self.rewards, 0.0)
         j = self._id(nxt)
         t = (j, self._arrays[j], float(per_goal.sum()), _readonly(per_goal), _readonly(sat),
-             self.done(nxt))
+             self.done(nxt), self.succ[j])
         self.succ[joint][mask] = t
         return t

@@ -2,9 +2,13 @@
 
 The same product as :class:`rl.wrapper.TemporalGoalWrapper` (same observations, rewards,
 termination and ``info`` arrays, see :mod:`rl.product` for the rules), computed for all
-sub-environments at once: each goal's DFA steps by a gather in its dense table,
-``Q[:, i] = table_i[Q[:, i], letter_i]``.  A vector of single-env wrappers in a
-``SyncVectorEnv`` and this wrapper over the equivalent batched env agree step for step.
+sub-environments at once.  Each sub-environment's automata are one *joint* state of the
+lazily explored :class:`~rl.product.GoalProduct`; a step is a handful of gathers in a joint
+transition table ``next[joint * columns + letter]`` and in per-transition / per-state arrays
+(rewards, automaton states, satisfaction, termination), whatever the number of goals.  The
+table is filled on demand from the product's memo, so only transitions that occur are ever
+computed.  A vector of single-env wrappers in a ``SyncVectorEnv`` and this wrapper over the
+equivalent batched env agree step for step.
 
 Requirements on the base vector environment: gymnasium's ``NEXT_STEP`` autoreset mode (a
 sub-environment that ended is reset by the next ``step`` call, which ignores its action and
@@ -15,7 +19,8 @@ wrapper uses it for the sub-environments that *its* automata ended.  Both
 The labeler is batched: ``labeler(obs, info)`` returns a boolean matrix
 ``[num_envs, len(labeler.atoms)]`` (``labeler.atoms`` names its columns), e.g.
 :class:`rl.labelers.IndexLabeler`; a labeler with an ``indices(info)`` method (one atom index
-per sub-environment, -1 for none) is read through a lookup table without the matrix.
+per sub-environment, -1 for none) is read without the matrix.  A matrix labeler may have up
+to 16 atoms (its letters index ``2**atoms`` table columns).
 
 ``info`` holds, as gymnasium vector infos, ``"automata"`` ``[num_envs, m]``,
 ``"goal_rewards"`` ``[num_envs, m]``, ``"satisfied"`` ``[num_envs, m]`` and
@@ -33,12 +38,13 @@ from gymnasium.vector.utils import batch_space
 
 from automata import DFA
 from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, resolve_goals
-from rl.product import REWARD_ON, TERMINATE_ON
+from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
 from rl.wrapper import LabelError
 
 __all__ = ["VectorTemporalGoalWrapper", "BatchLabeler"]
 
 _INFO_KEYS = ("automata", "goal_rewards", "satisfied", "base_reward")
+_MAX_MATRIX_ATOMS = 16  # a matrix labeler's letters index 2**atoms table columns
 
 
 class BatchLabeler(Protocol):
@@ -98,35 +104,98 @@ class VectorTemporalGoalWrapper(VectorWrapper):
         self.labeler = labeler
         self.labeler_atoms: tuple[str, ...] = tuple(atoms)
         self.strict_labels = bool(strict_labels)
-        m, n = len(self.goals), env.num_envs
-        dfas = self.dfas
-        self.nvec = np.array([d.num_states for d in dfas], dtype=np.int64)
-        self._tables = [cache.table(g.formula) for g in self.goals]
-        self._accepting = [np.isin(np.arange(d.num_states), list(d.accepting)) for d in dfas]
-        sinks = [np.isin(np.arange(d.num_states), list(d.sinks)) for d in dfas]
-        traps = [np.array([d.is_trap(q) for q in d.states]) for d in dfas]
-        self._decided = [a | s for a, s in zip(self._accepting, sinks, strict=True)]
-        self._sinks, self._traps = sinks, traps
-        self._initial = np.array([d.initial for d in dfas], dtype=np.int64)
-        self._rewards = np.array([g.reward for g in self.goals], dtype=np.float64)
-        # weight[j, i]: the bit of labeler atom j in goal i's letter mask (0 if not its atom)
-        weight = np.zeros((len(self.labeler_atoms), m), dtype=np.int64)
-        for i, d in enumerate(dfas):
-            for j, a in enumerate(self.labeler_atoms):
-                if a in d.atoms:
-                    weight[j, i] = 1 << d.atoms.index(a)
-        self._weight = weight
-        self._unknown = ~weight.any(axis=1)  # labeler atoms that no goal mentions
-        self._lut = np.vstack([weight, np.zeros((1, m), dtype=np.int64)])  # row -1: no atom
+        self.product = GoalProduct([g.dfa for g in self.goals], [g.reward for g in self.goals],
+                                   reward_on=reward_on, terminate_on=terminate_on,
+                                   tables=[cache.table(g.formula) for g in self.goals])
+        self.nvec = self.product.nvec
+        bits = self.product.bits
+        atom_bits = [bits.get(a, 0) for a in self.labeler_atoms]
+        self._unknown = np.array([b == 0 for b in atom_bits])  # atoms no goal mentions
         self._indices = getattr(labeler, "indices", None)
+        k = len(self.labeler_atoms)
+        if self._indices is not None:
+            # column j: the letter {atom j}; column k (index -1): the empty letter
+            self._col_masks = [*atom_bits, 0]
+            self._col_of_index = np.append(np.arange(k), k).astype(np.int64)
+        else:
+            if k > _MAX_MATRIX_ATOMS:
+                raise ValueError(f"expected a matrix labeler with at most {_MAX_MATRIX_ATOMS} "
+                                 f"atoms, actually: {k}")
+            # column c: the letter whose atoms are the set bits of c
+            self._col_masks = [sum(b for j, b in enumerate(atom_bits) if c >> j & 1)
+                               for c in range(1 << k)]
+            self._col_weight = (1 << np.arange(k)).astype(np.int64)
+        self._nc = len(self._col_masks)
+        n = env.num_envs
         self.single_observation_space = spaces.Dict(
             {"automata": spaces.MultiDiscrete(self.nvec.copy()),
              "obs": env.single_observation_space})
         self.observation_space = batch_space(self.single_observation_space, n)
-        self._q = np.tile(self._initial, (n, 1))
-        self._sat = np.zeros((n, m), dtype=bool)
+        self._alloc(8)
+        self._j = np.zeros(n, dtype=np.int64)  # joint state of each sub-environment
         self._done = np.zeros(n, dtype=bool)  # ended at the last step (either cause)
         self._base_done = np.zeros(n, dtype=bool)  # ended by the base env itself
+
+    # -- the joint transition table, filled on demand from the memoised product --------------
+    def _alloc(self, rows: int) -> None:
+        """(Re)allocate the per-joint-state and per-transition arrays for ``rows`` states."""
+        m, nc = len(self.goals), self._nc
+        old = getattr(self, "_rows", 0)
+        grow = {"_next": (np.full(rows * nc, -1, dtype=np.int64), nc),
+                "_paid": (np.zeros(rows * nc), nc),
+                "_per_goal": (np.zeros((rows * nc, m)), nc),
+                "_states_of": (np.zeros((rows, m), dtype=np.int64), 1),
+                "_sat_of": (np.zeros((rows, m), dtype=bool), 1),
+                "_done_of": (np.zeros(rows, dtype=bool), 1)}
+        for name, (arr, per_row) in grow.items():
+            if old:
+                arr[:old * per_row] = getattr(self, name)
+            setattr(self, name, arr)
+        self._rows = rows
+
+    def _fill(self, missing: np.ndarray) -> None:
+        """Compute the transitions ``joint * columns + column`` listed in ``missing``."""
+        for t in np.unique(missing).tolist():
+            joint, col = divmod(t, self._nc)
+            nxt, states, paid, per_goal, sat, done, _ = self.product.transition(
+                joint, self._col_masks[col])
+            if nxt >= self._rows:
+                self._alloc(2 * self._rows)
+            self._next[t], self._paid[t], self._per_goal[t] = nxt, paid, per_goal
+            self._states_of[nxt], self._sat_of[nxt], self._done_of[nxt] = states, sat, done
+
+    def _columns(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
+        """The letter of each sub-environment, as a column of the joint table."""
+        if self._indices is not None:
+            idx = self._indices(info)
+            if self.strict_labels and self._unknown[idx[idx >= 0]].any():
+                self._reject(self._unknown & np.isin(np.arange(len(self._unknown)), idx))
+            return self._col_of_index[idx]
+        labels = np.asarray(self.labeler(obs, info))
+        if labels.shape != (self.num_envs, len(self.labeler_atoms)) or labels.dtype != bool:
+            raise LabelError(f"expected the labeler to return a bool array of shape "
+                             f"({self.num_envs}, {len(self.labeler_atoms)}), actually: "
+                             f"{labels.dtype} array of shape {labels.shape}")
+        if self.strict_labels and labels[:, self._unknown].any():
+            self._reject(self._unknown & labels.any(axis=0))
+        return labels @ self._col_weight
+
+    def _reject(self, bad: np.ndarray) -> None:
+        atom = self.labeler_atoms[int(np.flatnonzero(bad)[0])]
+        raise LabelError(f"expected labels among the goals' atoms, actually: {atom!r} "
+                         f"(strict_labels=True)")
+
+    def _read(self, cols: np.ndarray, restart: np.ndarray | None) -> np.ndarray:
+        """Step every joint state on its column (restarted rows from the initial state);
+        the transition index of each sub-environment."""
+        joint = self._j if restart is None else np.where(restart, 0, self._j)
+        t = joint * self._nc + cols
+        nxt = self._next[t]
+        if nxt.min() < 0:
+            self._fill(t[nxt < 0])
+            nxt = self._next[t]
+        self._j = nxt
+        return t
 
     @property
     def dfas(self) -> tuple[DFA, ...]:
@@ -145,63 +214,16 @@ class VectorTemporalGoalWrapper(VectorWrapper):
 
     @property
     def automaton_states(self) -> np.ndarray:
-        """A copy of the current states, ``[num_envs, m]``."""
-        return self._q.copy()
+        """The current states, ``[num_envs, m]`` (a fresh array)."""
+        return self._states_of[self._j]
 
-    def _letters(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
-        """Per sub-environment and goal, the letter mask over the goal DFA's atoms."""
-        if self._indices is not None and not self.strict_labels:
-            return self._lut[self._indices(info)]
-        labels = np.asarray(self.labeler(obs, info))
-        if labels.shape != (self.num_envs, len(self.labeler_atoms)) or labels.dtype != bool:
-            raise LabelError(f"expected the labeler to return a bool array of shape "
-                             f"({self.num_envs}, {len(self.labeler_atoms)}), actually: "
-                             f"{labels.dtype} array of shape {labels.shape}")
-        if self.strict_labels and labels[:, self._unknown].any():
-            bad = [a for a, u, hit in zip(self.labeler_atoms, self._unknown,
-                                          labels.any(axis=0), strict=True) if u and hit]
-            raise LabelError(f"expected labels among the goals' atoms, actually: "
-                             f"{bad[0]!r} (strict_labels=True)")
-        return labels.astype(np.int64) @ self._weight
-
-    def _advance(self, letters: np.ndarray, restart: np.ndarray | None) -> np.ndarray:
-        """Step the automata on ``letters`` (restarting the ``restart`` rows first); the
-        per-goal rewards."""
-        q = self._q
-        if restart is not None:
-            q[restart] = self._initial
-        was = self._sat
-        sat = np.empty_like(was)
-        for i, table in enumerate(self._tables):
-            qi = table[q[:, i], letters[:, i]]
-            q[:, i] = qi
-            sat[:, i] = self._accepting[i][qi]
-        paying = sat & ~was if self.reward_on == "enter" else sat
-        self._sat = sat
-        return np.where(paying, self._rewards, 0.0)
-
-    def _ended(self) -> np.ndarray:
-        rule, q = self.terminate_on, self._q
-        if rule == "never":
-            return np.zeros(self.num_envs, dtype=bool)
-        if rule == "sink":
-            tests, combine = self._sinks, np.logical_or
-        elif rule == "trap":
-            tests, combine = self._traps, np.logical_and
-        else:
-            tests, combine = self._decided, np.logical_and
-        out = tests[0][q[:, 0]]
-        for i in range(1, len(tests)):
-            out = combine(out, tests[i][q[:, i]])
-        return out
-
-    def _info(self, info: dict[str, Any], per_goal: np.ndarray,
+    def _info(self, info: dict[str, Any], states: np.ndarray, per_goal: np.ndarray,
               base_reward: np.ndarray) -> dict[str, Any]:
         info = dict(info)
         mask = np.ones(self.num_envs, dtype=bool)
-        info["automata"] = self._q.copy()
+        info["automata"] = states
         info["goal_rewards"] = per_goal
-        info["satisfied"] = self._sat.copy()
+        info["satisfied"] = self._sat_of[self._j]
         info["base_reward"] = base_reward
         for k in _INFO_KEYS:
             info["_" + k] = mask
@@ -213,16 +235,15 @@ class VectorTemporalGoalWrapper(VectorWrapper):
         mask = None if options is None else options.get("reset_mask")
         obs, info = self.env.reset(seed=seed, options=options)
         rows = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, bool)
-        letters = self._letters(obs, info)
-        q_old, sat_old = self._q.copy(), self._sat.copy()
-        self._sat[rows] = False
-        self._advance(letters, rows)
-        self._q[~rows], self._sat[~rows] = q_old[~rows], sat_old[~rows]
+        old = self._j
+        self._read(self._columns(obs, info), rows)
+        self._j = np.where(rows, self._j, old)
         self._done[rows] = False
         self._base_done[rows] = False
+        states = self._states_of[self._j]
         zeros = np.zeros((self.num_envs, len(self.goals)))
-        return ({"automata": self._q.copy(), "obs": obs},
-                self._info(info, zeros, np.zeros(self.num_envs)))
+        return ({"automata": states, "obs": obs},
+                self._info(info, states, zeros, np.zeros(self.num_envs)))
 
     def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray,
                                           dict[str, Any]]:
@@ -230,10 +251,10 @@ class VectorTemporalGoalWrapper(VectorWrapper):
         restart = self._done
         extra = restart & ~self._base_done  # ended by the automata: the base must reset them
         obs, reward, terminated, truncated, info = self.env.step(actions)
-        letters = self._letters(obs, info)
+        cols = self._columns(obs, info)
         if extra.any():
             obs, reset_info = self.env.reset(options={"reset_mask": extra})
-            letters[extra] = self._letters(obs, reset_info)[extra]
+            cols[extra] = self._columns(obs, reset_info)[extra]
             info = dict(info)
             for k, v in reset_info.items():  # the reset rows show their reset info
                 if isinstance(v, np.ndarray) and v.shape[:1] == (self.num_envs,) and k in info:
@@ -241,18 +262,19 @@ class VectorTemporalGoalWrapper(VectorWrapper):
             reward = np.where(extra, 0.0, reward)
             terminated = terminated & ~extra
             truncated = truncated & ~extra
-        any_restart = restart.any()
-        if any_restart:
-            self._sat[restart] = False
-        per_goal = self._advance(letters, restart if any_restart else None)
-        ended = self._ended()
-        if any_restart:
+        any_restart = bool(restart.any())
+        t = self._read(cols, restart if any_restart else None)
+        per_goal = self._per_goal[t]
+        paid = self._paid[t]
+        ended = self._done_of[self._j]
+        if any_restart:  # a reset step pays nothing and ends nothing
             per_goal[restart] = 0.0
+            paid[restart] = 0.0
             ended &= ~restart
         self._base_done = terminated | truncated
         terminated = terminated | ended
         self._done = terminated | truncated
         base_reward = np.asarray(reward, dtype=np.float64)
-        total = base_reward + per_goal.sum(axis=1)
-        return ({"automata": self._q.copy(), "obs": obs}, total, terminated, truncated,
-                self._info(info, per_goal, base_reward))
+        states = self._states_of[self._j]
+        return ({"automata": states, "obs": obs}, base_reward + paid, terminated, truncated,
+                self._info(info, states, per_goal, base_reward))

@@ -81,6 +81,9 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
             :data:`rl.goals.DEFAULT_DFA_CACHE` when None.
         strict_labels: raise :class:`LabelError` on atoms that no goal mentions (default:
             ignore them).
+        goal_info: add the per-goal ``info`` keys at every step (default).  False skips
+            them (two array copies and four ``info`` entries per step) for loops that only
+            need the observation and the total reward; ``reset`` always adds them.
 
     Example:
         >>> from rl.envs import SapientinoCase, SapientinoLabeler
@@ -94,7 +97,8 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
     def __init__(self, env: gym.Env[Any, Any], goals: Goals,
                  labeler: Labeler | Callable[[Any, Mapping[str, Any]], Iterable[str]], *,
                  reward_on: str = "accepting", terminate_on: str = "sink_or_accept",
-                 dfa_cache: DFACache | None = None, strict_labels: bool = False) -> None:
+                 dfa_cache: DFACache | None = None, strict_labels: bool = False,
+                 goal_info: bool = True) -> None:
         """Compile the goals and build the product spaces (see the class docstring)."""
         super().__init__(env)
         if reward_on not in REWARD_ON:
@@ -116,6 +120,7 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
         self.reward_on = reward_on
         self.terminate_on = terminate_on
         self.strict_labels = bool(strict_labels)
+        self.goal_info = bool(goal_info)
         self.labeler = labeler
         reset = getattr(labeler, "reset", None)
         self._labeler_reset: Callable[[], object] | None = reset if callable(reset) else None
@@ -125,10 +130,10 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
         self._zeros = self.product.transition(0, 0)[3] * 0.0
         self._zeros.flags.writeable = False
         self._joint = 0
+        self._row = self.product.succ[0]
         # hot-path references (attribute lookups through gymnasium properties cost)
         self._env_step = env.step
         self._bits = self.product.bits
-        self._succ = self.product.succ
 
     # -- public views ---------------------------------------------------------------------
     @property
@@ -205,7 +210,7 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
             self._labeler_reset()
         obs, info = self.env.reset(seed=seed, options=options)
         t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
-        self._joint = t[0]
+        self._joint, self._row = t[0], t[6]
         states = t[1].copy()
         info["automata"] = states
         info["goal_rewards"] = self._zeros.copy()
@@ -218,30 +223,31 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
         """Step the base environment and the automata; see the module docstring."""
         obs, reward, terminated, truncated, info = self._env_step(action)
         labels = self.labeler(obs, info)
-        # inline label_mask: sets of known atoms take no call
+        # label_mask inlined: a set of known atoms costs no call
         if labels.__class__ is not set and labels.__class__ is not frozenset:
             labels = _labels_set(labels)
-        bits = self._bits
         mask = 0
-        for a in labels:
-            b = bits.get(a)
-            if b is None:
-                self._unknown(a, labels)
-            else:
-                mask |= b
-        t = self._succ[self._joint].get(mask)
+        if labels:
+            bits = self._bits
+            for a in labels:
+                b = bits.get(a)
+                if b is None:
+                    self._unknown(a, labels)
+                else:
+                    mask |= b
+        t = self._row.get(mask)
         if t is None:
             t = self.product.transition(self._joint, mask)
-        self._joint, states, paid, per_goal, satisfied, done = t
-        # fresh arrays at every call (users keep them; gymnasium's check_env checks it)
+        self._joint, states, paid, per_goal, satisfied, done, self._row = t
+        # fresh arrays at every call (callers keep them; gymnasium's check_env checks it)
         states = states.copy()
-        info["automata"] = states
-        info["goal_rewards"] = per_goal.copy()
-        info["satisfied"] = satisfied.copy()
-        info["base_reward"] = reward
+        if self.goal_info:
+            info["automata"] = states
+            info["goal_rewards"] = per_goal.copy()
+            info["satisfied"] = satisfied.copy()
+            info["base_reward"] = reward
         return ({"automata": states, "obs": obs}, reward + paid, terminated or done,
                 truncated, info)
-
 
 def one_hot_automata(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.ndarray:
     """Concatenated one-hot codes of automaton states, for a network input.

@@ -80,6 +80,19 @@ def test_a_long_random_run_with_both_autoresets() -> None:
     assert ended > 20 and truncated > 20  # both kinds of episode end happened
 
 
+def test_the_joint_table_grows() -> None:
+    goals = [(RG, 1.0), ("G(red -> X F green)", 1.0), ("F green", 1.0),
+             ("!F(green & X green)", -1.0), ("<true*; red; green>tt", 0.5)]
+    sync, vec = pair(8, goals, 30, reward_on="enter", terminate_on="never")
+    sync.reset(seed=0)
+    vec.reset(seed=0)
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        a = rng.integers(5, size=8)
+        assert_same(sync.step(a), vec.step(a))
+    assert vec.product.num_explored > 8  # beyond the first allocation
+
+
 def test_partial_reset_and_views() -> None:
     batch = SapientinoVectorEnv(3, DENSE)
     vec = VectorTemporalGoalWrapper(batch, [(RG, 1.0), ("F green", 1.0)],

@@ -141,6 +141,19 @@ def test_terminate_on_rules() -> None:
     assert terms == [True]
 
 
+def test_goal_info_false_keeps_observation_and_reward() -> None:
+    full, lean = make(), make(goal_info=False)
+    for env in (full, lean):
+        _, info = env.reset(seed=0)
+        assert "goal_rewards" in info  # reset always reports
+    for a in SOLVE:
+        of, rf, tf, _, inf = full.step(a)
+        ol, rl_, tl, _, inl = lean.step(a)
+        assert of["automata"].tolist() == ol["automata"].tolist() and (rf, tf) == (rl_, tl)
+        assert "goal_rewards" in inf and "goal_rewards" not in inl and "satisfied" not in inl
+    assert tl and rl_ == 1.0
+
+
 def test_reward_on_accepting_vs_enter() -> None:
     goals = [("F red", 1.0), ("G !green", 0.25)]
     for mode, expect in [("accepting", [0.25] * 6 + [1.25, 1.25]),
