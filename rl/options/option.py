@@ -74,7 +74,7 @@ class OptionBase(ABC):
         return f"{type(self).__name__}({self.name!r})"
 
 
-def _as_function(value: object, what: str, kind: type) -> Callable[[int], object]:
+def _as_function(value: object, what: str) -> Callable[[int], object]:
     if callable(value):
         return value  # type: ignore[return-value]
     array = np.asarray(value)
@@ -128,9 +128,9 @@ class Option(OptionBase):
                     f"expected a termination vector with entries in [0, 1], actually: {beta}"
                 )
             termination = beta
-        self._initiation = _as_function(initiation, "initiation", bool)
-        self._policy = _as_function(policy, "policy", np.ndarray)
-        self._termination = _as_function(termination, "termination", float)
+        self._initiation = _as_function(initiation, "initiation")
+        self._policy = _as_function(policy, "policy")
+        self._termination = _as_function(termination, "termination")
         self.name = name
 
     def initiates(self, state: int) -> bool:
