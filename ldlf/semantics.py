@@ -22,7 +22,7 @@ matrix.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -32,8 +32,9 @@ from ldlf.traversal import fold
 
 __all__ = ["evaluate", "holds_at", "Trace"]
 
-#: A finite trace: a sequence of letters, each the collection of the atoms true there.
-Trace = Iterable[Iterable[str]]
+#: A finite trace: a sequence of letters, each the collection of the atoms true there (or a
+#: mapping ``{atom: truth value}``).
+Trace = Iterable[Iterable[str] | Mapping[str, object]]
 
 _Vec = np.ndarray  # shape (n+1,) for formulas, (n,) for letter formulas
 _Mat = np.ndarray  # shape (n+1, n+1) for regular expressions
@@ -50,7 +51,10 @@ def _letters(trace: Trace) -> list[frozenset[str]]:
             raise TypeError(f"expected letter {k} as a set of atom names, actually: "
                             f"{type(letter).__name__} {letter!r} (write {{{letter!r}}})")
         try:
-            out.append(frozenset(letter))
+            if isinstance(letter, Mapping):  # an assignment {atom: truth value}
+                out.append(frozenset(k for k, v in letter.items() if v))
+            else:
+                out.append(frozenset(letter))
         except TypeError:
             raise TypeError(f"expected letter {k} as a set of atom names, actually: "
                             f"{type(letter).__name__} {letter!r}") from None
@@ -226,7 +230,8 @@ def holds_at(formula: F.Formula | str, trace: Trace) -> list[bool]:
 
     Args:
         formula: a formula node, or formula text (parsed with :func:`ldlf.parse`).
-        trace: the letters, each an iterable (e.g. a set) of the names of the true atoms.
+        trace: the letters, each an iterable (e.g. a set) of the names of the true atoms,
+            or a mapping from atom names to truth values.
 
     Returns:
         ``n + 1`` booleans.
@@ -252,8 +257,8 @@ def evaluate(formula: F.Formula | str, trace: Trace) -> bool:
 
     Args:
         formula: a formula node, or formula text (parsed with :func:`ldlf.parse`).
-        trace: the letters, each an iterable (e.g. a set) of the names of the true atoms;
-            it may be empty.
+        trace: the letters, each an iterable (e.g. a set) of the names of the true atoms,
+            or a mapping from atom names to truth values; the trace may be empty.
 
     Returns:
         ``True`` iff the trace is a model of the formula.

@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from strategies import formulas, regexes, traces
 
 from ldlf import evaluate, parse
+from ldlf import formula as F
 from ldlf.formula import FACTORY
 from ldlf.semantics import holds_at
 
@@ -134,7 +135,9 @@ def test_accepts_text_and_any_iterables() -> None:
     assert evaluate("F b", (frozenset(x) for x in [A, B]))  # generator of frozensets
     assert evaluate("a & b", [["a", "b"]])  # a letter may be any iterable of names
     assert evaluate("G !c", [{"d", "e"}, {"zz"}])  # unknown atoms are just other atoms
-    assert evaluate("a", [{"a": 1}])  # a mapping iterates over its keys
+    # a mapping is an assignment: the atoms mapped to a true value are true
+    assert evaluate("a & !b", [{"a": True, "b": False}])
+    assert evaluate("X c", [{}, {"c": 1, "d": 0}])
 
 
 @pytest.mark.parametrize("trace", ["ab", ["a"], [{"a"}, "b"], [{"a"}, 3]])
@@ -223,3 +226,111 @@ def test_ltlf_against_the_design_translation_by_hand(phi, t) -> None:  # type: i
     psi = f.not_(phi)
     loop = f.rstar(f.rseq(f.rtest(phi), true_step))
     _same(f.until(phi, psi), f.diamond(loop, f.and_(psi, not_end)), t)
+
+
+# --- a second, independent evaluator: textbook recursion, one position at a time ------------
+# Plain Python over small formulas (recursion is fine here: the generated formulas are
+# shallow); it shares no code with ldlf.semantics, which works on whole vectors and matrices.
+def _letter_sat(p: F.Prop, letter: frozenset[str]) -> bool:
+    match p:
+        case F.PAtom():
+            return p.name in letter
+        case F.PTrue():
+            return True
+        case F.PFalse():
+            return False
+        case F.PNot():
+            return not _letter_sat(p.arg, letter)
+        case F.PAnd():
+            return all(_letter_sat(q, letter) for q in p.args)
+        case F.POr():
+            return any(_letter_sat(q, letter) for q in p.args)
+    raise AssertionError(p)
+
+
+def _reach(r: F.Regex, t: list[frozenset[str]], i: int) -> set[int]:
+    match r:
+        case F.RProp():
+            return {i + 1} if i < len(t) and _letter_sat(r.prop, t[i]) else set()
+        case F.RTest():
+            return {i} if _sat(r.arg, t, i) else set()
+        case F.RSeq():
+            now = {i}
+            for part in r.args:
+                now = {k for j in now for k in _reach(part, t, j)}
+            return now
+        case F.RUnion():
+            return set().union(*(_reach(part, t, i) for part in r.args))
+        case F.RStar():
+            seen, todo = {i}, [i]
+            while todo:
+                for k in _reach(r.arg, t, todo.pop()):
+                    if k not in seen:
+                        seen.add(k)
+                        todo.append(k)
+            return seen
+    raise AssertionError(r)
+
+
+def _sat(f: F.Formula, t: list[frozenset[str]], i: int) -> bool:  # noqa: C901, PLR0911
+    n = len(t)
+    match f:
+        case F.Atom():
+            return i < n and f.name in t[i]
+        case F.PropTrue():
+            return i < n
+        case F.PropFalse() | F.FF():
+            return False
+        case F.TT():
+            return True
+        case F.End():
+            return i == n
+        case F.Last():
+            return i == n - 1
+        case F.Not():
+            return not _sat(f.arg, t, i)
+        case F.And():
+            return all(_sat(g, t, i) for g in f.args)
+        case F.Or():
+            return any(_sat(g, t, i) for g in f.args)
+        case F.Implies():
+            return not _sat(f.left, t, i) or _sat(f.right, t, i)
+        case F.Equiv():
+            return _sat(f.left, t, i) == _sat(f.right, t, i)
+        case F.Next():
+            return i + 1 < n and _sat(f.arg, t, i + 1)
+        case F.WeakNext():
+            return i + 1 >= n or _sat(f.arg, t, i + 1)
+        case F.Eventually():
+            return any(_sat(f.arg, t, j) for j in range(i, n))
+        case F.Always():
+            return all(_sat(f.arg, t, j) for j in range(i, n))
+        case F.Until():
+            return any(_sat(f.right, t, j) and all(_sat(f.left, t, k) for k in range(i, j))
+                       for j in range(i, n))
+        case F.Release():
+            return all(_sat(f.right, t, j) or any(_sat(f.left, t, k) for k in range(i, j))
+                       for j in range(i, n))
+        case F.WeakUntil():
+            return _sat(FACTORY.until(f.left, f.right), t, i) or _sat(FACTORY.always(f.left), t, i)
+        case F.StrongRelease():
+            return _sat(FACTORY.until(f.right, FACTORY.and_(f.left, f.right)), t, i)
+        case F.Diamond():
+            return any(_sat(f.arg, t, j) for j in _reach(f.regex, t, i))
+        case F.Box():
+            return all(_sat(f.arg, t, j) for j in _reach(f.regex, t, i))
+    raise AssertionError(f)
+
+
+
+
+@settings(max_examples=200)
+@given(formulas("mixed", AB2, max_leaves=7), traces(AB2))
+def test_against_an_independent_textbook_evaluator(f, t) -> None:  # type: ignore[no-untyped-def]
+    assert holds_at(f, t) == [_sat(f, t, i) for i in range(len(t) + 1)], (str(f), t)
+
+
+@pytest.mark.parametrize("case", TRUTH_TABLE + LDLF_CASES, ids=_trace_id)
+def test_tables_against_the_textbook_evaluator(case: tuple[str, list[set[str]], bool]) -> None:
+    text, trace, expected = case
+    assert _sat(parse(text), [frozenset(x) for x in trace], 0) is expected
