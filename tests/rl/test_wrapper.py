@@ -394,3 +394,11 @@ def test_numbering_is_stable_across_processes() -> None:
     assert outs[0] == outs[1]
     assert outs[0]["states"] == states and outs[0]["space"] == str(here.observation_space)
     assert len({tuple(s) for s in states}) >= 3  # the probe visits several joint states
+
+
+def test_example_script_runs() -> None:
+    script = ROOT / "examples/sapientino/wrapped_episode.py"
+    res = subprocess.run([sys.executable, str(script), "--episodes", "3"], capture_output=True,
+                         text=True, timeout=120, check=True)
+    assert "terminated=True after 16 steps, return 2.00" in res.stdout
+    assert "3 random episodes" in res.stdout
