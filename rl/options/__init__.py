@@ -5,13 +5,26 @@ Modules:
     execution: call-and-return execution with an option stack.
     mdp: tabular MDPs and exact planning.
     models: exact option models and SMDP value iteration.
+    evaluation, interruption: exact evaluation of policies over options, Theorem 2.
+    smdp_q, intra_option, model_learning, subgoal: learning with and about options.
+    option_critic, option_critic_exact, actor_critic: tabular option-critic, its gradient
+        theorems computed exactly, and the primitive actor-critic baseline.
+    option_critic_torch: neural option-critic (import it explicitly; it loads torch).
     grid, four_rooms, tabular_env, hallway: the four-rooms gridworld and hallway options.
 """
 
+from rl.options.actor_critic import ActorCritic
+from rl.options.evaluation import (
+    evaluate_call_and_return,
+    evaluate_pair_chain,
+    evaluate_with_models,
+)
 from rl.options.execution import Execution, Transition, env_stepper, execute_option
 from rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
 from rl.options.grid import GridLayout, parse_grid_map
 from rl.options.hallway import hallway_options, shortest_path_policy
+from rl.options.interruption import evaluate_interruption
+from rl.options.intra_option import IntraOptionQLearning
 from rl.options.mdp import (
     TabularMDP,
     evaluate_policy,
@@ -20,6 +33,7 @@ from rl.options.mdp import (
     sweeps_to_tolerance,
     value_iteration,
 )
+from rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
 from rl.options.models import (
     OptionModels,
     exact_option_model,
@@ -36,10 +50,35 @@ from rl.options.option import (
     primitive_option,
     primitive_options,
 )
+from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic
+from rl.options.option_critic_exact import (
+    exact_option_critic,
+    intra_option_policy_gradient,
+    termination_gradient,
+)
+from rl.options.smdp_q import SMDPQLearning
+from rl.options.subgoal import SubgoalOptionLearner, exact_subgoal_values, subgoal_policy_values
 from rl.options.tabular_env import TabularEnv
 
 __all__ = [
+    "ActorCritic",
     "Execution",
+    "IntraOptionModelLearner",
+    "IntraOptionQLearning",
+    "OptionCriticConfig",
+    "SMDPModelLearner",
+    "SMDPQLearning",
+    "SubgoalOptionLearner",
+    "TabularOptionCritic",
+    "evaluate_call_and_return",
+    "evaluate_interruption",
+    "evaluate_pair_chain",
+    "evaluate_with_models",
+    "exact_option_critic",
+    "exact_subgoal_values",
+    "intra_option_policy_gradient",
+    "subgoal_policy_values",
+    "termination_gradient",
     "FOUR_ROOMS_MAP",
     "FourRoomsEnv",
     "GridLayout",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -158,3 +160,15 @@ def test_slippery_hallway_options_mostly_reach_target() -> None:
         target = env.layout.room_hallways(room)[k % 2]
         success = models.transition[k, list(room), target]
         assert success.mean() > 0.8
+
+
+def test_import_registers_nothing_and_does_not_load_torch() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, gymnasium as gym, rl.options\n"
+        "assert 'ldlf/FourRooms-v0' not in gym.registry\n"
+        "assert 'torch' not in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=str(Path(__file__).parents[3]))
