@@ -21,7 +21,7 @@ from pathlib import Path
 
 from ldlf.errors import ParseError, SourceError, SpecError
 from ldlf.formula import Formula
-from ldlf.reader import parse_entry
+from ldlf.reader import parse
 
 __all__ = ["RewardSpec", "load_spec", "parse_spec", "check_spec", "scan_spec", "read_spec_text",
            "DEFAULT_REWARD"]
@@ -30,6 +30,10 @@ __all__ = ["RewardSpec", "load_spec", "parse_spec", "check_spec", "scan_spec", "
 DEFAULT_REWARD = 1.0
 # the same number syntax as the grammar's REWARD terminal (no nan, inf, or '1_000')
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\Z")
+# a name is an identifier and ':' at the start of the line (':' occurs nowhere in formulas);
+# it is taken here rather than by the grammar's lexer, so that every identifier -- keywords
+# such as ``end`` or ``last`` included -- can name a goal
+_LABEL = re.compile(r"[ \t]*([A-Za-z_][A-Za-z0-9_\-]*)[ \t]*:")
 
 
 @dataclass(frozen=True)
@@ -111,6 +115,22 @@ def _reward(line: str, lineno: int, at: int, stop: int,
     return value
 
 
+def _formula(line: str, label: re.Match[str] | None, at: int, lineno: int,
+             filename: str | None) -> Formula | ParseError:
+    """The formula of a line: between the name (if any) and the ``@`` (if any)."""
+    # blanking the name out keeps the columns of the parser's errors those of the line
+    body = line if label is None else " " * label.end() + line[label.end():]
+    try:
+        return parse(body[:at] if at >= 0 else body)
+    except ParseError as e:
+        message = e.message
+        if at >= 0 and e.column == at + 1 and message.endswith(", found end of input"):
+            # the formula stops at the '@': say so rather than "end of input"
+            message = message.removesuffix("end of input") + "'@'"
+        return ParseError(message, line=lineno + e.line - 1, column=e.column,
+                          source_line=line, filename=filename)
+
+
 def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[SourceError]]:
     specs: list[RewardSpec] = []
     errors: list[SourceError] = []
@@ -125,28 +145,25 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
         reward: float | SpecError = DEFAULT_REWARD
         if at >= 0:
             reward = _reward(line, lineno, at, stop, filename)
-        try:
-            # the reward is checked above; the parser still sees the '@' (so that an
-            # unfinished formula is reported as "found '@'") but a placeholder number
-            entry = parse_entry(line[:at + 1] + " 0" if at >= 0 else line)
-        except ParseError as e:
-            errors.append(ParseError(e.message, line=lineno + e.line - 1, column=e.column,
-                                     source_line=line, filename=filename))
-            entry = None
+        label = _LABEL.match(line)
+        formula = _formula(line, label, at, lineno, filename)
+        if isinstance(formula, ParseError):
+            errors.append(formula)
         if isinstance(reward, SpecError):
             errors.append(reward)
-        if entry is None:
+        if isinstance(formula, ParseError):
             continue
-        name = entry.name if entry.name is not None else f"line{lineno}"
+        name = label.group(1) if label is not None else f"line{lineno}"
         if name in first_line:
-            column = len(line) - len(line.lstrip()) + 1
+            column = label.start(1) + 1 if label is not None else len(line) - len(
+                line.lstrip()) + 1
             errors.append(SpecError(f"expected a unique name, found {name!r} again (first "
                                     f"defined on line {first_line[name]})", line=lineno,
                                     column=column, source_line=line, filename=filename))
             continue
         first_line[name] = lineno
         if not isinstance(reward, SpecError):
-            specs.append(RewardSpec(name, entry.formula, reward, lineno))
+            specs.append(RewardSpec(name, formula, reward, lineno))
     errors.sort(key=lambda e: (e.line, e.column))
     return specs, errors
 

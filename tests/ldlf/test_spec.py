@@ -216,3 +216,21 @@ PATTERN_CASES = [
 def test_patterns_mean_their_names(name: str, trace: list[set[str]], expected: bool) -> None:
     specs = {s.name: s for s in load_spec(EXAMPLES / "patterns.ltlf")}
     assert evaluate(specs[name].formula, trace) is expected
+
+
+@pytest.mark.parametrize(("line", "name", "formula"), [
+    ("end: F goal", "end", "F goal"), ("last : G a", "last", "G a"), ("tt: X a", "tt", "X a"),
+    ("F: G a", "F", "G a"), ("  Goal-2:a", "Goal-2", "a"), ("X:X x", "X", "X x"),
+])
+def test_any_identifier_names_a_goal(line: str, name: str, formula: str) -> None:
+    (spec,) = parse_spec(line)
+    assert (spec.name, spec.formula) == (name, parse(formula))
+
+
+@pytest.mark.parametrize(("line", "column"), [
+    ("a : b : c", 7), ("a::b", 3), (":a", 1), ("x:", 3), ("<a>tt: x", 6),
+])
+def test_malformed_names(line: str, column: int) -> None:
+    (err,) = check_spec(line)
+    assert isinstance(err, ParseError) and (err.line, err.column) == (1, column)
+    assert err.message.startswith("expected a formula") or "found character ':'" in err.message
