@@ -108,7 +108,9 @@ def execute_option(
                     f"expected a state in the initiation set of {choice!r}, actually: {state}"
                 )
             if len(stack) >= max_depth:
-                raise ValueError(f"expected nesting depth below {max_depth}, actually: deeper")
+                raise ValueError(
+                    f"expected nesting depth below {max_depth}, actually: {len(stack) + 1}"
+                )
             stack.append(choice.activate(state))
             deepest = max(deepest, len(stack))
             continue

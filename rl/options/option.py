@@ -119,7 +119,10 @@ class Option(OptionBase):
             if pi.ndim != 2:
                 raise ValueError(f"expected a policy array of shape (S, A), actually: {pi.shape}")
             if np.any(pi < 0) or not np.allclose(pi.sum(axis=1), 1.0):
-                raise ValueError("expected policy rows that are probability vectors, actually: not")
+                raise ValueError(
+                    "expected policy rows that are probability vectors, actually: row sums "
+                    f"{pi.sum(axis=1).round(6).tolist()[:8]}, minimum {pi.min():.3g}"
+                )
             policy = pi
         if not callable(termination):
             beta = np.asarray(termination, dtype=float)
@@ -157,7 +160,10 @@ class Option(OptionBase):
         """``pi`` as an ``[S, A]`` array (validated)."""
         pi = np.array([self.action_probabilities(s) for s in range(n_states)], dtype=float)
         if np.any(pi < 0) or not np.allclose(pi.sum(axis=1), 1.0):
-            raise ValueError(f"expected option {self.name!r} to give distributions, actually: not")
+            raise ValueError(
+                f"expected option {self.name!r} to give distributions over actions, actually: "
+                f"row sums {pi.sum(axis=1).round(6).tolist()[:8]}, minimum {pi.min():.3g}"
+            )
         return pi
 
     def termination_vector(self, n_states: int) -> np.ndarray:

@@ -34,7 +34,10 @@ def _check_subgoals(
             f"{beta.shape}, {g.shape}, {dom.shape}"
         )
     if np.any((beta < 0) | (beta > 1)):
-        raise ValueError("expected termination probabilities in [0, 1], actually: outside")
+        raise ValueError(
+            "expected termination probabilities in [0, 1], actually: range "
+            f"[{beta.min():.3g}, {beta.max():.3g}]"
+        )
     return beta, g, dom
 
 
