@@ -35,7 +35,9 @@ def atom_text(name: str) -> str:
     """An atom name as written in the syntax: bare when possible, else quoted."""
     if _IDENT.match(name) and name not in KEYWORDS:
         return name
-    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    escaped = (name.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+               .replace("\r", "\\r").replace("\t", "\\t"))
+    return f'"{escaped}"'
 
 
 def _wrap(t: Text, need: int) -> str:

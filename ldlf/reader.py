@@ -40,6 +40,9 @@ _FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE"
                             "LPAR"})
 
 
+_ESCAPES = {"n": "\n", "r": "\r", "t": "\t"}
+
+
 class _Val(NamedTuple):
     """A parsed sub-expression and where it starts (for errors about it)."""
 
@@ -116,10 +119,12 @@ class _Builder(Transformer):  # type: ignore[type-arg]
         raw = str(c[0])[1:-1]
         out: list[str] = []
         i = 0
-        while i < len(raw):  # a backslash takes the next character literally
-            if raw[i] == "\\" and i + 1 < len(raw):
+        while i < len(raw):  # \n \r \t are control characters; \x is x otherwise
+            ch = raw[i]
+            if ch == "\\" and i + 1 < len(raw):
                 i += 1
-            out.append(raw[i])
+                ch = _ESCAPES.get(raw[i], raw[i])
+            out.append(ch)
             i += 1
         if not out:
             raise self._error(c[0], "expected a non-empty quoted atom name")

@@ -69,8 +69,6 @@ def test_repr_names_the_class() -> None:
     assert repr(parse("a U b")) == "Until('a U b')"
 
 
-@pytest.mark.xfail(strict=True, reason="lead's printer/factory: an atom name with a newline "
-                                        "prints as a quoted string the grammar cannot read")
 @pytest.mark.parametrize("name", ["a\nb", "\n"])
 def test_names_with_line_breaks_round_trip_or_are_refused(name: str) -> None:
     try:
