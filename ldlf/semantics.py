@@ -131,7 +131,7 @@ class _Evaluator:
         return np.array([name in letter for letter in self.letters], dtype=bool)
 
     # -- one case per node type --------------------------------------------------------------
-    def __call__(self, node: F.Node, kids: Sequence[Any]) -> Any:  # noqa: C901, PLR0911, PLR0912
+    def __call__(self, node: F.Node, kids: Sequence[Any]) -> Any:
         match node:
             # logical level: vectors over positions 0..n
             case F.Atom():  # p = <p>tt: there is a letter and p is in it

@@ -272,7 +272,7 @@ def _reach(r: F.Regex, t: list[frozenset[str]], i: int) -> set[int]:
     raise AssertionError(r)
 
 
-def _sat(f: F.Formula, t: list[frozenset[str]], i: int) -> bool:  # noqa: C901, PLR0911
+def _sat(f: F.Formula, t: list[frozenset[str]], i: int) -> bool:
     n = len(t)
     match f:
         case F.Atom():
