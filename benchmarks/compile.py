@@ -585,6 +585,10 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
               "killed.  LTLf2DFA's working file "
               "`automa.mona` is redirected from its package folder to the worker's "
               "temporary directory (its module constant `PACKAGE_DIR`).",
+              "- Empty trace: the tools do not agree on it (e.g. LTLf2DFA accepts ε for "
+              "`true`, giving 1 state where ldlf and FLLOAT have 2; FLLOAT rejects ε for `!a`, "
+              "ldlf and LTLf2DFA accept it), so a one-state difference can come from that "
+              "convention alone; the initial state's acceptance is not compared.",
               "- Translation: `benchmarks/peers.py` reads our syntax and prints each peer's "
               "(fully parenthesised; FLLOAT LDLf tests `?φ` before the formula). LTLf2DFA "
               "has no LDLf: `–`.", ""]
