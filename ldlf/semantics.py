@@ -52,7 +52,7 @@ def _letters(trace: Trace) -> list[frozenset[str]]:
                             f"{type(letter).__name__} {letter!r} (write {{{letter!r}}})")
         try:
             if isinstance(letter, Mapping):  # an assignment {atom: truth value}
-                out.append(frozenset(k for k, v in letter.items() if v))
+                out.append(frozenset(name for name, value in letter.items() if value))
             else:
                 out.append(frozenset(letter))
         except TypeError:
