@@ -106,3 +106,12 @@ def test_pickling_letters_and_regexes() -> None:
     for node in [M.patom("a"), M.pnot(M.patom("b")), M.rstar(M.rprop(M.ptrue())),
                  M.rseq(M.rtest(a), M.rprop(M.patom("b")))]:
         assert pickle.loads(pickle.dumps(node)) is node
+
+
+def test_atoms() -> None:
+    from ldlf import atoms
+
+    assert atoms(parse("G(req -> F grant) & <a; (b & X c)?>tt")) == {"req", "grant", "a", "b",
+                                                                     "c"}
+    assert atoms(parse("tt & <true*>end")) == frozenset()
+    assert atoms(parse('"red cell" U done')) == {"red cell", "done"}
