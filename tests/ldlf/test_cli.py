@@ -12,7 +12,6 @@ import pytest
 
 from ldlf.cli import main
 
-ROOT = Path(__file__).resolve().parents[2]
 LOCATED = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): (?P<msg>expected .+)$")
 
 
@@ -110,18 +109,19 @@ def test_help_is_0(capsys: pytest.CaptureFixture[str]) -> None:
     assert "FILE" in capsys.readouterr().out
 
 
-def test_examples_check(capsys: pytest.CaptureFixture[str]) -> None:
-    files = sorted(str(p) for p in (ROOT / "examples").glob("*.ltlf"))
+def test_examples_check(examples_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    files = sorted(str(p) for p in examples_dir.glob("*.ltlf"))
     assert main(["check", *files]) == 0
     assert capsys.readouterr().out.count("OK\n") == len(files)
 
 
-def test_python_dash_m(good: Path, bad: Path) -> None:
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+def test_python_dash_m(good: Path, bad: Path, repo_root: Path) -> None:
+    env = {**os.environ,
+           "PYTHONPATH": str(repo_root) + os.pathsep + os.environ.get("PYTHONPATH", "")}
 
     def run(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run([sys.executable, "-m", "ldlf", *args], capture_output=True,
-                              text=True, cwd=ROOT, env=env, timeout=60)
+                              text=True, cwd=repo_root, env=env, timeout=60)
 
     ok = run("check", str(good))
     assert (ok.returncode, ok.stdout) == (0, f"{good}: 2 formulas OK\n")
