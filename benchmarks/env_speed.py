@@ -12,9 +12,13 @@ time of the raw step it wraps, measured in the same run.
 The single wrapped environment uses ``terminate_on="never"`` so that the loop measures steps
 only (a random policy soon drives the order goal into its sink, where it stays: a memoised
 transition like any other); the vector rows use the default termination and reset finished
-episodes automatically.  Actions are uniform random from a seeded generator, drawn before the
-clock starts.  Every row is timed in ``--rounds`` interleaved rounds and the best round is
-reported, so that a raw row and its wrapped row see the same machine load.
+episodes automatically (the raw rows never end an episode, so the wrapped rows also pay for
+those resets; the batched wrapper is timed with ``terminate_on="never"`` too).  Actions are
+uniform random from a seeded generator, drawn before the clock starts.  The clock is the
+process's CPU time (``time.process_time``: the machine may be shared; on an idle machine it
+equals wall time for these single-process loops), and every row is timed in ``--rounds``
+interleaved rounds, best round reported, so that a raw row and its wrapped row see the same
+machine load.
 
 Usage::
 
@@ -66,10 +70,10 @@ def _wrapped(map_file: Path, **kw: object) -> TemporalGoalWrapper:
     return TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler(), **kw)
 
 
-def _vector_wrapped(n: int, map_file: Path) -> VectorTemporalGoalWrapper:
+def _vector_wrapped(n: int, map_file: Path, **kw: str) -> VectorTemporalGoalWrapper:
     base = SapientinoVectorEnv(n, map_file)
     return VectorTemporalGoalWrapper(base, [(order_formula(base.colors), 1.0)],
-                                     IndexLabeler("beep_color_index", base.map_colors))
+                                     IndexLabeler("beep_color_index", base.map_colors), **kw)
 
 
 def main() -> None:
@@ -89,6 +93,14 @@ def main() -> None:
         acts = rng.integers(env.action_space.n, size=20_000)
         rows.append((f"SapientinoCase ({dynamics}), raw", 1, env.step, acts, None))
     acts = rows[0][3]
+    plain, labeler = SapientinoCase(args.map), SapientinoLabeler()
+    plain.reset(seed=0)
+
+    def labelled(a: np.ndarray) -> object:
+        obs, _, _, _, info = plain.step(a)
+        return labeler(obs, info)
+
+    rows.append(("raw (discrete) + SapientinoLabeler call, no wrapper", 1, labelled, acts, 0))
     for label, kw in (("", {}), (", goal_info=False", {"goal_info": False})):
         wrapped = _wrapped(args.map, terminate_on="never", **kw)
         wrapped.reset(seed=0)
@@ -97,7 +109,7 @@ def main() -> None:
     raw_sync = 0
     for name, make in (("raw SapientinoCase", partial(SapientinoCase, args.map)),
                        ("TemporalGoalWrapper", partial(_wrapped, args.map)),
-                       ("TemporalGoalWrapper, goal_info=False",
+                       ("TemporalGoalWrapper(goal_info=False)",
                         partial(_wrapped, args.map, goal_info=False))):
         sync = SyncVectorEnv([make] * 64)
         sync.reset(seed=0)
@@ -113,10 +125,12 @@ def main() -> None:
         rows.append((f"SapientinoVectorEnv ({dynamics}), batched NumPy", 1024, batch.step, acts,
                      None))
         if dynamics == "discrete":
-            vec = _vector_wrapped(1024, args.map)
-            vec.reset(seed=0)
-            rows.append(("VectorTemporalGoalWrapper (discrete), batched", 1024, vec.step, acts,
-                         len(rows) - 1))
+            raw_batch = len(rows) - 1
+            for label, kw in (("", {}), (", terminate_on=never", {"terminate_on": "never"})):
+                vec = _vector_wrapped(1024, args.map, **kw)
+                vec.reset(seed=0)
+                rows.append((f"VectorTemporalGoalWrapper (discrete){label}", 1024, vec.step,
+                             acts, raw_batch))
     best = [0.0] * len(rows)
     for _ in range(max(1, args.rounds)):
         for i, (_, n, step, acts, _) in enumerate(rows):
@@ -124,11 +138,11 @@ def main() -> None:
     for e in envs:
         e.close()  # type: ignore[attr-defined]
     print(f"map: {args.map.relative_to(ROOT) if args.map.is_relative_to(ROOT) else args.map}")
-    print(f"| {'environment':<52} | {'envs':>5} | {'env steps/s':>12} | {'x raw':>6} |")
-    print(f"| {'-' * 52} | {'-' * 5}:| {'-' * 12}:| {'-' * 6}:|")
+    print(f"| {'environment':<56} | {'envs':>5} | {'env steps/s':>12} | {'x raw':>6} |")
+    print(f"| {'-' * 56} | {'-' * 5}:| {'-' * 12}:| {'-' * 6}:|")
     for (name, n, _, _, raw), rate in zip(rows, best, strict=True):
         ratio = "" if raw is None else f"{best[raw] / rate:.2f}"
-        print(f"| {name:<52} | {n:>5} | {rate:>12,.0f} | {ratio:>6} |")
+        print(f"| {name:<56} | {n:>5} | {rate:>12,.0f} | {ratio:>6} |")
 
 
 if __name__ == "__main__":
