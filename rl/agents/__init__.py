@@ -1,0 +1,38 @@
+"""Agents over the product MDP: multi-head actor-critic networks and synchronous A2C.
+
+The seed paper's two architectures (one expert network per automaton state, or shared
+layers with one output head per automaton state) and a flat baseline, trained by A2C on a
+vector of :class:`~rl.wrapper.TemporalGoalWrapper` environments.
+
+Example:
+    >>> from rl.agents import make_network
+    >>> make_network("separate", obs_dim=4, num_actions=5, nvec=[4], seed=0).num_heads
+    4
+"""
+
+from rl.agents.a2c import (
+    A2C,
+    A2CConfig,
+    Callback,
+    EpisodeRecord,
+    UpdateStats,
+    compute_gae,
+    product_spaces,
+)
+from rl.agents.networks import (
+    NETWORK_KINDS,
+    ActorCritic,
+    FlatActorCritic,
+    HeadIndexer,
+    HeadLinear,
+    SeparateExperts,
+    SharedTrunk,
+    layer_init,
+    make_network,
+)
+
+__all__ = [
+    "A2C", "A2CConfig", "Callback", "EpisodeRecord", "UpdateStats", "compute_gae",
+    "product_spaces", "NETWORK_KINDS", "ActorCritic", "FlatActorCritic", "HeadIndexer",
+    "HeadLinear", "SeparateExperts", "SharedTrunk", "layer_init", "make_network",
+]
