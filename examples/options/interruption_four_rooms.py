@@ -19,6 +19,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from rl.options import (  # noqa: E402
@@ -70,8 +72,11 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+    top = max(float(g.max()) for g in gains.values())
     for ax, (name, gain) in zip(axes, gains.items(), strict=True):
-        image = ax.imshow(env.layout.render(gain), cmap="magma")
+        # Round-off (|gain| < 1e-12) is shown as zero; both panels share one colour scale.
+        shown = env.layout.render(np.where(np.abs(gain) < 1e-12, 0.0, gain))
+        image = ax.imshow(shown, cmap="magma", vmin=0.0, vmax=top)
         ax.set_title(f"V^mu' - V^mu, mu = {name}")
         ax.set_xticks([])
         ax.set_yticks([])
