@@ -160,3 +160,31 @@ def test_matrix_labelers_strict_and_bad_output() -> None:
     with pytest.raises(LabelError, match=r"expected the labeler to return a bool array of "
                                          r"shape \(2, 3\), actually: int64"):
         VectorTemporalGoalWrapper(batch, [(RG, 1.0)], _Matrix(bad=True)).reset()
+
+
+class _Names:
+    """A matrix labeler over ``info["beep_color"]`` as SyncVectorEnv batches it (an object
+    array of colour names or None)."""
+
+    atoms = ("red", "green")
+
+    def __call__(self, obs, info):  # type: ignore[no-untyped-def]
+        names = info.get("beep_color", np.full(len(obs), None))
+        return np.array([[n == a for a in self.atoms] for n in names], dtype=bool)
+
+
+def test_over_a_sync_vector_env_of_raw_envs() -> None:
+    goals = GOAL_SETS[1]
+    sync, _ = pair(4, goals, 6)
+    raw = SyncVectorEnv([lambda: gym.wrappers.TimeLimit(SapientinoCase(DENSE), 6)] * 4)
+    vec = VectorTemporalGoalWrapper(raw, goals, _Names())
+    sync.reset(seed=0)
+    vec.reset(seed=0)
+    rng = np.random.default_rng(2)
+    ended = 0
+    for _ in range(120):
+        a = rng.integers(5, size=4)
+        sa, sb = sync.step(a), vec.step(a)
+        assert_same(sa, sb)
+        ended += int(sb[2].sum())
+    assert ended > 5
