@@ -129,6 +129,8 @@ class GoalProduct:
 
     def letter_mask(self, letter: Sequence[str] | set[str] | frozenset[str]) -> int:
         """The mask of a letter over :attr:`atoms` (other atoms are ignored)."""
+        if isinstance(letter, str):
+            raise TypeError(f"expected a letter as a set of atom names, actually: {letter!r}")
         bits = self.bits
         return sum(bits.get(a, 0) for a in set(letter))
 

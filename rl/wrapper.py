@@ -127,8 +127,7 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
         self.observation_space = spaces.Dict(
             {"automata": spaces.MultiDiscrete(self.product.nvec.copy()),
              "obs": env.observation_space})
-        self._zeros = self.product.transition(0, 0)[3] * 0.0
-        self._zeros.flags.writeable = False
+        self._zeros = np.zeros(len(self.goals))
         self._joint = 0
         self._row = self.product.succ[0]
         # hot-path references (attribute lookups through gymnasium properties cost)
