@@ -62,9 +62,12 @@ def _letters(trace: Trace) -> list[frozenset[str]]:
 
 
 def _matmul(a: _Mat, b: _Mat) -> _Mat:
-    # Boolean relation composition; counts are small non-negative integers, so "> 0" after a
-    # float product is exact, and much faster than numpy's object-like boolean matmul.
-    return (a.astype(np.float32) @ b.astype(np.float32)) > 0
+    """Boolean relation composition: (i, k) iff (i, j) ∈ a and (j, k) ∈ b for some j."""
+    # A float product counts the j's, so "> 0" is exact.  einsum without optimisation runs
+    # numpy's own single-threaded loop: BLAS threads, on a busy machine, made the same
+    # product ten times slower.
+    return np.einsum("ij,jk->ik", a.astype(np.float32), b.astype(np.float32),
+                     optimize=False) > 0
 
 
 def _star(m: _Mat) -> _Mat:
