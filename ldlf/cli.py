@@ -50,7 +50,8 @@ def _add_check(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
         "check", help="parse spec files and report every error",
         description="Parse reward-specification files (one '[name:] formula [@ reward]' "
                     "per line) and report every error as FILE:LINE:COL: message.")
-    p.add_argument("files", nargs="+", metavar="FILE", help="spec files to check")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="spec files to check ('-' for the standard input)")
     p.add_argument("-q", "--quiet", action="store_true",
                    help="print errors only (no per-file summary, no source excerpts)")
     p.set_defaults(run=cmd_check)
@@ -75,8 +76,10 @@ def cmd_check(args: argparse.Namespace, out: TextIO | None = None,
     err = sys.stderr if err is None else err
     status = EXIT_OK
     for path in args.files:
+        shown = "<stdin>" if path == "-" else path
         try:
-            specs, errors = scan_spec(read_spec_text(path), filename=path)
+            text = sys.stdin.read() if path == "-" else read_spec_text(path)
+            specs, errors = scan_spec(text, filename=shown)
         except SourceError as e:  # unreadable file
             specs, errors = [], [e]
         if errors:
@@ -86,7 +89,7 @@ def cmd_check(args: argparse.Namespace, out: TextIO | None = None,
             continue
         if not args.quiet:
             count = len(specs)
-            print(f"{path}: {count} formula{'' if count == 1 else 's'} OK", file=out)
+            print(f"{shown}: {count} formula{'' if count == 1 else 's'} OK", file=out)
     return status
 
 

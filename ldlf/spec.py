@@ -228,6 +228,12 @@ def read_spec_text(path: str | Path) -> str:
 
     Raises:
         SpecError: the file is missing, unreadable or not UTF-8 (the message names it).
+
+    Example:
+        >>> read_spec_text("no/such/goals.ltlf")
+        Traceback (most recent call last):
+        ...
+        ldlf.errors.SpecError: cannot read spec file 'no/such/goals.ltlf': No such file or directory
     """
     try:
         return Path(path).read_text(encoding="utf-8-sig")

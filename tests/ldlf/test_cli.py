@@ -132,3 +132,16 @@ def test_python_dash_m(good: Path, bad: Path, repo_root: Path) -> None:
     assert "Traceback" not in failed.stderr
     usage = run("check")
     assert usage.returncode == 2 and "usage:" in usage.stderr
+
+
+def test_check_standard_input(monkeypatch: pytest.MonkeyPatch,
+                              capsys: pytest.CaptureFixture[str]) -> None:
+    import io
+
+    monkeypatch.setattr(sys, "stdin", io.StringIO("a: F x\nb: G (\n"))
+    assert main(["check", "-"]) == 1
+    assert _located_lines(capsys.readouterr().err) == [
+        ("<stdin>", 2, 7, "expected a formula, found end of input")]
+    monkeypatch.setattr(sys, "stdin", io.StringIO("F x\n"))
+    assert main(["check", "-"]) == 0
+    assert capsys.readouterr().out == "<stdin>: 1 formula OK\n"
