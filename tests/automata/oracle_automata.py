@@ -11,6 +11,8 @@ without sharing any of its symbolic machinery (decision diagrams, guards, minimi
   truth on its suffix from i, so the traces of the longest length cover all shorter ones);
 * :func:`moore_partition` -- Moore's partition refinement over explicit letters;
 * :func:`bfs_numbering` -- the canonical breadth-first numbering, recomputed;
+* :func:`residual_dfa` -- a DFA built from the reference semantics alone: states are
+  classes of traces by their observed future behaviour (an L*-style table);
 * :func:`residual_classes` -- a lower bound on the size of *any* DFA for a formula, from the
   reference semantics only (distinct residual languages, observed on a finite table).
 """
@@ -18,6 +20,7 @@ without sharing any of its symbolic machinery (decision diagrams, guards, minimi
 from __future__ import annotations
 
 import itertools
+import random
 from collections.abc import Iterator, Sequence
 
 from automata import DFA
@@ -28,7 +31,8 @@ Letter = frozenset[str]
 Word = tuple[Letter, ...]
 
 __all__ = ["Letter", "Word", "letters", "words", "truth_table", "dfa_table", "mismatches",
-           "moore_partition", "bfs_numbering", "residual_classes", "shortest_accepted_brute"]
+           "moore_partition", "bfs_numbering", "residual_classes", "shortest_accepted_brute",
+           "ResidualDFA", "residual_dfa"]
 
 
 def letters(atoms: Sequence[str]) -> list[Letter]:
@@ -138,3 +142,109 @@ def shortest_accepted_brute(dfa: DFA, atoms: Sequence[str], max_len: int) -> Wor
         if q in dfa.accepting:
             return w
     return None
+
+
+class ResidualDFA:
+    """A DFA whose states are residual languages of a formula, observed through ``evaluate``.
+
+    Starting from the empty trace, every access word ``u`` and letter ``x`` are explored
+    breadth-first; the row of ``u·x`` is the truth of ``f`` on ``u·x·v`` for every test
+    suffix ``v``.  A new row is a new state.  Rows that differ are different residuals, so
+    ``num_states`` is a lower bound on the size of every DFA for ``f``; the states are
+    pairwise distinguishable, so the automaton is minimal for its own language, which is
+    ``L(f)`` once the suffixes tell every residual apart (see :func:`residual_dfa`).
+
+    Attributes:
+        atoms: the alphabet; delta: ``delta[q][i]`` the successor on ``letters(atoms)[i]``;
+        access: a shortest trace reaching each state; suffixes: the test suffixes.
+    """
+
+    def __init__(self, f: Formula, atoms: Sequence[str], suffixes: Sequence[Word],
+                 max_states: int = 5_000) -> None:
+        from ldlf.semantics import evaluate
+
+        self.atoms = tuple(sorted(atoms))
+        alphabet = letters(self.atoms)
+        self.suffixes = [(), *(v for v in dict.fromkeys(suffixes) if v)]
+
+        def row(u: Word) -> tuple[bool, ...]:
+            return tuple(evaluate(f, list(u + v)) for v in self.suffixes)
+
+        first = row(())
+        number = {first: 0}
+        self.access: list[Word] = [()]
+        self._accepts: list[bool] = [first[0]]  # suffixes[0] is the empty trace
+        self.delta: list[list[int]] = []
+        i = 0
+        while i < len(self.access):
+            u = self.access[i]
+            out = []
+            for x in alphabet:
+                r = row((*u, x))
+                if r not in number:
+                    if len(number) >= max_states:
+                        raise RuntimeError(f"more than {max_states} residuals")
+                    number[r] = len(self.access)
+                    self.access.append((*u, x))
+                    self._accepts.append(r[0])
+                out.append(number[r])
+            self.delta.append(out)
+            i += 1
+        self._index = {x: k for k, x in enumerate(alphabet)}
+
+    @property
+    def num_states(self) -> int:
+        return len(self.access)
+
+    @property
+    def states(self) -> range:
+        return range(self.num_states)
+
+    @property
+    def initial(self) -> int:
+        return 0
+
+    @property
+    def accepting(self) -> frozenset[int]:
+        return frozenset(q for q in self.states if self._accepts[q])
+
+    def step(self, q: int, letter: Letter) -> int:
+        return self.delta[q][self._index[frozenset(letter) & frozenset(self.atoms)]]
+
+
+def residual_dfa(f: Formula, atoms: Sequence[str], check_len: int, *, samples: int = 0,
+                 sample_len: int = 0, seed: int = 0, max_rounds: int = 30) -> ResidualDFA:
+    """The residual automaton of ``f`` (see :class:`ResidualDFA`), from the semantics alone.
+
+    The test suffixes start as the traces of length 0 and 1; whenever the automaton
+    disagrees with ``evaluate`` on a trace -- every trace up to ``check_len``, and
+    ``samples`` random traces of length up to ``sample_len`` -- every suffix of the
+    shortest such trace is added (as in Angluin's L*, with suffix-closed counterexamples)
+    and the automaton rebuilt.  The result agrees with the semantics on all those traces.
+    """
+    from ldlf.semantics import evaluate
+
+    atoms = tuple(sorted(atoms))
+    truth = truth_table(f, atoms, check_len)
+    rnd = random.Random(seed)
+    alphabet = letters(atoms)
+    for _ in range(samples):
+        w = tuple(rnd.choice(alphabet) for _ in range(rnd.randint(0, sample_len)))
+        if w not in truth:
+            truth[w] = evaluate(f, list(w))
+    suffixes: list[Word] = list(words(atoms, 1))
+    for _ in range(max_rounds):
+        hyp = ResidualDFA(f, atoms, suffixes)
+        bad = [w for w in truth if truth[w] != (_run(hyp, w) in hyp.accepting)]
+        if not bad:
+            return hyp
+        w = min(bad, key=len)
+        suffixes += [w[i:] for i in range(len(w))]
+    raise RuntimeError(f"no consistent residual automaton after {max_rounds} rounds")
+
+
+def _run(dfa: ResidualDFA, w: Word) -> int:
+    q = dfa.initial
+    for x in w:
+        q = dfa.step(q, x)
+    return q
