@@ -67,9 +67,19 @@ def run(job: tuple[str, int, int, int, float]) -> dict:
             "durations": durations, "seconds": time.time() - start}
 
 
+def recovery_episode(steps: np.ndarray, switch: int, factor: float = 1.5,
+                     window: int = 20) -> float:
+    """Episodes after the switch until the moving average is back within ``factor`` of the
+    pre-switch level (mean of the 100 episodes before the switch); ``inf`` if never."""
+    before = steps[switch - 100:switch].mean()
+    moving = np.convolve(steps[switch:], np.ones(window) / window, mode="valid")
+    hits = np.flatnonzero(moving <= factor * before)
+    return float(hits[0] + window) if hits.size else float("inf")
+
+
 def summarise(runs: list[dict], switch: int) -> dict:
-    """Per-agent statistics over seeds."""
-    out = {}
+    """Per-agent statistics over seeds (and paired comparisons with AC)."""
+    out: dict = {}
     for name in sorted({r["agent"] for r in runs}):
         steps = np.array([r["steps"] for r in runs if r["agent"] == name], dtype=float)
         windows = {
@@ -84,7 +94,44 @@ def summarise(runs: list[dict], switch: int) -> dict:
                    "median": float(np.median(v))} for k, v in windows.items()},
             "truncated episodes after switch": float((steps[:, switch:] >= 1000).mean()),
         }
+        recovery = np.array([recovery_episode(row, switch) for row in steps])
+        out[name]["recovered (20-episode average <= 1.5x pre-switch)"] = {
+            "seeds": int(np.isfinite(recovery).sum()),
+            "median episodes": (float(np.median(recovery))
+                                if np.isfinite(np.median(recovery)) else None),
+        }
+    baseline = {r["seed"]: np.mean(r["steps"][switch:switch + 500])
+                for r in runs if r["agent"] == "AC"}
+    for name in out:
+        if name != "AC" and baseline:
+            mine = {r["seed"]: np.mean(r["steps"][switch:switch + 500])
+                    for r in runs if r["agent"] == name}
+            common = sorted(set(mine) & set(baseline))
+            out[name]["seeds with fewer steps than AC (first 500 after switch)"] = (
+                f"{sum(mine[s] < baseline[s] for s in common)}/{len(common)}")
     return out
+
+
+def save_runs(runs: list[dict], path: Path) -> None:
+    """Stores the per-episode curves compactly (``.npz``)."""
+    np.savez_compressed(
+        path,
+        agent=np.array([r["agent"] for r in runs]),
+        seed=np.array([r["seed"] for r in runs]),
+        goal=np.array([r["goal"] for r in runs]),
+        steps=np.array([r["steps"] for r in runs], dtype=np.int32),
+        durations=np.array([r["durations"] for r in runs], dtype=np.float32),
+        seconds=np.array([r.get("seconds", 0.0) for r in runs]),
+    )
+
+
+def load_runs(path: Path) -> list[dict]:
+    """Inverse of :func:`save_runs`."""
+    data = np.load(path)
+    return [{"agent": str(data["agent"][i]), "seed": int(data["seed"][i]),
+             "goal": tuple(int(x) for x in data["goal"][i]),
+             "steps": data["steps"][i].tolist(), "durations": data["durations"][i].tolist(),
+             "seconds": float(data["seconds"][i])} for i in range(len(data["agent"]))]
 
 
 def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20) -> None:
@@ -126,13 +173,17 @@ def main() -> None:
     parser.add_argument("--deliberation-cost", type=float, default=0.0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    parser.add_argument("--from-runs", type=Path, default=None,
+                        help="re-summarise and re-plot saved runs (.npz) instead of training")
     args = parser.parse_args()
     if not 100 <= args.switch <= args.episodes - 100:
         raise SystemExit(f"expected 100 <= switch <= episodes - 100, actually: {args.switch}")
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [(a, s, args.episodes, args.switch, args.deliberation_cost)
             for s in args.seeds for a in args.agents]
-    runs = []
+    runs: list[dict] = []
+    if args.from_runs is not None:
+        runs, jobs = load_runs(args.from_runs), []
     with Pool(args.workers) as pool:
         for result in pool.imap_unordered(run, jobs):
             runs.append(result)
@@ -145,8 +196,8 @@ def main() -> None:
     summary = summarise(runs, args.switch)
     print(json.dumps(summary, indent=2))
     (args.out / "option_critic_four_rooms.json").write_text(json.dumps(
-        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary,
-         "runs": runs}))
+        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1))
+    save_runs(runs, args.out / "option_critic_four_rooms_runs.npz")
     path = args.out / "option_critic_four_rooms.png"
     plot(runs, args.switch, path)
     print("saved", path)
