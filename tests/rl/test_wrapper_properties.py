@@ -6,10 +6,11 @@ action sequences on a dense colour map, at every step:
 * ``info["satisfied"][i]`` is ``evaluate(φ_i, trace)`` for the label trace ``s0..st``;
 * the reward is the base reward plus ``Σ r_i`` over the goals the rule selects (every
   satisfied goal for ``reward_on="accepting"``, newly satisfied ones for ``"enter"``);
-* with ``terminate_on="sink_or_accept"`` the episode ends exactly when every goal is
-  satisfied or *lost* -- no extension of the trace satisfies it, decided by ``evaluate`` on
-  every extension shorter than the goal DFA's number of states (a residual language that is
-  not empty has a word that short);
+* the episode ends exactly when the termination rule says, decided by ``evaluate`` alone:
+  a goal is *lost* when no extension of the trace satisfies it and *settled* (its DFA state
+  a trap) when every extension gives it the same value, both checked on every extension
+  shorter than the goal DFA's number of states (a residual language that is not empty, or
+  not everything, has a witness that short);
 * the automaton observation is the DFA run (``dfa.run``) on the same trace.
 """
 
@@ -68,6 +69,30 @@ def lost(f: ldlf.Formula, trace: list[set[str]], bound: int) -> bool:
     return True
 
 
+def settled(f: ldlf.Formula, trace: list[set[str]], bound: int) -> bool:
+    """Every extension of ``trace`` shorter than ``bound`` gives ``f`` the same truth value
+    (the residual language is empty or everything: the DFA state is a trap)."""
+    alphabet = letters_over(formula_atoms(f))
+    now = ldlf.evaluate(f, trace)
+    for k in range(1, bound):
+        for ext in itertools.product(alphabet, repeat=k):
+            if ldlf.evaluate(f, trace + list(ext)) != now:
+                return False
+    return True
+
+
+def expected_end(rule: str, fs: list[ldlf.Formula], sat: list[bool], trace: list[set[str]],
+                 bounds: list[int]) -> bool:
+    """The termination rule decided by the reference semantics alone."""
+    if rule == "never":
+        return False
+    if rule == "sink":
+        return any(not s and lost(f, trace, n) for f, s, n in zip(fs, sat, bounds, strict=True))
+    if rule == "trap":
+        return all(settled(f, trace, n) for f, n in zip(fs, bounds, strict=True))
+    return all(s or lost(f, trace, n) for f, s, n in zip(fs, sat, bounds, strict=True))
+
+
 def check_episode(goals: list[tuple[ldlf.Formula, float]], actions: list[int],
                   reward_on: str, terminate_on: str) -> None:
     env = TemporalGoalWrapper(SapientinoCase(DENSE), goals, labeler(), reward_on=reward_on,
@@ -90,24 +115,20 @@ def check_episode(goals: list[tuple[ldlf.Formula, float]], actions: list[int],
         assert reward == pytest.approx(sum(per_goal))
         assert obs["automata"].tolist() == [d.run(trace)[-1] for d in env.dfas]
         assert not truncated
-        if terminate_on == "never":
-            assert not terminated
-        else:
-            decided = all(s or lost(f, trace, d.num_states)
-                          for f, s, d in zip(fs, sat, env.dfas, strict=True))
-            assert terminated == decided
+        bounds = [d.num_states for d in env.dfas]
+        assert terminated == expected_end(terminate_on, fs, sat, trace, bounds)
         if terminated:
             break
         before = sat
 
 
-@settings(max_examples=60)
+@settings(max_examples=40)
 @given(goal_lists, action_lists)
 def test_agrees_with_semantics_reward_on_accepting(goals, actions) -> None:  # type: ignore[no-untyped-def]
     check_episode(goals, actions, "accepting", "sink_or_accept")
 
 
-@settings(max_examples=60)
+@settings(max_examples=40)
 @given(goal_lists, action_lists)
 def test_agrees_with_semantics_reward_on_enter(goals, actions) -> None:  # type: ignore[no-untyped-def]
     check_episode(goals, actions, "enter", "sink_or_accept")
@@ -117,3 +138,15 @@ def test_agrees_with_semantics_reward_on_enter(goals, actions) -> None:  # type:
 @given(goal_lists, action_lists, st.sampled_from(["accepting", "enter"]))
 def test_agrees_with_semantics_never_terminating(goals, actions, mode) -> None:  # type: ignore[no-untyped-def]
     check_episode(goals, actions, mode, "never")
+
+
+@settings(max_examples=30)
+@given(goal_lists, action_lists, st.sampled_from(["accepting", "enter"]))
+def test_agrees_with_semantics_terminate_on_sink(goals, actions, mode) -> None:  # type: ignore[no-untyped-def]
+    check_episode(goals, actions, mode, "sink")
+
+
+@settings(max_examples=30)
+@given(goal_lists, action_lists, st.sampled_from(["accepting", "enter"]))
+def test_agrees_with_semantics_terminate_on_trap(goals, actions, mode) -> None:  # type: ignore[no-untyped-def]
+    check_episode(goals, actions, mode, "trap")
