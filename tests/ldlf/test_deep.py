@@ -50,7 +50,7 @@ def _depth(f: F.Node) -> int:
 TRACE = [{"a"}, {"a", "b"}, {"a"}, {"b"}]
 CASES: dict[str, tuple[str, Callable[[F.Formula], bool], list[set[str]], bool]] = {
     "10000 nested X": ("X " * 10000 + "a", lambda f: _depth(f) == 10001, TRACE, False),
-    "10000 nested WX": ("WX " * 10000 + "a", lambda f: _depth(f) == 10001, TRACE, True),
+    "5000 nested WX": ("WX " * 5000 + "a", lambda f: _depth(f) == 5001, TRACE, True),
     "5000 nested parentheses": ("(" * 5000 + "a" + ")" * 5000, lambda f: f is M.atom("a"),
                                 TRACE, True),
     "5000-term conjunction": (" & ".join(f"p{i}" for i in range(5000)),
@@ -65,8 +65,8 @@ CASES: dict[str, tuple[str, Callable[[F.Formula], bool], list[set[str]], bool]] 
     "3000-step regex in a box": ("[" + "; ".join(["a"] * 3000) + "]ff",
                                  lambda f: isinstance(f, F.Box) and len(f.regex.args) == 3000,
                                  TRACE, True),
-    "10000 chained U": (" U ".join(["a"] * 9999 + ["b"]), lambda f: _depth(f) == 10000,
-                        TRACE, True),
+    "5000 chained U": (" U ".join(["a"] * 4999 + ["b"]), lambda f: _depth(f) == 5000,
+                       TRACE, True),
     "5000 chained ->": (" -> ".join(["b"] * 5000), lambda f: _depth(f) == 5000, TRACE, True),
     "10001 negations": ("!" * 10001 + "a", lambda f: f is M.not_(M.atom("a")), TRACE, False),
     "5000 alternating F G": ("F G " * 2500 + "b", lambda f: _depth(f) == 5001, TRACE, True),

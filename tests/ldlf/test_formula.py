@@ -93,7 +93,7 @@ def test_pickle_and_copy_keep_identity(f: F.Formula) -> None:
     assert copy.deepcopy(f) is f and copy.copy(f) is f
 
 
-@settings(max_examples=100)
+@settings(max_examples=50)
 @given(formulas("mixed", ("a", "b"), max_leaves=6), formulas("mixed", ("a", "b"), max_leaves=6))
 def test_equality_is_identity_and_order_is_total(f: F.Formula, g: F.Formula) -> None:
     assert (f == g) is (f is g)

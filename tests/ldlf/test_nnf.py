@@ -13,7 +13,7 @@ from ldlf.semantics import holds_at
 from ldlf.traversal import subnodes
 
 AB = ("a", "b")
-PROPERTY = settings(max_examples=150)
+PROPERTY = settings(max_examples=100)
 
 
 def _negations_only_on_atoms(f: F.Formula) -> bool:

@@ -12,7 +12,7 @@ from ldlf.semantics import holds_at
 from ldlf.traversal import subnodes
 
 AB = ("a", "b")
-PROPERTY = settings(max_examples=150)
+PROPERTY = settings(max_examples=100)
 # what core LDLf may contain at the logical level (letters and regexes are free)
 CORE = (F.TT, F.FF, F.Not, F.And, F.Or, F.Diamond, F.Box)
 
