@@ -36,14 +36,25 @@ def operators(f: F.Node) -> int:
     return sum(1 for n in subnodes(f) if n.children)
 
 
+def nodes(f: F.Node) -> int:
+    """The number of distinct nodes (the DAG is shared)."""
+    return len(subnodes(f))
+
+
+#: the clock of the measurements: wall time, or this process's CPU time (steadier on a
+#: machine shared with other jobs)
+CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
+_clock = CLOCKS["wall"]
+
+
 def best_ms(run: Callable[[], Any], repeat: int) -> float:
-    """The best wall-clock time of ``run()`` over ``repeat`` runs, in milliseconds."""
+    """The best time of ``run()`` over ``repeat`` runs, in milliseconds."""
     best = float("inf")
     for _ in range(repeat):
         gc.collect()
-        start = time.perf_counter()
+        start = _clock()
         result = run()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, _clock() - start)
         del result
     return best * 1000.0
 
@@ -63,9 +74,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--size", type=int, default=10_000)
     ap.add_argument("--trace-length", type=int, default=200)
+    ap.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
+                    help="wall time (default) or CPU time of this process")
     args = ap.parse_args(argv)
+    global _clock
+    _clock = CLOCKS[args.clock]
+    print(f"({args.clock} clock, best of {args.repeat})")
 
-    header = (f"{'formula':<24} {'ops':>6} {'parse ms':>9} {'print ms':>9} "
+    header = (f"{'formula':<24} {'nodes':>6} {'parse ms':>9} {'print ms':>9} "
               f"{'to_nnf ms':>10} {'to_ldlf ms':>11}")
     print(header)
     print("-" * len(header))
@@ -77,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
             best_ms(lambda f=f: to_nnf(f), args.repeat),
             best_ms(lambda f=f: to_ldlf(f), args.repeat),
         ]
-        print(f"{name:<24} {operators(f):>6} " + " ".join(
+        print(f"{name:<24} {nodes(f):>6} " + " ".join(
             f"{v:>{w}.1f}" for v, w in zip(row, (9, 9, 10, 11), strict=True)))
 
     rng = random.Random(0)
@@ -86,10 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     core = to_ldlf(g)
     print()
     print(f"evaluate on a {args.trace_length}-letter trace "
-          f"({operators(g)}-operator formula: {EVAL_FORMULA})")
+          f"({operators(g)} operator nodes: {EVAL_FORMULA})")
     print(f"  LTLf/LDLf as written   {best_ms(lambda: evaluate(g, trace), args.repeat):>9.1f} ms"
           f"   -> {evaluate(g, trace)}")
-    print(f"  to_ldlf (core, {operators(core)} ops) "
+    print(f"  to_ldlf (core, {operators(core)} op.) "
           f"{best_ms(lambda: evaluate(core, trace), args.repeat):>9.1f} ms"
           f"   -> {evaluate(core, trace)}")
     return 0
