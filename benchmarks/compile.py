@@ -7,9 +7,12 @@ family's last line, or ``--max-n``).  Each compile runs in a fresh Python proces
 own temporary working directory; the process first imports the tool and builds its parser
 objects, says "ready", and only then receives the formula, so the timeout (``--timeout``,
 default 10 s) and the reported time cover the tool's own parse + construction only, not
-interpreter start-up or imports.
+interpreter start-up or imports.  By default both are CPU time (worker + children, i.e.
+MONA), which other load on a shared machine hardly changes; ``--clock wall`` uses elapsed
+time instead.  ``--jobs J`` runs J (family, tool) pairs at once (CPU clock only).
 
-Outputs (stdout, and ``benchmarks/results/compile.md`` + ``compile.csv``):
+Outputs (stdout, and ``benchmarks/results/compile.md`` + ``compile.csv`` + ``compile.png``
+if matplotlib is installed; progress lines go to stderr):
 
 1. the largest n compiled within the timeout per family and tool;
 2. per-instance times at a few n (states, ms per tool);
@@ -27,6 +30,11 @@ Usage::
     PYTHONPATH=. python benchmarks/compile.py                  # everything
     PYTHONPATH=. python benchmarks/compile.py --families e_pattern,u_left --tools ldlf \\
         --timeout 5 --max-n 8
+    PYTHONPATH=. python benchmarks/compile.py --jobs 3 --from-csv benchmarks/results/compile.csv
+                                                                # re-render, no compiling
+
+The peers are optional (``pip install ".[bench]"``; LTLf2DFA also needs the ``mona``
+binary): a missing one shows "not installed" in its column.
 """
 
 from __future__ import annotations
