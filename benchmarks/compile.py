@@ -11,8 +11,9 @@ interpreter start-up or imports.  By default both are CPU time (worker + childre
 MONA), which other load on a shared machine hardly changes; ``--clock wall`` uses elapsed
 time instead.  ``--jobs J`` runs J (family, tool) pairs at once (CPU clock only).
 
-Outputs (stdout, and ``benchmarks/results/compile.md`` + ``compile.csv`` + ``compile.png``
-if matplotlib is installed; progress lines go to stderr):
+Outputs (stdout, and ``benchmarks/results/compile.md`` + ``compile.csv`` + ``compile.json``
+(run header and parameters) + ``compile.png`` if matplotlib is installed; progress lines go
+to stderr):
 
 1. the largest n compiled within the timeout per family and tool;
 2. per-instance times at a few n (states, ms per tool);
@@ -111,6 +112,7 @@ class Run:
     clock: str = "cpu"
     jobs: int = 1
     started: str = ""  # ldlf version and load average when the run started
+    header: str = ""  # the report's opening paragraphs (kept when re-rendering from CSV)
     results: dict[tuple[str, str, int], Result] = field(default_factory=dict)
     stop: dict[tuple[str, str], Result | None] = field(default_factory=dict)
     cap: dict[str, int] = field(default_factory=dict)
@@ -410,10 +412,19 @@ def load_csv(path: Path, families: list[Family], tools: list[str], timeout: floa
              max_n: int | None, clock: str, jobs: int) -> Run:
     """Rebuild a :class:`Run` from a results CSV (to re-render the report without rerunning).
 
-    A tool stopped on a family at its last row there if that row is not ``ok``.  The run
-    parameters (timeout, clock, jobs) are not in the CSV: pass the original ones.
+    A tool stopped on a family at its last row there if that row is not ``ok``.  The run's
+    header and parameters (timeout, clock, jobs) come from ``compile.json`` next to the CSV
+    when present, else from the arguments (pass the original ones).
     """
     run = Run(families, tools, timeout, clock, jobs, started=f"re-rendered from {path}")
+    meta_path = path.with_suffix(".json")
+    if meta_path.exists():  # the original run's header and parameters
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        run.timeout = float(meta.get("timeout", timeout))
+        run.clock = str(meta.get("clock", clock))
+        run.jobs = int(meta.get("jobs", jobs))
+        run.header = (str(meta.get("header", "")) + "\n\n(Re-rendered from the CSV at "
+                      f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.)")
     by_name = {fam.name: fam for fam in families}
     for fam in families:
         ns = [n for n, _ in fam.instances if max_n is None or n <= max_n]
@@ -488,23 +499,29 @@ def median_ratios(run: Run, fam: Family, peer: str) -> tuple[float | None, int]:
     return (statistics.median(ratios) if ratios else None), len(ratios)
 
 
+def run_header(run: Run, command: str) -> str:
+    """The report's opening paragraphs: command, timeout, machine, versions."""
+    return (
+        f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} by `{command}`; "
+        f"timeout {run.timeout:g} s of {'CPU' if run.clock == 'cpu' else 'wall-clock'} "
+        f"time per instance (tool-internal parse + construction), "
+        f"one process and temporary working directory per compile, "
+        f"{'one compile at a time' if run.jobs == 1 else f'{run.jobs} compiles at a time'}."
+        "\n\n"
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Linux {platform.release()}, "
+        f"Python {platform.python_version()}, load average at the end "
+        f"{os.getloadavg()[0]:.2f} (other work may share the machine).  Versions at the end: "
+        + ", ".join(f"{TOOL_TITLE[t]} {tool_version(t)}" for t in peers.TOOLS)
+        + f"; at the start: {run.started}."
+    )
+
+
 def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
     """The Markdown report (all four tables and the notes)."""
     tools = run.tools
     lines: list[str] = [
         "# Compile benchmark: ldlf vs LTLf2DFA vs FLLOAT", "",
-        f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} by `{command}`; "
-        f"timeout {run.timeout:g} s of {'CPU' if run.clock == 'cpu' else 'wall-clock'} "
-        f"time per instance (tool-internal parse + construction), "
-        f"one process and temporary working directory per compile, "
-        f"{'one compile at a time' if run.jobs == 1 else f'{run.jobs} compiles at a time'}.",
-        "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Linux {platform.release()}, "
-        f"Python {platform.python_version()}, load average at the end "
-        f"{os.getloadavg()[0]:.2f} (other work may share the machine).  Versions at the end: "
-        + ", ".join(f"{TOOL_TITLE[t]} {tool_version(t)}" for t in peers.TOOLS)
-        + f"; at the start: {run.started}.",
-        "",
+        run.header or run_header(run, command), "",
         "## 1. Largest n compiled within the timeout", "",
         "`≥ N`: every instance up to the family's last line (or `--max-n`) compiled; "
         "`K (t/o at K+1)`: first timeout; `fail`: crash or error; `–`: the tool cannot "
@@ -515,8 +532,16 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
     for fam in run.families:
         cells = [largest_n_cell(run, fam, t) for t in tools]
         lines.append(f"| {fam.name} | " + " | ".join(cells) + " |")
+    close = [r for r in run.results.values() if r.status == "ok" and r.ms is not None
+             and r.ms > 800 * run.timeout]
+    if close:
+        lines += ["", "Close to the limit (over 80 % of the timeout, so these cells can move "
+                  "by one between runs): " + "; ".join(
+                      f"{r.family} {TOOL_TITLE[r.tool]} n={r.n} {r.ms / 1000:.1f} s"
+                      for r in close) + "."]
 
     clock = "CPU" if run.clock == "cpu" else "wall-clock"
+
     lines += ["", f"## 2. Per-instance compile times ({clock} ms)", "",
               "`states`: ldlf's minimal DFA size (complete, sink included); a `≠` marks a "
               "disagreement (section 4).  Empty: not run because the tool already stopped on "
@@ -680,8 +705,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=1,
                     help="(family, tool) pairs run in parallel (default 1; CPU clock only)")
     ap.add_argument("--from-csv", type=Path, default=None,
-                    help="do not run: re-render the report from this CSV (give the run's "
-                         "original --timeout/--clock/--jobs/--max-n)")
+                    help="do not run: re-render the report from this CSV (and the .json "
+                         "next to it; give the run's original --max-n)")
     ap.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
                     help="what the timeout and the tables measure (default: CPU time of the "
                          "worker and its children, robust to other load on the machine)")
@@ -710,12 +735,18 @@ def main(argv: list[str] | None = None) -> int:
         run = benchmark(families, tools, args.timeout, args.max_n, args.mem_mb, args.clock,
                         args.jobs)
     command = "python benchmarks/compile.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    if not run.header:
+        run.header = run_header(run, command.strip())
     text = report(run, TABLE_N, command.strip())
     print(text)
     if str(args.out) != "-":
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "compile.md").write_text(text + "\n", encoding="utf-8")
         write_csv(run, args.out / "compile.csv")
+        meta = {"header": run.header, "timeout": run.timeout, "clock": run.clock,
+                "jobs": run.jobs}
+        (args.out / "compile.json").write_text(json.dumps(meta, indent=1) + "\n",
+                                               encoding="utf-8")
         print(f"wrote {args.out / 'compile.md'} and {args.out / 'compile.csv'}", file=sys.stderr)
         if plot_csv(args.out / "compile.csv", args.out / "compile.png"):
             print(f"wrote {args.out / 'compile.png'}", file=sys.stderr)
