@@ -1,10 +1,11 @@
 """The ``ldlf`` command line: a thin layer over the library (DESIGN.md, "Command line").
 
 One function per subcommand (``cmd_<name>(args) -> exit status``), registered by one
-``_add_<name>`` function in :func:`_build_parser`; new subcommands (``compile``, ``sat``,
-``equiv`` on top of :mod:`automata`) plug in the same way.  Exit status: 0 success, 1 bad
-input, 2 bad usage (argparse).  Errors in the user's input never show a traceback: every
-:class:`~ldlf.errors.LdlfError` and :class:`OSError` is reported as a message.
+``_add_<name>`` function in :func:`_build_parser`; the subcommands on top of :mod:`automata`
+(``compile``, ``sat``, ``equiv``) live in :mod:`ldlf.cli_automata` and plug in the same way.
+Exit status: 0 success, 1 bad input, 2 bad usage (argparse).  Errors in the user's input
+never show a traceback: every :class:`~ldlf.errors.LdlfError` and :class:`OSError` is
+reported as a message.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import TextIO
 
+from ldlf.cli_automata import register as register_automata_commands
 from ldlf.errors import LdlfError, SourceError
 from ldlf.spec import read_spec_text, scan_spec
 
@@ -113,6 +115,7 @@ def _build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_check(sub)
+    register_automata_commands(sub)  # compile, sat, equiv (ldlf/cli_automata.py)
     return parser
 
 

@@ -104,7 +104,8 @@ def test_bad_usage_is_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> 
 
 def test_help_is_0(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["--help"]) == 0
-    assert "check" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert all(cmd in out for cmd in ("check", "compile", "sat", "equiv"))
     assert main(["check", "--help"]) == 0
     assert "FILE" in capsys.readouterr().out
 
