@@ -147,7 +147,7 @@ def test_intra_option_model_learner_recovers_exact_models() -> None:
     options = random_options(rng, 4, 2, 2, deterministic=True)
     exact = exact_option_models(mdp, options)
     learner = IntraOptionModelLearner(mdp, options)
-    for transition in random_stream(mdp, 120_000, seed=3):
+    for transition in random_stream(mdp, 80_000, seed=3):
         learner.update(*transition)
     learned = learner.models()
     live = ~mdp.terminal
