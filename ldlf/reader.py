@@ -99,8 +99,9 @@ class _Builder(Transformer):  # type: ignore[type-arg]
 
     def _formula(self, v: _Val) -> F.Formula:
         if isinstance(v.node, F.Regex):
-            raise self._error(v, "expected a formula, found a regular expression "
-                                 "(a regex is only allowed inside <…> or […])")
+            raise self._error(v, "expected a formula, found a regular expression (a regex "
+                                 "stands directly inside <…> or […]; postfix * and ? bind "
+                                 "tighter than prefix operators: write (!a)*, not !a*)")
         return v.node
 
     def _regex(self, v: _Val) -> F.Regex:
