@@ -37,12 +37,14 @@ START_GOAL = (7, 9)
 AGENTS = ("AC", "OC-4", "OC-8")
 
 
-def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float):
+def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float,
+               temperature: float):
     """Builds one of the compared agents."""
     if name == "AC":
-        return ActorCritic(n_states, 4, seed=seed)
+        return ActorCritic(n_states, 4, seed=seed, temperature=temperature)
     n_options = int(name.split("-")[1])
-    config = OptionCriticConfig(n_options=n_options, deliberation_cost=deliberation_cost)
+    config = OptionCriticConfig(n_options=n_options, deliberation_cost=deliberation_cost,
+                                temperature=temperature)
     return TabularOptionCritic(n_states, 4, config, seed=seed)
 
 
@@ -53,11 +55,11 @@ def new_goal(env: FourRoomsEnv, seed: int) -> tuple[int, int]:
     return env.layout.cells[room[int(rng.integers(len(room)))]]
 
 
-def run(job: tuple[str, int, int, int, float]) -> dict:
+def run(job: tuple[str, int, int, int, float, float]) -> dict:
     """Trains one agent for one seed; returns per-episode steps and option durations."""
-    name, seed, episodes, switch, deliberation_cost = job
+    name, seed, episodes, switch, deliberation_cost, temperature = job
     env = FourRoomsEnv(goal=START_GOAL, gamma=0.99, max_episode_steps=1000)
-    agent = make_agent(name, env.layout.n_states, seed, deliberation_cost)
+    agent = make_agent(name, env.layout.n_states, seed, deliberation_cost, temperature)
     goal = new_goal(env, seed)
     steps, durations = [], []
     start = time.time()
@@ -138,7 +140,7 @@ def load_runs(path: Path) -> list[dict]:
              "seconds": float(data["seconds"][i])} for i in range(len(data["agent"]))]
 
 
-def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20) -> None:
+def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20, title: str = "") -> None:
     """Mean steps per episode with an inter-quartile band over seeds."""
     import matplotlib
 
@@ -160,7 +162,7 @@ def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("episode")
     ax.set_ylabel(f"steps per episode ({smooth}-episode average)")
-    ax.set_title(f"Four-rooms, goal moved at episode {switch} (band: 25-75% of seeds)")
+    ax.set_title(f"Four-rooms, goal moved at episode {switch} (band: 25-75% of seeds) {title}")
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -175,15 +177,18 @@ def main() -> None:
     parser.add_argument("--switch", type=int, default=1000)
     parser.add_argument("--agents", nargs="+", default=list(AGENTS), choices=AGENTS)
     parser.add_argument("--deliberation-cost", type=float, default=0.0)
+    parser.add_argument("--temperature", type=float, default=0.01,
+                        help="softmax temperature of every agent's policies")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    parser.add_argument("--tag", default="", help="suffix of the output file names")
     parser.add_argument("--from-runs", type=Path, default=None,
                         help="re-summarise and re-plot saved runs (.npz) instead of training")
     args = parser.parse_args()
     if not 100 <= args.switch <= args.episodes - 100:
         raise SystemExit(f"expected 100 <= switch <= episodes - 100, actually: {args.switch}")
     args.out.mkdir(parents=True, exist_ok=True)
-    jobs = [(a, s, args.episodes, args.switch, args.deliberation_cost)
+    jobs = [(a, s, args.episodes, args.switch, args.deliberation_cost, args.temperature)
             for s in args.seeds for a in args.agents]
     runs: list[dict] = []
     if args.from_runs is not None:
@@ -199,11 +204,12 @@ def main() -> None:
                   f"{len(runs)}/{len(jobs)})", flush=True)
     summary = summarise(runs, args.switch)
     print(json.dumps(summary, indent=2))
-    (args.out / "option_critic_four_rooms.json").write_text(json.dumps(
+    stem = "option_critic_four_rooms" + (args.tag and f"_{args.tag}")
+    (args.out / f"{stem}.json").write_text(json.dumps(
         {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1))
-    save_runs(runs, args.out / "option_critic_four_rooms_runs.npz")
-    path = args.out / "option_critic_four_rooms.png"
-    plot(runs, args.switch, path)
+    save_runs(runs, args.out / f"{stem}_runs.npz")
+    path = args.out / f"{stem}.png"
+    plot(runs, args.switch, path, title=f"temperature {args.temperature:g}")
     print("saved", path)
 
 
