@@ -4,8 +4,9 @@ The goal starts in the east hallway; after ``--switch`` episodes it moves to a r
 of the lower-right room (the same cell for every agent of a seed).  Starts are uniform over
 the other cells, moves are slippery (2/3 intended), reward +1 at the goal, gamma = 0.99,
 episodes are cut at 1000 steps.  Agents: primitive actor-critic (AC) and option-critic with
-4 and 8 options, all with the step sizes of the paper (critic 0.5, policy 0.25,
-termination 0.25, temperature 0.01, epsilon 0.01 over options).
+4 and 8 options, all with the same step sizes (critic 0.5, policy 0.25, termination 0.25,
+epsilon 0.01 over options; our reading of the paper's tabular setup, not tuned here) and
+softmax temperature ``--temperature`` (0.01 by default; 0.1 is a kinder setting for AC).
 
 Usage::
 

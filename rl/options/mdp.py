@@ -19,6 +19,7 @@ __all__ = [
     "value_iteration",
     "evaluate_policy",
     "greedy_policy",
+    "iterate_backups",
     "sweeps_to_tolerance",
 ]
 

@@ -54,7 +54,10 @@ def _positive(name: str, value: float) -> None:
 
 @dataclass(frozen=True)
 class OptionCriticConfig:
-    """Hyper-parameters of tabular option-critic (defaults follow Bacon et al. 2017).
+    """Hyper-parameters of tabular option-critic.
+
+    The defaults are our reading of the tabular four-rooms setup of Bacon et al. (2017);
+    they were not tuned here.
 
     Attributes:
         n_options: Number of options.
