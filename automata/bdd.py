@@ -120,7 +120,15 @@ class MTBDD:
         return self._rebuild(a, memo, lambda n: self.leaf(fn(self.value[n])))
 
     def _rebuild(self, a: int, memo: dict[int, int], at_leaf: Callable[[int], int]) -> int:
-        # iterative post-order copy (diagrams may be as deep as there are atoms)
+        return self._post_order(a, memo, at_leaf, self.node)
+
+    def _post_order(self, a: int, memo: dict[int, int], at_leaf: Callable[[int], int],
+                    at_node: Callable[[int, int, int], int]) -> int:
+        """Fold a diagram bottom-up: ``at_leaf(terminal)``, ``at_node(var, low, high)``.
+
+        Iterative (diagrams may be as deep as there are atoms); ``memo`` maps visited nodes
+        to their results, so shared sub-diagrams are folded once.
+        """
         var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
         stack = [a]
         while stack:
@@ -140,7 +148,7 @@ class MTBDD:
                 if r0 is None:
                     stack.append(lo[n])
                 continue
-            memo[n] = self.node(var[n], r0, r1)
+            memo[n] = at_node(var[n], r0, r1)
             stack.pop()
         return memo[a]
 
@@ -200,29 +208,12 @@ class MTBDD:
         Terminals become negative codes ``-1 - leaf_code(value)``; internal nodes their row
         index (children always before parents).  Shared sub-diagrams are exported once.
         """
-        var, lo, hi, nv = self.var, self.lo, self.hi, self.nvars
-        stack = [a]
-        while stack:
-            n = stack[-1]
-            if n in memo:
-                stack.pop()
-                continue
-            if var[n] == nv:
-                memo[n] = -1 - leaf_code(self.value[n])
-                stack.pop()
-                continue
-            r0 = memo.get(lo[n])
-            r1 = memo.get(hi[n])
-            if r0 is None or r1 is None:
-                if r1 is None:
-                    stack.append(hi[n])
-                if r0 is None:
-                    stack.append(lo[n])
-                continue
-            memo[n] = len(nodes)
-            nodes.append((var[n], r0, r1))
-            stack.pop()
-        return memo[a]
+
+        def row(v: int, r0: int, r1: int) -> int:
+            nodes.append((v, r0, r1))
+            return len(nodes) - 1
+
+        return self._post_order(a, memo, lambda n: -1 - leaf_code(self.value[n]), row)
 
     def load(self, nodes: tuple[tuple[int, int, int], ...], roots: tuple[int, ...],
              var_map: tuple[int, ...], leaf: Callable[[int], Hashable]) -> list[int]:

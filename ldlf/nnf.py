@@ -94,20 +94,8 @@ def _combine(item: Item, k: Sequence[F.Node]) -> F.Node:
             return n if pos else M.or_(M.end(), M.next(M.prop_true()))
         case F.Atom():
             return n if pos else M.make(F.Not, n)
-        case F.RTest():
-            return M.rtest(k[0])
-        case F.RSeq():
-            return M.rseq(*k)
-        case F.RUnion():
-            return M.runion(*k)
-        case F.RStar():
-            return M.rstar(k[0])
-        case F.FMark():
-            return M.fmark(k[0])
-        case F.TMark():
-            return M.tmark(k[0])
-        case _:  # letters and letter steps
-            return n
+        case _:  # regexes and marks rebuilt on their operands; letters stay as they are
+            return M.rebuild(n, list(k)) if k else n
 
 
 def to_nnf(f: F.Formula) -> F.Formula:

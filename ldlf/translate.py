@@ -54,12 +54,6 @@ def _translate(n: F.Node, k: Sequence[F.Node]) -> F.Node:
             return M.diamond(_true_step(), _end())
         case F.End():
             return _end()
-        case F.Not():
-            return M.not_(k[0])
-        case F.And():
-            return M.and_(*k)
-        case F.Or():
-            return M.or_(*k)
         case F.Implies():
             return M.or_(M.not_(k[0]), k[1])
         case F.Equiv():
@@ -81,24 +75,8 @@ def _translate(n: F.Node, k: Sequence[F.Node]) -> F.Node:
             return M.or_(_until(k[0], k[1]), _always(k[0]))
         case F.StrongRelease():
             return _until(k[1], M.and_(k[0], k[1]))
-        case F.Diamond():
-            return M.diamond(k[0], k[1])
-        case F.Box():
-            return M.box(k[0], k[1])
-        case F.RTest():
-            return M.rtest(k[0])
-        case F.RSeq():
-            return M.rseq(*k)
-        case F.RUnion():
-            return M.runion(*k)
-        case F.RStar():
-            return M.rstar(k[0])
-        case F.FMark():
-            return M.fmark(k[0])
-        case F.TMark():
-            return M.tmark(k[0])
-        case _:  # TT, FF, letters, RProp: already core LDLf
-            return n
+        case _:  # core LDLf already: rebuilt on the translated operands
+            return M.rebuild(n, list(k)) if k else n
 
 
 def to_ldlf(f: F.Formula) -> F.Formula:
