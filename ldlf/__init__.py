@@ -7,23 +7,18 @@ Example:
     True
 """
 
+from ldlf.atoms import atoms
 from ldlf.errors import AutomatonError, LdlfError, ParseError, SourceError, SpecError
 from ldlf.formula import FACTORY, Formula, Prop, Regex
 from ldlf.nnf import to_nnf
 from ldlf.printer import to_str
 from ldlf.reader import parse
+from ldlf.semantics import evaluate
+from ldlf.spec import RewardSpec, load_spec
 from ldlf.translate import to_ldlf
 
 __all__ = [
     "AutomatonError", "LdlfError", "ParseError", "SourceError", "SpecError",
-    "FACTORY", "Formula", "Prop", "Regex", "parse", "to_str", "to_nnf", "to_ldlf",
+    "FACTORY", "Formula", "Prop", "Regex", "atoms", "evaluate", "load_spec", "parse",
+    "RewardSpec", "to_ldlf", "to_nnf", "to_str",
 ]
-from ldlf.semantics import evaluate  # noqa: E402
-
-__all__ += ["evaluate"]
-from ldlf.spec import RewardSpec, load_spec  # noqa: E402
-
-__all__ += ["RewardSpec", "load_spec"]
-from ldlf.atoms import atoms  # noqa: E402
-
-__all__ += ["atoms"]
