@@ -30,9 +30,11 @@ from rl.agents.networks import (
     layer_init,
     make_network,
 )
+from rl.agents.shaping import AutomatonPotential, acceptance_distances
 
 __all__ = [
     "A2C", "A2CConfig", "Callback", "EpisodeRecord", "UpdateStats", "compute_gae",
     "product_spaces", "NETWORK_KINDS", "ActorCritic", "FlatActorCritic", "HeadIndexer",
     "HeadLinear", "SeparateExperts", "SharedTrunk", "layer_init", "make_network",
+    "AutomatonPotential", "acceptance_distances",
 ]

@@ -239,6 +239,10 @@ class A2C:
         network: an :class:`~rl.agents.networks.ActorCritic` sized for ``envs``.
         config: hyper-parameters.
         seed: seeds the environments' first reset and the action sampling.
+        potential: optional shaping potential of the automaton states, ``Φ(automata [B, m])
+            -> [B]`` (e.g. :class:`~rl.agents.shaping.AutomatonPotential`); the agent then
+            learns from ``r + γ Φ(q') - Φ(q)`` (``Φ(q') = 0`` after a terminal step).  The
+            episode returns it records are the environment's.
 
     Example:
         >>> import gymnasium as gym, rl
@@ -256,9 +260,11 @@ class A2C:
     """
 
     def __init__(self, envs: VectorEnv, network: ActorCritic,
-                 config: A2CConfig | None = None, seed: int = 0) -> None:
+                 config: A2CConfig | None = None, seed: int = 0,
+                 potential: Callable[[torch.Tensor], torch.Tensor] | None = None) -> None:
         """Check the spaces, build the optimiser and reset the environments."""
         self.envs, self.network = envs, network
+        self.potential = potential
         self.config = A2CConfig() if config is None else config
         self.seed = int(seed)
         self.mode = _autoreset_mode(envs)
@@ -318,6 +324,19 @@ class A2C:
             v = self.network.get_value(x, q)
         return dict(zip(idx, v.tolist(), strict=True))
 
+    def _shaping(self, obs: Any, info: dict[str, Any], term: np.ndarray, done: np.ndarray,
+                 same_step: bool) -> torch.Tensor:
+        """``γ Φ(q') (1 - terminated) - Φ(q)`` of this step (``self._auto`` is still ``q``)."""
+        assert self.potential is not None
+        if not self._product:
+            return torch.zeros(self.num_envs)
+        nxt = torch.tensor(np.asarray(obs["automata"], dtype=np.int64))
+        if same_step:
+            for i in np.flatnonzero(done):
+                nxt[int(i)] = torch.as_tensor(info["final_obs"][int(i)]["automata"])
+        keep = torch.from_numpy(~term).float()
+        return self.config.gamma * keep * self.potential(nxt) - self.potential(self._auto)
+
     # -- rollout and update ----------------------------------------------------------------
     def collect(self) -> dict[str, torch.Tensor]:
         """Run ``n_steps`` vector steps with the current policy; return the rollout tensors.
@@ -349,6 +368,8 @@ class A2C:
             term, trunc = np.asarray(term, dtype=bool), np.asarray(trunc, dtype=bool)
             done = (term | trunc) & valid
             rew_b[t] = torch.from_numpy(np.where(valid, reward, 0.0)).float()
+            if self.potential is not None:
+                rew_b[t] += self._shaping(obs, info, term, done, same_step) * valid_b[t]
             term_b[t] = torch.from_numpy(term & valid)
             done_b[t] = torch.from_numpy(done)
             self.global_step += int(valid.sum())

@@ -61,16 +61,21 @@ def layer_init(layer: nn.Linear, std: float = math.sqrt(2.0), bias: float = 0.0)
 class HeadLinear(nn.Module):
     """``num_heads`` independent linear layers; sample ``b`` goes through head ``idx[b]``.
 
-    The weights of the selected heads are gathered per sample (``weight[idx]``) and applied
-    with one batched matrix product, so the cost does not grow with ``num_heads`` and the
-    gradient of a sample reaches only its own head.  Each head is initialised like
-    :func:`layer_init` (orthogonal with gain ``std``).
+    Two batched strategies, chosen by size, with the same result: when the heads are small
+    together (``num_heads * out_features <= all_heads_limit``) one matrix product computes
+    every head for every sample and ``gather`` picks each sample's slice (a few dense
+    kernels, fast for the automata of a handful of states); otherwise each sample's head
+    weights are gathered (``weight[idx]``) and applied with one batched product, so memory
+    and time do not grow with ``num_heads``.  Either way the gradient of a sample reaches
+    only its own head (the unselected slices get zero gradient).  Each head is initialised
+    like :func:`layer_init` (orthogonal with gain ``std``).
 
     Args:
         in_features: input size.
         out_features: output size.
         num_heads: number of heads (>= 1).
         std: orthogonal-init gain of every head.
+        all_heads_limit: compute all heads at once up to this many outputs in total.
 
     Example:
         >>> lin = HeadLinear(3, 2, num_heads=4)
@@ -79,7 +84,7 @@ class HeadLinear(nn.Module):
     """
 
     def __init__(self, in_features: int, out_features: int, num_heads: int,
-                 std: float = math.sqrt(2.0)) -> None:
+                 std: float = math.sqrt(2.0), all_heads_limit: int = 4096) -> None:
         """Create the heads (see the class docstring)."""
         super().__init__()
         if num_heads < 1:
@@ -87,11 +92,18 @@ class HeadLinear(nn.Module):
         self.in_features, self.out_features, self.num_heads = in_features, out_features, num_heads
         self.weight = nn.Parameter(torch.empty(num_heads, out_features, in_features))
         self.bias = nn.Parameter(torch.zeros(num_heads, out_features))
+        self.all_heads = num_heads * out_features <= all_heads_limit
         for k in range(num_heads):
             nn.init.orthogonal_(self.weight.data[k], std)
 
     def forward(self, x: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
         """``x``: ``[B, in]``; ``idx``: ``[B]`` head indices; returns ``[B, out]``."""
+        k, o = self.num_heads, self.out_features
+        if self.all_heads:
+            every = torch.addmm(self.bias.reshape(1, k * o), x,
+                                self.weight.reshape(k * o, self.in_features).T)
+            pick = (idx.unsqueeze(1) * o + torch.arange(o, device=x.device)).long()
+            return every.gather(1, pick)  # [B, out]
         w = self.weight.index_select(0, idx)  # [B, out, in]
         return torch.baddbmm(self.bias.index_select(0, idx).unsqueeze(-1), w,
                              x.unsqueeze(-1)).squeeze(-1)

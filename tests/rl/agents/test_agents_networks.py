@@ -198,3 +198,20 @@ def test_make_network_rejects_bad_arguments() -> None:
         make_network("shared", 4, 5, NVEC, hidden=())
     with pytest.raises(ValueError, match="obs_low"):
         make_network("flat", 4, 5, NVEC, obs_low=np.zeros(3), obs_high=np.ones(3))
+
+
+def test_head_linear_strategies_agree() -> None:
+    """All heads at once + gather, and per-sample weight gather: same outputs and gradients."""
+    fast = HeadLinear(6, 3, num_heads=5)
+    slow = HeadLinear(6, 3, num_heads=5, all_heads_limit=0)
+    assert fast.all_heads and not slow.all_heads
+    slow.load_state_dict(fast.state_dict())
+    x = torch.randn(9, 6, generator=torch.Generator().manual_seed(0))
+    idx = torch.tensor([0, 4, 4, 2, 1, 0, 2, 2, 4])
+    ya, yb = fast(x, idx), slow(x, idx)
+    torch.testing.assert_close(ya, yb)
+    ya.square().sum().backward()
+    yb.square().sum().backward()
+    torch.testing.assert_close(fast.weight.grad, slow.weight.grad)
+    torch.testing.assert_close(fast.bias.grad, slow.bias.grad)
+    assert torch.count_nonzero(fast.weight.grad[3]) == 0  # head 3 unused

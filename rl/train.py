@@ -1,0 +1,358 @@
+"""Train an A2C agent on SapientinoCase with a temporal goal: arguments, run, curves, files.
+
+A thin, typed layer over :mod:`rl.agents` in cleanrl's style: an :class:`Args` dataclass
+holds every setting, :func:`train` builds the product-MDP vector environment, the network
+and the agent, runs :meth:`~rl.agents.A2C.learn`, and returns a :class:`TrainResult` with the
+learning curve (one row per finished episode).  With ``out_dir`` set, it writes
+``episodes.csv`` (the curve), ``model.pt`` (the network's ``state_dict``), ``args.json`` and,
+when matplotlib is installed, ``learning_curve.png``.
+
+Nothing is printed here: pass ``callback(agent, stats)`` to report progress (the command
+line and the example scripts do).
+
+Example:
+    >>> import torch; torch.set_num_threads(1)
+    >>> res = train(Args(total_steps=256, num_envs=2, n_steps=8, seed=0))
+    >>> res.steps >= 256, res.network.kind
+    (True, 'shared')
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium.vector import SyncVectorEnv, VectorEnv
+
+from automata import DFA
+from rl.agents import (
+    A2C,
+    NETWORK_KINDS,
+    A2CConfig,
+    ActorCritic,
+    EpisodeRecord,
+    UpdateStats,
+    make_network,
+    product_spaces,
+)
+from rl.agents.shaping import AutomatonPotential
+from rl.envs import ENV_ID, SapientinoLabeler, order_formula
+from rl.envs.sapientino import resolve_map
+from rl.goals import Goals, resolve_goals
+from rl.wrapper import TemporalGoalWrapper
+
+__all__ = ["Args", "TrainResult", "train", "make_vector_env", "make_goals", "success_curve",
+           "write_csv", "plot_curves", "VECTOR_KINDS"]
+
+#: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
+#: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
+VECTOR_KINDS = ("sync", "batched")
+
+
+@dataclass
+class Args:
+    """Every setting of a training run.
+
+    Attributes:
+        map: the SapientinoCase map file.
+        colors: the goal's colour order (default: the map legend's order); ignored when
+            ``spec`` is given.
+        spec: a reward-spec file whose formulas are over the map's colour atoms (a beep on a
+            colour makes its atom true); replaces the order goal.
+        network: ``"shared"``, ``"separate"`` or ``"flat"`` (see :mod:`rl.agents.networks`).
+        hidden: hidden layer sizes.
+        total_steps: environment steps (all sub-environments together).
+        num_envs: parallel sub-environments.
+        n_steps: rollout length per update.
+        learning_rate, gamma, gae_lambda, ent_coef, vf_coef, max_grad_norm, optimizer,
+        normalize_advantage, anneal_lr: A2C settings (:class:`~rl.agents.A2CConfig`).
+        max_episode_steps: the episode step limit (truncation; the paper's 400).
+        vector: ``"sync"`` or ``"batched"`` (see :data:`VECTOR_KINDS`).
+        seed: seeds the weights, the environments and the action sampling.
+        out_dir: where to write the files (None: write nothing).
+        window: episodes in the moving success rate of the curve and the summary.
+        init_from: a ``model.pt`` of an earlier run with the same network shape, to start from
+            its weights (the seed paper's transfer experiments).
+        shaping: scale of the automaton-distance potential shaping
+            (:class:`~rl.agents.shaping.AutomatonPotential`); 0 turns it off (the default).
+    """
+
+    map: str = "examples/maps/two_colors.txt"
+    colors: tuple[str, ...] | None = None
+    spec: str | None = None
+    network: str = "shared"
+    hidden: tuple[int, ...] = (64, 64)
+    total_steps: int = 200_000
+    num_envs: int = 128
+    n_steps: int = 8
+    learning_rate: float = 1e-2
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    optimizer: str = "rmsprop"
+    normalize_advantage: bool = False
+    anneal_lr: bool = False
+    max_episode_steps: int = 400
+    vector: str = "batched"
+    seed: int = 0
+    out_dir: str | None = None
+    window: int = 100
+    init_from: str | None = None
+    shaping: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Validate what the library below would report less clearly."""
+        if self.network not in NETWORK_KINDS:
+            raise ValueError(f"expected network in {NETWORK_KINDS}, actually: {self.network!r}")
+        if self.vector not in VECTOR_KINDS:
+            raise ValueError(f"expected vector in {VECTOR_KINDS}, actually: {self.vector!r}")
+        for name in ("total_steps", "num_envs", "n_steps", "max_episode_steps", "window"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"expected {name} >= 1, actually: {getattr(self, name)}")
+        if self.colors is not None:
+            self.colors = tuple(self.colors)
+        self.hidden = tuple(int(h) for h in self.hidden)
+
+    def a2c_config(self) -> A2CConfig:
+        """The :class:`~rl.agents.A2CConfig` of these arguments."""
+        return A2CConfig(n_steps=self.n_steps, gamma=self.gamma, gae_lambda=self.gae_lambda,
+                         ent_coef=self.ent_coef, vf_coef=self.vf_coef,
+                         max_grad_norm=self.max_grad_norm, learning_rate=self.learning_rate,
+                         optimizer=self.optimizer,
+                         normalize_advantage=self.normalize_advantage,
+                         anneal_lr=self.anneal_lr)
+
+
+@dataclass
+class TrainResult:
+    """The outcome of :func:`train`.
+
+    Attributes:
+        args: the arguments of the run.
+        episodes: every finished episode (step, return, length, success).
+        network: the trained network.
+        steps: environment steps made.
+        updates: the number of updates.
+        wall_time: seconds spent in :func:`train`.
+        goal_names: the goals of the product.
+        files: the files written, by kind (``"csv"``, ``"model"``, ``"png"``, ``"args"``).
+        plot_skipped: why no PNG was written (e.g. matplotlib missing), or None.
+    """
+
+    args: Args
+    episodes: list[EpisodeRecord]
+    network: ActorCritic
+    steps: int
+    updates: int
+    wall_time: float
+    goal_names: tuple[str, ...]
+    files: dict[str, Path] = field(default_factory=dict)
+    plot_skipped: str | None = None
+
+    def success_rate(self, last: int | None = None) -> float:
+        """The success rate over the ``last`` episodes (default ``args.window``); nan if none."""
+        n = self.args.window if last is None else int(last)
+        eps = self.episodes[-n:]
+        return float(np.mean([bool(e.success) for e in eps])) if eps else float("nan")
+
+    def mean_return(self, last: int | None = None) -> float:
+        """The mean undiscounted return over the ``last`` episodes; nan if none."""
+        n = self.args.window if last is None else int(last)
+        eps = self.episodes[-n:]
+        return float(np.mean([e.ret for e in eps])) if eps else float("nan")
+
+
+def make_goals(args: Args) -> tuple[Goals, tuple[str, ...]]:
+    """The goals of a run and the environment's colour order.
+
+    Raises:
+        ValueError / ldlf.LdlfError: unknown colours, a bad spec file, or spec atoms that
+            are not colours of the map (nothing could ever make them true).
+    """
+    grid = resolve_map(args.map)
+    if args.spec is None:
+        colors = tuple(args.colors) if args.colors else grid.colors
+        for c in colors:
+            grid.color_of(c)
+        return [(order_formula(colors), 1.0)], colors
+    goals = resolve_goals(args.spec)
+    atoms = sorted({a for g in goals for a in g.dfa.atoms})
+    unknown = [a for a in atoms if a not in grid.colors]
+    if unknown:
+        raise ValueError(f"expected the spec's atoms among the map's colours "
+                         f"{list(grid.colors)}, actually: {unknown}")
+    return str(args.spec), grid.colors
+
+
+def _single_env(args: Args, goals: Goals, colors: Sequence[str]) -> Callable[[], gym.Env]:
+    def make() -> gym.Env:
+        base = gym.make(ENV_ID, map_file=args.map, colors=list(colors),
+                        max_episode_steps=args.max_episode_steps, disable_env_checker=True)
+        return TemporalGoalWrapper(base, goals, SapientinoLabeler())
+    return make
+
+
+def make_vector_env(args: Args) -> VectorEnv:
+    """The product-MDP vector environment of ``args`` (not reset yet)."""
+    goals, colors = make_goals(args)
+    if args.vector == "sync":
+        return SyncVectorEnv([_single_env(args, goals, colors)] * args.num_envs)
+    try:
+        from rl.labelers import IndexLabeler
+        from rl.vector_wrapper import VectorTemporalGoalWrapper
+    except ImportError as e:  # pragma: no cover - depends on the installed rl version
+        raise ValueError(f"expected rl.vector_wrapper for vector='batched', actually: {e}") from e
+    from rl.envs import SapientinoVectorEnv
+    base = SapientinoVectorEnv(args.num_envs, args.map, list(colors),
+                               max_episode_steps=args.max_episode_steps)
+    return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index",
+                                                               base.map_colors))
+
+
+def _goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[float, ...]]:
+    """Goal names, DFAs and rewards of a batched wrapper or a vector of wrappers."""
+    if hasattr(envs, "dfas"):
+        src: Any = envs
+    else:
+        src = envs.envs[0]  # type: ignore[attr-defined]
+    return tuple(src.goal_names), tuple(src.dfas), tuple(src.goal_rewards)
+
+
+def train(args: Args, callback: Callable[[A2C, UpdateStats], bool | None] | None = None,
+          ) -> TrainResult:
+    """Run one training (see the module docstring).
+
+    Args:
+        args: the settings.
+        callback: ``callback(agent, stats)`` after every update (progress, early stop).
+
+    Returns:
+        The :class:`TrainResult`; its ``files`` lists what was written to ``args.out_dir``.
+    """
+    start = time.perf_counter()
+    envs = make_vector_env(args)
+    try:
+        obs_dim, nvec, low, high = product_spaces(envs.single_observation_space)
+        net = make_network(args.network, obs_dim, int(envs.single_action_space.n), nvec,
+                           hidden=args.hidden, obs_low=low, obs_high=high, seed=args.seed)
+        if args.init_from is not None:
+            net.load_state_dict(torch.load(args.init_from, map_location="cpu",
+                                           weights_only=True))
+        names, dfas, rewards = _goals_of(envs)
+        potential = AutomatonPotential(dfas, rewards, args.shaping) if args.shaping else None
+        agent = A2C(envs, net, args.a2c_config(), seed=args.seed, potential=potential)
+        agent.learn(args.total_steps, callback)
+    finally:
+        envs.close()
+    result = TrainResult(args, list(agent.episodes), net, agent.global_step, agent.num_updates,
+                         time.perf_counter() - start, names)
+    if args.out_dir is not None:
+        _write_outputs(result, Path(args.out_dir))
+    return result
+
+
+def success_curve(episodes: Sequence[EpisodeRecord], grid: np.ndarray | Sequence[int],
+                  window: int = 100) -> np.ndarray:
+    """The success rate of the last ``window`` episodes ended by each step of ``grid``.
+
+    nan where no episode has ended yet.
+
+    Example:
+        >>> eps = [EpisodeRecord(s, 0, 0.0, 1, ok, True) for s, ok in
+        ...        [(10, False), (20, True), (30, True)]]
+        >>> success_curve(eps, [5, 20, 40], window=2).tolist()
+        [nan, 0.5, 1.0]
+    """
+    steps = np.array([e.step for e in episodes], dtype=np.int64)
+    ok = np.array([bool(e.success) for e in episodes], dtype=np.float64)
+    csum = np.concatenate(([0.0], np.cumsum(ok)))
+    n = np.searchsorted(steps, np.asarray(grid), side="right")  # episodes ended by then
+    lo = np.maximum(0, n - int(window))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, (csum[n] - csum[lo]) / np.maximum(n - lo, 1), np.nan)
+
+
+def write_csv(episodes: Sequence[EpisodeRecord], path: Path, window: int = 100) -> None:
+    """One row per episode: step, env, return, length, success, terminated, moving success."""
+    rate = success_curve(episodes, [e.step for e in episodes], window) if episodes else []
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["step", "env", "return", "length", "success", "terminated",
+                    f"success_rate_{window}"])
+        for e, r in zip(episodes, rate, strict=True):
+            w.writerow([e.step, e.env, f"{e.ret:.6g}", e.length,
+                        "" if e.success is None else int(e.success), int(e.terminated),
+                        f"{r:.4f}"])
+
+
+def plot_curves(curves: dict[str, np.ndarray], grid: np.ndarray, path: Path, *,
+                title: str = "", ylabel: str = "success rate") -> str | None:
+    """A PNG of one curve per label; ``curves[label]`` is ``[runs, len(grid)]`` or 1-D.
+
+    Several runs are drawn as their mean with a band from the minimum to the maximum.
+
+    Returns:
+        None when written, else why not (matplotlib missing).
+    """
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        return f"matplotlib not available ({e}); wrote the CSV only"
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
+    for label, ys in curves.items():
+        y = np.atleast_2d(np.asarray(ys, dtype=np.float64))
+        with warnings.catch_warnings():  # all-nan columns: "mean of empty slice"
+            warnings.simplefilter("ignore", category=RuntimeWarning)
+            mean = np.nanmean(y, axis=0)
+            lo, hi = np.nanmin(y, axis=0), np.nanmax(y, axis=0)
+        n = y.shape[0]
+        (line,) = ax.plot(grid, mean, label=f"{label} (n={n})" if n > 1 else label)
+        if n > 1:
+            ax.fill_between(grid, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left")
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return None
+
+
+def _write_outputs(result: TrainResult, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    a = result.args
+    files = result.files
+    files["csv"] = out / "episodes.csv"
+    write_csv(result.episodes, files["csv"], a.window)
+    files["model"] = out / "model.pt"
+    torch.save(result.network.state_dict(), files["model"])
+    files["args"] = out / "args.json"
+    meta = {**asdict(a), "steps": result.steps, "updates": result.updates,
+            "wall_time_s": round(result.wall_time, 2), "goal_names": list(result.goal_names),
+            "episodes": len(result.episodes), "final_success_rate": result.success_rate()}
+    files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
+    grid = np.linspace(0, result.steps, 101)
+    curve = success_curve(result.episodes, grid, a.window)
+    png = out / "learning_curve.png"
+    why = plot_curves({a.network: curve}, grid, png,
+                      title=f"A2C {a.network} on {Path(a.map).name}, seed {a.seed}")
+    if why is None:
+        files["png"] = png
+    result.plot_skipped = why
