@@ -248,7 +248,11 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             return EXIT_BAD_INPUT
         results.append(_Compiled(spec, dfa, data, (time.perf_counter() - start) * 1000))
     progress.done()
-    _write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
+    try:
+        _write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
+    except OSError as e:
+        print(f"ldlf compile: cannot write to {args.output}: {e.strerror or e}", file=err)
+        return EXIT_BAD_INPUT
     if not args.quiet:
         _summary(results, out)
     return EXIT_OK

@@ -178,6 +178,25 @@ def test_compile_graphviz_missing_writes_nothing(spec: Path, tmp_path: Path,
     assert not (tmp_path / "o").exists()
 
 
+def test_compile_output_is_a_file(spec: Path, tmp_path: Path) -> None:
+    target = tmp_path / "taken"
+    target.write_text("a file, not a folder")
+    status, out, err = run(["compile", str(spec), "-o", str(target)])
+    assert status == 1 and out == ""
+    assert err.startswith(f"ldlf compile: cannot write to {target}:")
+    assert target.read_text() == "a file, not a folder"
+    assert _leftovers(tmp_path) == []
+
+
+def test_compile_empty_spec(tmp_path: Path) -> None:
+    p = tmp_path / "empty.ltlf"
+    p.write_text("# nothing yet\n\n")
+    status, out, _ = run(["compile", str(p), "-o", str(tmp_path / "o")])
+    assert status == 0
+    assert out.split() == ["name", "states", "transitions", "atoms", "time", "ms"]
+    assert list((tmp_path / "o").iterdir()) == []
+
+
 def test_progress_lines_for_many_formulas(tmp_path: Path) -> None:
     p = tmp_path / "many.ltlf"
     p.write_text("".join(f"g{i}: F p{i}\n" for i in range(12)))

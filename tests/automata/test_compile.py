@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from oracle_automata import bfs_numbering, letters, mismatches, moore_partition
 from strategies import formulas
 from strategies_automata import rich_formulas
@@ -139,6 +140,38 @@ def test_rich_translations_same_automaton(f: Formula) -> None:
     dfa = automata.compile(f)
     assert same_automaton(automata.compile(to_nnf(f)), dfa)
     assert same_automaton(automata.compile(to_ldlf(f)), dfa)
+
+
+@FAST
+@given(st.lists(rich_formulas(AB, max_leaves=5), min_size=2, max_size=4),
+       st.sampled_from(["and", "or", "nested"]))
+def test_construction_strategies_agree(parts: list[Formula], shape: str) -> None:
+    """The compositional route (products of the operands' minimal DFAs) and the monolithic
+    one (one subset construction) give the same canonical automaton."""
+    if shape == "and":
+        f = FACTORY.and_(*parts)
+    elif shape == "or":
+        f = FACTORY.or_(*parts)
+    else:
+        f = FACTORY.or_(FACTORY.and_(*parts[:2]), FACTORY.not_(FACTORY.and_(*parts[1:])))
+    auto = automata.compile(f)
+    assert automata.compile(f, strategy="monolithic") == auto
+    assert automata.compile(f, strategy="compositional") == auto
+    assert not mismatches(auto, f, AB, 3)
+
+
+def test_unknown_strategy() -> None:
+    with pytest.raises(ValueError, match="strategy"):
+        automata.compile("F a", strategy="fast")  # type: ignore[arg-type]
+
+
+def test_compositional_state_limit() -> None:
+    # each operand is small; the limit is hit by the products (2^5 states)
+    text = " & ".join(f"F p{i}" for i in range(5))
+    with pytest.raises(AutomatonError, match="at most 8 states"):
+        automata.compile(text, max_states=8)
+    with pytest.raises(AutomatonError, match="at most 8 states"):
+        automata.compile(text, max_states=8, strategy="monolithic")
 
 
 # hand-picked formulas that exercise each operator, the constants and the empty trace

@@ -99,6 +99,16 @@ def test_quoted_atoms_in_guards() -> None:
     check_guards(dfa)
 
 
+@pytest.mark.parametrize("text", [
+    '"true" U "X"', '"a\\nb" & X "c\\"d"', '"G" -> F "last"', '"back\\\\slash" U "tab\\there"',
+    '"é ü" U "日本"',
+])
+def test_guards_with_awkward_atom_names(text: str) -> None:
+    dfa = automata.compile(text)
+    assert any(not a.isidentifier() or a in ("true", "G", "X", "last") for a in dfa.atoms)
+    check_guards(dfa)  # keywords and odd characters are quoted, and parse back
+
+
 def test_thirty_atom_guards_stay_symbolic() -> None:
     atoms = [f"a{i}" for i in range(30)]
     dfa = automata.compile("G(" + " | ".join(atoms) + ")")
