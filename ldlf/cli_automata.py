@@ -237,16 +237,17 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     results: list[_Compiled] = []
     for i, spec in enumerate(specs, start=1):
         progress.show(i, spec.name)
-        start = time.perf_counter()
         try:
+            start = time.perf_counter()
             dfa = automata.compile(spec.formula, max_states=args.max_states)
+            millis = (time.perf_counter() - start) * 1000  # the compiler's time, no export
             data = _export(dfa, ext, args.hide_sink, spec.name)
         except AutomatonError as e:
             progress.done()
             print(f"{path}:{spec.line}: entry '{spec.name}': {e}", file=err)
             print(f"ldlf compile: nothing written to {args.output}", file=err)
             return EXIT_BAD_INPUT
-        results.append(_Compiled(spec, dfa, data, (time.perf_counter() - start) * 1000))
+        results.append(_Compiled(spec, dfa, data, millis))
     progress.done()
     try:
         _write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])

@@ -14,12 +14,13 @@ from collections import deque
 from pathlib import Path
 
 import pytest
-from oracle_automata import ResidualDFA, letters, residual_dfa
+from oracle_automata import ResidualDFA, letters, mismatches, residual_dfa
 
 import automata
 from automata import DFA
-from ldlf import parse
+from ldlf import load_spec, parse
 from ldlf.atoms import atoms as atoms_of
+from ldlf.formula import Formula
 
 GOLDEN = Path(__file__).resolve().parents[2] / "examples" / "golden"
 
@@ -100,3 +101,24 @@ def test_brute_force_covers_every_family() -> None:
     assert {c[0].split(":")[0] for c in BRUTE} >= {
         "e_pattern", "s_pattern", "gf_and", "c1_pattern", "c2_pattern", "f_chain",
         "ldlf_seq", "x_chain", "nth_last", "ldlf_nth_last", "u_right", "u_left", "misc"}
+
+
+# --- the example spec files ------------------------------------------------------------------
+SPECS = [(f"{p.name}:{s.name}", s.formula) for p in sorted((GOLDEN.parent).glob("*.ltlf"))
+         for s in load_spec(p)]
+
+
+@pytest.mark.parametrize(("where", "f"), SPECS, ids=[s[0] for s in SPECS])
+def test_example_spec_entries(where: str, f: Formula) -> None:
+    """Every goal of ``examples/*.ltlf``: right on every short trace, and minimal."""
+    atoms = tuple(sorted(atoms_of(f)))
+    dfa = automata.compile(f)
+    bad = mismatches(dfa, f, atoms, 4 if len(atoms) <= 2 else 3)
+    assert not bad, f"{where}: (trace, automaton, semantics) {bad}"
+    residual = residual_dfa(f, atoms, 3, samples=200, sample_len=8)
+    assert residual.num_states == dfa.num_states, where
+    assert same_language(dfa, residual), where
+
+
+def test_example_specs_exist() -> None:
+    assert len(SPECS) >= 10
