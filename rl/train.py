@@ -63,7 +63,8 @@ class Args:
     """Every setting of a training run.
 
     Attributes:
-        map: the SapientinoCase map file.
+        map: the SapientinoCase map file; None for the built-in two-colour map (the same as
+            ``examples/maps/two_colors.txt``).
         colors: the goal's colour order (default: the map legend's order); ignored when
             ``spec`` is given.
         spec: a reward-spec file whose formulas are over the map's colour atoms (a beep on a
@@ -86,12 +87,12 @@ class Args:
             (:class:`~rl.agents.shaping.AutomatonPotential`); 0 turns it off (the default).
     """
 
-    map: str = "examples/maps/two_colors.txt"
+    map: str | None = None
     colors: tuple[str, ...] | None = None
     spec: str | None = None
     network: str = "shared"
     hidden: tuple[int, ...] = (64, 64)
-    total_steps: int = 200_000
+    total_steps: int = 1_500_000
     num_envs: int = 128
     n_steps: int = 8
     learning_rate: float = 1e-2
@@ -352,7 +353,8 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
     curve = success_curve(result.episodes, grid, a.window)
     png = out / "learning_curve.png"
     why = plot_curves({a.network: curve}, grid, png,
-                      title=f"A2C {a.network} on {Path(a.map).name}, seed {a.seed}")
+                      title=f"A2C {a.network} on "
+                            f"{Path(a.map).name if a.map else 'two colours'}, seed {a.seed}")
     if why is None:
         files["png"] = png
     result.plot_skipped = why

@@ -186,3 +186,26 @@ def test_compare_networks_example_smoke(tmp_path: Path, capsys: pytest.CaptureFi
     rows = list(csv.reader((tmp_path / "summary.csv").read_text().splitlines()))
     assert [r[0] for r in rows] == ["kind", "shared", "flat"]
     assert (tmp_path / "curves.csv").exists() and (tmp_path / "runs/flat_seed0.csv").exists()
+
+
+def test_cli_defaults_are_those_of_args() -> None:
+    from rl.agents import NETWORK_KINDS
+    from rl.cli_train import DEFAULTS, NETWORKS, VECTORS
+    from rl.train import VECTOR_KINDS
+    args = Args()
+    assert {k: getattr(args, k) for k in DEFAULTS} == DEFAULTS
+    assert NETWORKS == NETWORK_KINDS and VECTORS == VECTOR_KINDS
+    ns = _parser().parse_args(["train"])
+    from rl.cli_train import args_from_namespace
+    assert args_from_namespace(ns) == args
+
+
+def test_building_the_parser_does_not_import_torch() -> None:
+    import subprocess
+    import sys
+    code = ("import argparse, sys; from rl.cli_train import register; "
+            "register(argparse.ArgumentParser().add_subparsers()); "
+            "print('torch' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, check=True, env={"PYTHONPATH": str(ROOT)})
+    assert out.stdout.strip() == "False"
