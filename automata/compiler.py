@@ -27,6 +27,7 @@ from automata.dfa import DFA
 from automata.minimize import minimize
 from automata.ops import product
 from ldlf import formula as F
+from ldlf.atoms import atoms as atoms_of
 from ldlf.delta import prepare
 from ldlf.errors import AutomatonError
 from ldlf.reader import parse
@@ -45,6 +46,9 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
         max_states: give up with :class:`ldlf.AutomatonError` when a construction step
             reaches more states than this (protects against state explosion).
         strategy: ``"auto"``, ``"monolithic"`` or ``"compositional"`` (see the module).
+
+    Returns:
+        The minimal complete DFA over the formula's atoms (sorted), numbered canonically.
 
     Raises:
         ParseError: the text does not parse.
@@ -65,8 +69,12 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
     core = prepare(f)
     label = _short(f)
     if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
-        return _monolithic(core, max_states, label)
-    return _build(core, max_states, label)
+        dfa = _monolithic(core, max_states, label)
+    else:
+        dfa = _build(core, max_states, label)
+    # the alphabet is the formula's own atoms, also those that simplification removed
+    # (e.g. `a M false` is ff): the automaton ignores them but users and products see them
+    return dfa.with_atoms(atoms_of(f))
 
 
 def _short(f: F.Formula, limit: int = 60) -> str:

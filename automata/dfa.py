@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from automata.guards import Cube, cube_letter, guard_text, merge_cubes
+from automata.guards import Cube, guard_text, merge_cubes
 from ldlf.errors import AutomatonError
 
 __all__ = ["DFA"]
@@ -137,8 +137,20 @@ class DFA:
         return out
 
     def successors(self, q: int) -> list[int]:
-        """The distinct successors of ``q``, sorted."""
-        return sorted(self.cubes(q))
+        """The distinct successors of ``q``, sorted (linear in the diagram, not its paths)."""
+        found: set[int] = set()
+        seen: set[int] = set()
+        stack = [self.roots[q]]
+        while stack:
+            n = stack.pop()
+            if n < 0:
+                found.add(-1 - n)
+            elif n not in seen:
+                seen.add(n)
+                _, lo, hi = self.nodes[n]
+                stack.append(lo)
+                stack.append(hi)
+        return sorted(found)
 
     def transitions(self, q: int) -> list[tuple[str, int]]:
         """Symbolic edges of ``q``: ``(guard in formula syntax, target)``, one per target.
@@ -183,7 +195,7 @@ class DFA:
     @property
     def num_transitions(self) -> int:
         """The number of symbolic edges (distinct (source, target) pairs)."""
-        return sum(len(self.cubes(q)) for q in self.states)
+        return sum(len(self.successors(q)) for q in self.states)
 
     def is_trap(self, q: int) -> bool:
         """Every letter leads from ``q`` back to ``q``."""
@@ -201,23 +213,51 @@ class DFA:
             raise AutomatonError(f"expected at most {_TABLE_LIMIT} atoms for a dense table, "
                                  f"actually: {k}")
         out = np.empty((self.num_states, 1 << k), dtype=np.int32)
-        masks = np.arange(1 << k)
+        masks = np.arange(1 << k, dtype=np.int64)
         for q in self.states:
-            for t, cs in self.cubes(q).items():
-                for c in cs:
-                    sel = np.ones(1 << k, dtype=bool)
-                    for v, pos in c:
-                        bit = (masks >> v) & 1
-                        sel &= bit.astype(bool) if pos else ~bit.astype(bool)
-                    out[q, sel] = t
+            # push the letters down the diagram: each node gets the masks that reach it
+            stack: list[tuple[int, np.ndarray]] = [(self.roots[q], masks)]
+            while stack:
+                n, sel = stack.pop()
+                if n < 0:
+                    out[q, sel] = -1 - n
+                    continue
+                v, lo, hi = self.nodes[n]
+                bit = ((sel >> v) & 1).astype(bool)
+                stack.append((lo, sel[~bit]))
+                stack.append((hi, sel[bit]))
         return out
 
     def example_letter(self, q: int, target: int) -> frozenset[str]:
-        """A letter leading from ``q`` to ``target`` (its positive atoms only)."""
-        cs = self.cubes(q).get(target)
-        if not cs:
+        """A letter leading from ``q`` to ``target`` (the fewest true atoms on a path)."""
+        # shortest-by-true-atoms path to the target, by a fold over the diagram's nodes
+        best: dict[int, tuple[int, ...] | None] = {}
+        order: list[int] = []
+        stack = [self.roots[q]]
+        while stack:  # nodes reachable from the root, children after parents
+            n = stack.pop()
+            if n >= 0 and n not in best:
+                best[n] = None
+                order.append(n)
+                _, lo, hi = self.nodes[n]
+                stack.extend((lo, hi))
+        for n in sorted(order):  # rows point to earlier rows: increasing order is bottom-up
+            v, lo, hi = self.nodes[n]
+            low = self._reach(lo, target, best)
+            high = self._reach(hi, target, best)
+            cands = [c for c in (low, None if high is None else (*high, v)) if c is not None]
+            best[n] = min(cands, key=len) if cands else None
+        path = self._reach(self.roots[q], target, best)
+        if path is None:
             raise AutomatonError(f"expected an edge {q} -> {target}, actually: none")
-        return cube_letter(min(cs, key=len), self.atoms)
+        return frozenset(self.atoms[v] for v in path)
+
+    @staticmethod
+    def _reach(n: int, target: int, best: dict[int, tuple[int, ...] | None]
+               ) -> tuple[int, ...] | None:
+        if n < 0:
+            return () if -1 - n == target else None
+        return best[n]
 
     # -- equality -------------------------------------------------------------------------
     def _identity(self) -> tuple[object, ...]:
@@ -255,6 +295,26 @@ class DFA:
         from automata.export import to_json
 
         return to_json(self)
+
+    def with_atoms(self, atoms: Iterable[str]) -> DFA:
+        """The same automaton over a larger alphabet (the new atoms are never read).
+
+        Example:
+            >>> import automata
+            >>> automata.compile("F a").with_atoms(["a", "b"]).atoms
+            ('a', 'b')
+        """
+        new = tuple(sorted(set(atoms)))
+        missing = set(self.atoms) - set(new)
+        if missing:
+            raise AutomatonError(f"expected an alphabet containing {sorted(self.atoms)}, "
+                                 f"actually missing: {sorted(missing)}")
+        if new == self.atoms:
+            return self
+        index = {a: i for i, a in enumerate(new)}
+        remap = [index[a] for a in self.atoms]  # increasing: the diagram order is kept
+        nodes = tuple((remap[v], lo, hi) for v, lo, hi in self.nodes)
+        return DFA(new, nodes, self.roots, self.accepting, self.initial)
 
     def complement(self) -> DFA:
         """The automaton of the complement language (same atoms, same numbering)."""

@@ -223,8 +223,12 @@ def _lark() -> Lark:
                 maybe_placeholders=True, transformer=_Builder())
 
 
-def _describe(expected: set[str] | frozenset[str]) -> str:
-    names = set(expected)
+#: tokens that only continue a regular expression, which needs an enclosing < or [
+_REGEX_ONLY = frozenset({"PLUS", "SEMI", "STAR", "QMARK"})
+
+
+def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True) -> str:
+    names = set(expected) if regex_possible else set(expected) - _REGEX_ONLY
     parts: list[str] = []
     if names >= _FORMULA_START:
         names -= _FORMULA_START
@@ -238,13 +242,14 @@ def _describe(expected: set[str] | frozenset[str]) -> str:
 def _translate(e: lark.exceptions.UnexpectedInput, text: str,
                lines: Sequence[str]) -> ParseError:
     line, col = e.line, e.column
+    regex = "<" in text or "[" in text  # else a regex operator cannot continue the text
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream]
         found = f"character {ch!r}"
         if ch.isupper():
             found += (" (operators are capital letters standing alone, as in 'X a';"
                       " atom names are lower-case)")
-        expected = _describe(e.allowed or set())
+        expected = _describe(e.allowed or set(), regex)
     elif isinstance(e, lark.exceptions.UnexpectedToken):
         tok = e.token
         if tok.type == "$END":
@@ -254,13 +259,13 @@ def _translate(e: lark.exceptions.UnexpectedInput, text: str,
             desc = _TERMINALS.get(tok.type, tok.type)
             found = desc if desc.startswith("'") else f"{desc} {str(tok)!r}"
         try:  # the tokens the parser really accepts here (LALR merges lookaheads)
-            expected = _describe(e.accepts or e.expected)
+            expected = _describe(e.accepts or e.expected, regex)
         except Exception:  # noqa: BLE001 - fall back on the table's lookaheads
-            expected = _describe(e.expected)
+            expected = _describe(e.expected, regex)
     else:  # UnexpectedEOF
         found = "end of input"
         line, col = _end_position(lines)
-        expected = _describe(set(getattr(e, "expected", ())))
+        expected = _describe(set(getattr(e, "expected", ())), regex)
     if line is None or line < 1:
         line, col = _end_position(lines)
     src = lines[line - 1] if 0 < line <= len(lines) else ""
