@@ -156,7 +156,9 @@ class DFA:
         """Symbolic edges of ``q``: ``(guard in formula syntax, target)``, one per target.
 
         Guards are sums of prime implicants: every literal that can be dropped without
-        letting in a letter that leads elsewhere is dropped.
+        letting in a letter that leads elsewhere is dropped.  (Functions with no small sum of
+        products, such as the parity of many atoms, get long guards: the diagram itself,
+        used by :meth:`step` and :meth:`successors`, stays small.)
         """
         out = []
         for t, cs in sorted(self.cubes(q).items()):
