@@ -111,11 +111,15 @@ def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ldlf",
         description="LTLf/LDLf on finite traces: check formula files, compile them to "
-                    "minimal DFAs.")
+                    "minimal DFAs, train agents on temporal goals.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_check(sub)
     register_automata_commands(sub)  # compile, sat, equiv (ldlf/cli_automata.py)
+    # train lives with the RL tooling; its parser does not import torch (rl/cli_train.py)
+    from rl.cli_train import register as register_train_command
+
+    register_train_command(sub)
     return parser
 
 
