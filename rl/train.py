@@ -45,9 +45,11 @@ from rl.agents import (
     product_spaces,
 )
 from rl.agents.shaping import AutomatonPotential
-from rl.envs import ENV_ID, SapientinoLabeler, order_formula
+from rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
 from rl.envs.sapientino import resolve_map
 from rl.goals import Goals, resolve_goals
+from rl.labelers import IndexLabeler
+from rl.vector_wrapper import VectorTemporalGoalWrapper
 from rl.wrapper import TemporalGoalWrapper
 
 __all__ = ["Args", "TrainResult", "train", "make_vector_env", "make_goals", "success_curve",
@@ -209,12 +211,6 @@ def make_vector_env(args: Args) -> VectorEnv:
     goals, colors = make_goals(args)
     if args.vector == "sync":
         return SyncVectorEnv([_single_env(args, goals, colors)] * args.num_envs)
-    try:
-        from rl.labelers import IndexLabeler
-        from rl.vector_wrapper import VectorTemporalGoalWrapper
-    except ImportError as e:  # pragma: no cover - depends on the installed rl version
-        raise ValueError(f"expected rl.vector_wrapper for vector='batched', actually: {e}") from e
-    from rl.envs import SapientinoVectorEnv
     base = SapientinoVectorEnv(args.num_envs, args.map, list(colors),
                                max_episode_steps=args.max_episode_steps)
     return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index",

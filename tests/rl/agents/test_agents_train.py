@@ -25,13 +25,6 @@ torch.set_num_threads(1)
 ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples/maps/two_colors.txt")
 
-try:
-    import rl.vector_wrapper  # noqa: F401
-    HAVE_BATCHED = True
-except ImportError:  # pragma: no cover - depends on the rl version
-    HAVE_BATCHED = False
-
-
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ldlf")
     register(p.add_subparsers(dest="command", required=True))
@@ -74,7 +67,6 @@ def test_train_same_seed_same_curve() -> None:
         assert torch.equal(x, y)
 
 
-@pytest.mark.skipif(not HAVE_BATCHED, reason="rl.vector_wrapper is not available")
 def test_batched_vector_env_trains_like_the_sync_vector() -> None:
     kw: dict[str, Any] = dict(map=TWO, total_steps=480, num_envs=3, n_steps=8,
                               max_episode_steps=25, seed=2)
