@@ -201,3 +201,20 @@ def test_building_the_parser_does_not_import_torch() -> None:
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                          text=True, check=True, env={"PYTHONPATH": str(ROOT)})
     assert out.stdout.strip() == "False"
+
+
+def test_transfer_example_smoke(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("transfer_example",
+                                                  ROOT / "examples/train/transfer.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    status = mod.main(["--base-steps", "100", "--steps", "100", "--seeds", "0",
+                       "--num-envs", "2", "--window", "2", "--vector", "sync",
+                       "--targets", str(ROOT / "examples/maps/two_colors_wall.txt"),
+                       "--out", str(tmp_path)])
+    assert status == 0 and "transfer seed 0" in capsys.readouterr().out
+    rows = list(csv.reader((tmp_path / "transfer_summary.csv").read_text().splitlines()))
+    assert [r[1] for r in rows[1:]] == ["scratch", "transfer"]
+    assert (tmp_path / "base_model.pt").exists()
