@@ -27,7 +27,8 @@ from ldlf.formula import Formula
 from ldlf.reader import parse
 from ldlf.spec import RewardSpec, load_spec
 
-__all__ = ["DFACache", "DEFAULT_DFA_CACHE", "Goal", "GoalItem", "Goals", "resolve_goals"]
+__all__ = ["DFACache", "DEFAULT_DFA_CACHE", "Goal", "GoalItem", "Goals", "GoalViews",
+           "resolve_goals"]
 
 #: one item of a goal list
 GoalItem = RewardSpec | tuple[str | Formula, float]
@@ -184,3 +185,27 @@ def resolve_goals(goals: Goals, cache: DFACache | None = None) -> list[Goal]:
         dup = sorted({n for n in names if names.count(n) > 1})
         raise ValueError(f"expected distinct goal names, actually: {dup} repeated")
     return out
+
+
+class GoalViews:
+    """Read-only views of a wrapper's goals, shared by the single and the vector wrapper.
+
+    The class using it sets ``self.goals`` (a sequence of :class:`Goal`).
+    """
+
+    goals: Sequence[Goal]
+
+    @property
+    def dfas(self) -> tuple[DFA, ...]:
+        """One minimal DFA per goal, in goal order."""
+        return tuple(g.dfa for g in self.goals)
+
+    @property
+    def goal_names(self) -> tuple[str, ...]:
+        """The goal names, in goal order."""
+        return tuple(g.name for g in self.goals)
+
+    @property
+    def goal_rewards(self) -> tuple[float, ...]:
+        """The reward ``r_i`` of each goal (``info["goal_rewards"]`` is what a step paid)."""
+        return tuple(g.reward for g in self.goals)

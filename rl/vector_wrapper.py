@@ -36,8 +36,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 
-from automata import DFA
-from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, resolve_goals
+from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
 from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
 from rl.wrapper import LabelError
 
@@ -55,7 +54,7 @@ class BatchLabeler(Protocol):
     def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray: ...
 
 
-class VectorTemporalGoalWrapper(VectorWrapper):
+class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
     """The batched product MDP (see the module docstring).
 
     Args:
@@ -196,21 +195,6 @@ class VectorTemporalGoalWrapper(VectorWrapper):
             nxt = self._next[t]
         self._j = nxt
         return t
-
-    @property
-    def dfas(self) -> tuple[DFA, ...]:
-        """One minimal DFA per goal."""
-        return tuple(g.dfa for g in self.goals)
-
-    @property
-    def goal_names(self) -> tuple[str, ...]:
-        """The goal names."""
-        return tuple(g.name for g in self.goals)
-
-    @property
-    def goal_rewards(self) -> tuple[float, ...]:
-        """The reward ``r_i`` of each goal."""
-        return tuple(g.reward for g in self.goals)
 
     @property
     def automaton_states(self) -> np.ndarray:

@@ -32,9 +32,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from automata import DFA
 from ldlf.errors import LdlfError
-from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, resolve_goals
+from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
 from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
 
 __all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
@@ -64,7 +63,7 @@ def _labels_set(labels: object) -> frozenset[str]:
     return out
 
 
-class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
+class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any]):
     """The product MDP of ``env`` with temporal goals (see the module docstring).
 
     Args:
@@ -135,21 +134,6 @@ class TemporalGoalWrapper(gym.Wrapper[dict[str, Any], Any, Any, Any]):
         self._bits = self.product.bits
 
     # -- public views ---------------------------------------------------------------------
-    @property
-    def dfas(self) -> tuple[DFA, ...]:
-        """One minimal DFA per goal, in goal order."""
-        return self.product.dfas
-
-    @property
-    def goal_names(self) -> tuple[str, ...]:
-        """The goal names, in goal order."""
-        return tuple(g.name for g in self.goals)
-
-    @property
-    def goal_rewards(self) -> tuple[float, ...]:
-        """The reward ``r_i`` of each goal (``info["goal_rewards"]`` is what a step paid)."""
-        return tuple(g.reward for g in self.goals)
-
     @property
     def atoms(self) -> tuple[str, ...]:
         """The sorted union of the goals' atoms (the labels that matter)."""

@@ -100,6 +100,13 @@ def _switch_kernel(beta: np.ndarray, mu: np.ndarray) -> np.ndarray:
     return g
 
 
+def _occupancy(k: np.ndarray, gamma: float, start: tuple[int, int]) -> np.ndarray:
+    """Discounted occupancy ``[S, O]`` of the (state, option) chain ``k[s, o, s', o']``."""
+    n, o = k.shape[:2]
+    return np.linalg.solve((np.eye(n * o) - gamma * k.reshape(n * o, n * o)).T,
+                           np.eye(n * o)[start[0] * o + start[1]]).reshape(n, o)
+
+
 def intra_option_policy_gradient(
     mdp: TabularMDP,
     theta: np.ndarray,
@@ -126,10 +133,7 @@ def intra_option_policy_gradient(
     # Pair chain (s, o) -> (s', o'): act with pi_o, move, then the termination decision.
     p_so = np.einsum("osa,sat->sot", ex.pi, mdp.transitions) * mdp.continuation[None, None, :]
     k = np.einsum("sot,tou->sotu", p_so, _switch_kernel(ex.beta, np.asarray(mu, float)))
-    occupancy = np.linalg.solve(
-        (np.eye(n * o) - mdp.gamma * k.reshape(n * o, n * o)).T,
-        np.eye(n * o)[start[0] * o + start[1]],
-    ).reshape(n, o)
+    occupancy = _occupancy(k, mdp.gamma, start)
     pi_so = ex.pi.transpose(1, 0, 2)
     advantage = ex.q_u - ex.q_omega[:, :, None]
     return occupancy[:, :, None] * pi_so * advantage / temperature
@@ -162,10 +166,7 @@ def termination_gradient(
     g = _switch_kernel(ex.beta, np.asarray(mu, float))
     p_so = np.einsum("osa,sat->sot", ex.pi, mdp.transitions) * mdp.continuation[None, None, :]
     k = np.einsum("sou,sut->sout", g, p_so).transpose(0, 1, 3, 2)
-    occupancy = np.linalg.solve(
-        (np.eye(n * o) - mdp.gamma * k.reshape(n * o, n * o)).T,
-        np.eye(n * o)[start[0] * o + start[1]],
-    ).reshape(n, o)
+    occupancy = _occupancy(k, mdp.gamma, start)
     beta = ex.beta.T
     advantage = ex.q_omega - ex.v[:, None]
     return -occupancy * beta * (1.0 - beta) * advantage
