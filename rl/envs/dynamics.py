@@ -51,8 +51,28 @@ def _num_headings(turn_deg: float) -> int:
     return n
 
 
+class _Headings:
+    """Heading arithmetic shared by both dynamics (they differ in ``y_sign``)."""
+
+    turn_deg: float
+    y_sign: float
+
+    @property
+    def num_headings(self) -> int:
+        """Number of distinct headings, ``360 / turn_deg``."""
+        return _num_headings(self.turn_deg)
+
+    def tables(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``(cos θ_k, sin θ_k)`` for every heading index ``k`` (in the frame of ``y_sign``)."""
+        return _tables(self.num_headings)
+
+    def heading_index(self, dx: int, dy: int) -> int:
+        """The heading index facing the image-frame direction ``(dx, dy)`` (y down)."""
+        return _index(self.num_headings, dx, self.y_sign * dy)
+
+
 @dataclass(frozen=True)
-class DiscreteDynamics:
+class DiscreteDynamics(_Headings):
     """The seed paper's motion model (see the module docstring).
 
     Attributes:
@@ -78,22 +98,10 @@ class DiscreteDynamics:
         if not (self.step > 0):
             raise ValueError(f"expected step > 0, actually: {self.step}")
 
-    @property
-    def num_headings(self) -> int:
-        """Number of distinct headings, ``360 / turn_deg``."""
-        return _num_headings(self.turn_deg)
-
-    def tables(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """``(cos θ_k, sin θ_k)`` for every heading index ``k``."""
-        return _tables(self.num_headings)
-
-    def heading_index(self, dx: int, dy: int) -> int:
-        """The heading index facing the image-frame direction ``(dx, dy)`` (y down)."""
-        return _index(self.num_headings, dx, self.y_sign * dy)
 
 
 @dataclass(frozen=True)
-class ContinuousDynamics:
+class ContinuousDynamics(_Headings):
     """gym-sapientino's continuous motion model (see the module docstring).
 
     Attributes:
@@ -128,18 +136,6 @@ class ContinuousDynamics:
                              f"jumped over), actually: {self.min_velocity}, "
                              f"{self.max_velocity}")
 
-    @property
-    def num_headings(self) -> int:
-        """Number of distinct headings, ``360 / turn_deg``."""
-        return _num_headings(self.turn_deg)
-
-    def tables(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """``(cos θ_k, sin θ_k)`` for every heading index ``k`` (counter-clockwise, y up)."""
-        return _tables(self.num_headings)
-
-    def heading_index(self, dx: int, dy: int) -> int:
-        """The heading index facing the image-frame direction ``(dx, dy)`` (y down)."""
-        return _index(self.num_headings, dx, self.y_sign * dy)
 
     def speed_levels(self) -> tuple[tuple[float, ...], int]:
         """The reachable speeds, ascending, and the index of speed 0.
