@@ -22,7 +22,7 @@ from __future__ import annotations
 import heapq
 from typing import Literal
 
-from automata.construct import explore
+from automata.construct import explore, short_text
 from automata.dfa import DFA
 from automata.minimize import minimize
 from automata.ops import product
@@ -67,7 +67,7 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
     if not isinstance(f, F.Formula):
         raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
     core = prepare(f)
-    label = _short(f)
+    label = short_text(f)
     if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
         dfa = _monolithic(core, max_states, label)
     else:
@@ -75,11 +75,6 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
     # the alphabet is the formula's own atoms, also those that simplification removed
     # (e.g. `a M false` is ff): the automaton ignores them but users and products see them
     return dfa.with_atoms(atoms_of(f))
-
-
-def _short(f: F.Formula, limit: int = 60) -> str:
-    text = str(f)
-    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _monolithic(core: F.Formula, max_states: int | None, label: str) -> DFA:
@@ -93,7 +88,7 @@ def _build(core: F.Formula, max_states: int | None, label: str) -> DFA:
     for i, part in enumerate(core.args):
         # operands of operands alternate ∧/∨, so this recursion is as deep as that nesting
         d = _build(part, max_states, label) if isinstance(part, (F.And, F.Or)) else \
-            _monolithic(part, max_states, f"{label} (operand {_short(part, 40)})")
+            _monolithic(part, max_states, f"{label} (operand {short_text(part, 40)})")
         heap.append((d.num_states, i, d))
     heapq.heapify(heap)
     tick = len(heap)

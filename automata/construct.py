@@ -30,7 +30,7 @@ from ldlf.errors import AutomatonError
 from ldlf.implication import Implication
 from ldlf.traversal import fold_keyed
 
-__all__ = ["SymbolicLetters", "Explored", "explore", "core"]
+__all__ = ["SymbolicLetters", "Explored", "explore", "core", "short_text"]
 
 
 class SymbolicLetters:
@@ -198,7 +198,7 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(
                         f"expected at most {max_states} states, but the construction of "
-                        f"{label or _short(formula)} reached more (raise --max-states)")
+                        f"{label or short_text(formula)} reached more (raise --max-states)")
                 number[succ] = len(order)
                 order.append(succ)
             canon[raw] = number[succ]
@@ -207,7 +207,8 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
     return Explored(names, mgr, roots, tuple(accepting))
 
 
-def _short(f: F.Formula, limit: int = 60) -> str:
+def short_text(f: F.Formula, limit: int = 60) -> str:
+    """The formula's text, cut to ``limit`` characters for messages."""
     text = str(f)
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
