@@ -225,10 +225,13 @@ def _lark() -> Lark:
 
 #: tokens that only continue a regular expression, which needs an enclosing < or [
 _REGEX_ONLY = frozenset({"PLUS", "SEMI", "STAR", "QMARK"})
+_CLOSERS = frozenset({"RANGLE", "RSQB"})
 
 
-def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True) -> str:
-    names = set(expected) if regex_possible else set(expected) - _REGEX_ONLY
+def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True,
+              impossible: frozenset[str] = frozenset()) -> str:
+    names = set(expected) if regex_possible else set(expected) - _REGEX_ONLY - _CLOSERS
+    names -= impossible
     parts: list[str] = []
     if names >= _FORMULA_START:
         names -= _FORMULA_START
@@ -240,16 +243,19 @@ def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True) 
 
 
 def _translate(e: lark.exceptions.UnexpectedInput, text: str,
-               lines: Sequence[str]) -> ParseError:
+               lines: Sequence[str], start: str = "formula_start") -> ParseError:
     line, col = e.line, e.column
     regex = "<" in text or "[" in text  # else a regex operator cannot continue the text
+    # the lexer's allowed set is that of merged LALR states: drop what cannot close here
+    impossible = frozenset({"RPAR"} if "(" not in text else ()) | frozenset(
+        {"AT"} if start == "formula_start" else ())
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream]
         found = f"character {ch!r}"
         if ch.isupper():
             found += (" (operators are capital letters standing alone, as in 'X a';"
                       " atom names are lower-case)")
-        expected = _describe(e.allowed or set(), regex)
+        expected = _describe(e.allowed or set(), regex, impossible)
     elif isinstance(e, lark.exceptions.UnexpectedToken):
         tok = e.token
         if tok.type == "$END":
@@ -259,13 +265,13 @@ def _translate(e: lark.exceptions.UnexpectedInput, text: str,
             desc = _TERMINALS.get(tok.type, tok.type)
             found = desc if desc.startswith("'") else f"{desc} {str(tok)!r}"
         try:  # the tokens the parser really accepts here (LALR merges lookaheads)
-            expected = _describe(e.accepts or e.expected, regex)
+            expected = _describe(e.accepts or e.expected, regex, impossible)
         except Exception:  # noqa: BLE001 - fall back on the table's lookaheads
-            expected = _describe(e.expected, regex)
+            expected = _describe(e.expected, regex, impossible)
     else:  # UnexpectedEOF
         found = "end of input"
         line, col = _end_position(lines)
-        expected = _describe(set(getattr(e, "expected", ())), regex)
+        expected = _describe(set(getattr(e, "expected", ())), regex, impossible)
     if line is None or line < 1:
         line, col = _end_position(lines)
     src = lines[line - 1] if 0 < line <= len(lines) else ""
@@ -286,7 +292,7 @@ def _run(text: str, start: str, filename: str | None) -> Any:
     try:
         return _lark().parse(text, start=start)
     except lark.exceptions.UnexpectedInput as e:
-        err = _translate(e, text, lines)
+        err = _translate(e, text, lines, start)
     except ParseError as e:
         src = lines[e.line - 1] if 0 < e.line <= len(lines) else ""
         err = ParseError(e.message, line=e.line, column=e.column, source_line=src)
