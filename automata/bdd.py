@@ -76,8 +76,9 @@ class MTBDD:
     def is_leaf(self, n: int) -> bool:
         return self.var[n] == self.nvars
 
-    def apply(self, fn: Callable[[Any, Any], Hashable], a: int, b: int,
-              memo: dict[tuple[int, int], int]) -> int:
+    def apply(
+        self, fn: Callable[[Any, Any], Hashable], a: int, b: int, memo: dict[tuple[int, int], int]
+    ) -> int:
         """Combine two diagrams pointwise with ``fn`` on their terminal values.
 
         ``memo`` must be kept by the caller per ``fn`` (it is the operation's cache).
@@ -114,16 +115,20 @@ class MTBDD:
                 out.append(r)
         return out[0]
 
-    def map_leaves(self, fn: Callable[[Any], Hashable], a: int,
-                   memo: dict[int, int]) -> int:
+    def map_leaves(self, fn: Callable[[Any], Hashable], a: int, memo: dict[int, int]) -> int:
         """The diagram ``a`` with every terminal value ``x`` replaced by ``fn(x)``."""
         return self._rebuild(a, memo, lambda n: self.leaf(fn(self.value[n])))
 
     def _rebuild(self, a: int, memo: dict[int, int], at_leaf: Callable[[int], int]) -> int:
         return self._post_order(a, memo, at_leaf, self.node)
 
-    def _post_order(self, a: int, memo: dict[int, int], at_leaf: Callable[[int], int],
-                    at_node: Callable[[int, int, int], int]) -> int:
+    def _post_order(
+        self,
+        a: int,
+        memo: dict[int, int],
+        at_leaf: Callable[[int], int],
+        at_node: Callable[[int, int, int], int],
+    ) -> int:
         """Fold a diagram bottom-up: ``at_leaf(terminal)``, ``at_node(var, low, high)``.
 
         Iterative (diagrams may be as deep as there are atoms); ``memo`` maps visited nodes
@@ -201,8 +206,13 @@ class MTBDD:
             stack.append((self.hi[n], {**cube, v: True}))
             stack.append((self.lo[n], {**cube, v: False}))
 
-    def export(self, a: int, leaf_code: Callable[[Any], int],
-               nodes: list[tuple[int, int, int]], memo: dict[int, int]) -> int:
+    def export(
+        self,
+        a: int,
+        leaf_code: Callable[[Any], int],
+        nodes: list[tuple[int, int, int]],
+        memo: dict[int, int],
+    ) -> int:
         """Copy ``a`` into a flat table ``nodes`` of ``(var, lo, hi)`` rows.
 
         Terminals become negative codes ``-1 - leaf_code(value)``; internal nodes their row
@@ -215,8 +225,13 @@ class MTBDD:
 
         return self._post_order(a, memo, lambda n: -1 - leaf_code(self.value[n]), row)
 
-    def load(self, nodes: tuple[tuple[int, int, int], ...], roots: tuple[int, ...],
-             var_map: tuple[int, ...], leaf: Callable[[int], Hashable]) -> list[int]:
+    def load(
+        self,
+        nodes: tuple[tuple[int, int, int], ...],
+        roots: tuple[int, ...],
+        var_map: tuple[int, ...],
+        leaf: Callable[[int], Hashable],
+    ) -> list[int]:
         """Import a flat table (see :meth:`export`) into this manager.
 
         Args:

@@ -22,12 +22,12 @@ from __future__ import annotations
 import heapq
 from typing import Literal
 
-from automata.construct import explore, short_text
-from automata.dfa import DFA
-from automata.minimize import minimize
-from automata.ops import product
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
+from ldlf.automata.construct import explore, short_text
+from ldlf.automata.dfa import DFA
+from ldlf.automata.minimize import minimize
+from ldlf.automata.ops import product
 from ldlf.delta import prepare
 from ldlf.errors import AutomatonError
 from ldlf.reader import parse
@@ -37,8 +37,12 @@ __all__ = ["compile", "Strategy"]
 Strategy = Literal["auto", "monolithic", "compositional"]
 
 
-def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa: A001
-            strategy: Strategy = "auto") -> DFA:
+def compile(
+    formula: F.Formula | str,
+    *,
+    max_states: int | None = None,  # noqa: A001
+    strategy: Strategy = "auto",
+) -> DFA:
     """Compile a formula (or formula text) to its minimal DFA.
 
     Args:
@@ -55,14 +59,15 @@ def compile(formula: F.Formula | str, *, max_states: int | None = None,  # noqa:
         AutomatonError: the state limit was exceeded.
 
     Example:
-        >>> import automata
+        >>> from ldlf import automata
         >>> dfa = automata.compile("F(a & X b)")
         >>> dfa.num_states, dfa.accepts([{"a"}, {"b"}]), dfa.accepts([{"b"}])
         (3, True, False)
     """
     if strategy not in ("auto", "monolithic", "compositional"):
-        raise ValueError(f"expected strategy 'auto', 'monolithic' or 'compositional', "
-                         f"actually: {strategy!r}")
+        raise ValueError(
+            f"expected strategy 'auto', 'monolithic' or 'compositional', actually: {strategy!r}"
+        )
     f = parse(formula) if isinstance(formula, str) else formula
     if not isinstance(f, F.Formula):
         raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
@@ -87,8 +92,11 @@ def _build(core: F.Formula, max_states: int | None, label: str) -> DFA:
     heap: list[tuple[int, int, DFA]] = []
     for i, part in enumerate(core.args):
         # operands of operands alternate ∧/∨, so this recursion is as deep as that nesting
-        d = _build(part, max_states, label) if isinstance(part, (F.And, F.Or)) else \
-            _monolithic(part, max_states, f"{label} (operand {short_text(part, 40)})")
+        d = (
+            _build(part, max_states, label)
+            if isinstance(part, (F.And, F.Or))
+            else _monolithic(part, max_states, f"{label} (operand {short_text(part, 40)})")
+        )
         heap.append((d.num_states, i, d))
     heapq.heapify(heap)
     tick = len(heap)
@@ -97,8 +105,10 @@ def _build(core: F.Formula, max_states: int | None, label: str) -> DFA:
         _, _, b = heapq.heappop(heap)
         c = product(a, b, (lambda x, y: x and y) if conj else (lambda x, y: x or y))
         if max_states is not None and c.num_states > max_states:
-            raise AutomatonError(f"expected at most {max_states} states, but a product for "
-                                 f"{label} reached {c.num_states} (raise --max-states)")
+            raise AutomatonError(
+                f"expected at most {max_states} states, but a product for "
+                f"{label} reached {c.num_states} (raise --max-states)"
+            )
         heapq.heappush(heap, (c.num_states, tick, c))
         tick += 1
     return heap[0][2]

@@ -13,9 +13,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from automata.bdd import MTBDD
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
+from ldlf.automata.bdd import MTBDD
 from ldlf.delta import (
     DNF,
     DNF_FALSE,
@@ -36,8 +36,9 @@ __all__ = ["SymbolicLetters", "Explored", "explore", "core", "short_text"]
 class SymbolicLetters:
     """The letter algebra of ∂ as MTBDDs with DNF terminals (see :mod:`ldlf.delta`)."""
 
-    def __init__(self, mgr: MTBDD, index: dict[str, int],
-                 implication: Implication | None = None) -> None:
+    def __init__(
+        self, mgr: MTBDD, index: dict[str, int], implication: Implication | None = None
+    ) -> None:
         self.mgr = mgr
         self.index = index
         self._implication = implication
@@ -147,9 +148,14 @@ def core(formula: F.Formula) -> F.Formula:
     return prepare(formula)
 
 
-def explore(formula: F.Formula, *, max_states: int | None = None,
-            atoms: Sequence[str] | None = None, prepared: bool = False,
-            label: str | None = None) -> Explored:
+def explore(
+    formula: F.Formula,
+    *,
+    max_states: int | None = None,
+    atoms: Sequence[str] | None = None,
+    prepared: bool = False,
+    label: str | None = None,
+) -> Explored:
     """Determinise LDLf2NFA of ``formula`` on the fly from its initial state.
 
     Args:
@@ -198,7 +204,8 @@ def explore(formula: F.Formula, *, max_states: int | None = None,
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(
                         f"expected at most {max_states} states, but the construction of "
-                        f"{label or short_text(formula)} reached more (raise --max-states)")
+                        f"{label or short_text(formula)} reached more (raise --max-states)"
+                    )
                 number[succ] = len(order)
                 order.append(succ)
             canon[raw] = number[succ]
@@ -211,4 +218,3 @@ def short_text(f: F.Formula, limit: int = 60) -> str:
     """The formula's text, cut to ``limit`` characters for messages."""
     text = str(f)
     return text if len(text) <= limit else text[: limit - 1] + "…"
-

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from automata.guards import Cube, guard_text, merge_cubes
+from ldlf.automata.guards import Cube, guard_text, merge_cubes
 from ldlf.errors import AutomatonError
 
 __all__ = ["DFA"]
@@ -48,8 +48,9 @@ class DFA:
         if list(self.atoms) != sorted(set(self.atoms)):
             raise AutomatonError(f"expected sorted, distinct atoms, actually: {self.atoms}")
         if not 0 <= self.initial < n:
-            raise AutomatonError(f"expected an initial state in 0..{n - 1}, "
-                                 f"actually: {self.initial}")
+            raise AutomatonError(
+                f"expected an initial state in 0..{n - 1}, actually: {self.initial}"
+            )
         bad = [q for q in self.accepting if not 0 <= q < n]
         if bad:
             raise AutomatonError(f"expected accepting states in 0..{n - 1}, actually: {bad}")
@@ -58,8 +59,9 @@ class DFA:
                 raise AutomatonError(f"expected an atom index in row {i}, actually: {v}")
             for child in (lo, hi):
                 if child >= i or -1 - child >= n:
-                    raise AutomatonError(f"expected row {i} to point to earlier rows or "
-                                         f"states, actually: {child}")
+                    raise AutomatonError(
+                        f"expected row {i} to point to earlier rows or states, actually: {child}"
+                    )
         for r in self.roots:
             if r >= len(self.nodes) or -1 - r >= n:
                 raise AutomatonError(f"expected a diagram entry, actually: {r}")
@@ -212,8 +214,9 @@ class DFA:
         """Dense transitions: ``table[q, mask]`` (for ≤ 20 atoms), an int32 array."""
         k = len(self.atoms)
         if k > _TABLE_LIMIT:
-            raise AutomatonError(f"expected at most {_TABLE_LIMIT} atoms for a dense table, "
-                                 f"actually: {k}")
+            raise AutomatonError(
+                f"expected at most {_TABLE_LIMIT} atoms for a dense table, actually: {k}"
+            )
         out = np.empty((self.num_states, 1 << k), dtype=np.int32)
         masks = np.arange(1 << k, dtype=np.int64)
         for q in self.states:
@@ -255,8 +258,9 @@ class DFA:
         return frozenset(self.atoms[v] for v in path)
 
     @staticmethod
-    def _reach(n: int, target: int, best: dict[int, tuple[int, ...] | None]
-               ) -> tuple[int, ...] | None:
+    def _reach(
+        n: int, target: int, best: dict[int, tuple[int, ...] | None]
+    ) -> tuple[int, ...] | None:
         if n < 0:
             return () if -1 - n == target else None
         return best[n]
@@ -273,8 +277,13 @@ class DFA:
         return hash(self._identity())
 
     def __getstate__(self) -> dict[str, object]:
-        return {"atoms": self.atoms, "nodes": self.nodes, "roots": self.roots,
-                "accepting": self.accepting, "initial": self.initial}
+        return {
+            "atoms": self.atoms,
+            "nodes": self.nodes,
+            "roots": self.roots,
+            "accepting": self.accepting,
+            "initial": self.initial,
+        }
 
     def __setstate__(self, state: dict[str, object]) -> None:
         for k, v in state.items():
@@ -282,19 +291,20 @@ class DFA:
         self.__post_init__()
 
     def __repr__(self) -> str:
-        return (f"DFA(atoms={self.atoms}, states={self.num_states}, "
-                f"accepting={sorted(self.accepting)})")
+        return (
+            f"DFA(atoms={self.atoms}, states={self.num_states}, accepting={sorted(self.accepting)})"
+        )
 
     # -- exports and language operations (thin, defined in their own modules) --------------
     def to_dot(self, *, hide_sink: bool = False, name: str = "dfa") -> str:
         """Graphviz DOT text (see :func:`automata.export.to_dot`)."""
-        from automata.export import to_dot
+        from ldlf.automata.export import to_dot
 
         return to_dot(self, hide_sink=hide_sink, name=name)
 
     def to_json(self) -> str:
         """JSON text: atoms, initial, accepting, transitions."""
-        from automata.export import to_json
+        from ldlf.automata.export import to_json
 
         return to_json(self)
 
@@ -302,15 +312,17 @@ class DFA:
         """The same automaton over a larger alphabet (the new atoms are never read).
 
         Example:
-            >>> import automata
+            >>> from ldlf import automata
             >>> automata.compile("F a").with_atoms(["a", "b"]).atoms
             ('a', 'b')
         """
         new = tuple(sorted(set(atoms)))
         missing = set(self.atoms) - set(new)
         if missing:
-            raise AutomatonError(f"expected an alphabet containing {sorted(self.atoms)}, "
-                                 f"actually missing: {sorted(missing)}")
+            raise AutomatonError(
+                f"expected an alphabet containing {sorted(self.atoms)}, "
+                f"actually missing: {sorted(missing)}"
+            )
         if new == self.atoms:
             return self
         index = {a: i for i, a in enumerate(new)}
@@ -320,16 +332,21 @@ class DFA:
 
     def complement(self) -> DFA:
         """The automaton of the complement language (same atoms, same numbering)."""
-        return DFA(self.atoms, self.nodes, self.roots,
-                   frozenset(self.states) - self.accepting, self.initial)
+        return DFA(
+            self.atoms,
+            self.nodes,
+            self.roots,
+            frozenset(self.states) - self.accepting,
+            self.initial,
+        )
 
     def intersection(self, other: DFA) -> DFA:
-        from automata.ops import product
+        from ldlf.automata.ops import product
 
         return product(self, other, lambda x, y: x and y)
 
     def union(self, other: DFA) -> DFA:
-        from automata.ops import product
+        from ldlf.automata.ops import product
 
         return product(self, other, lambda x, y: x or y)
 
@@ -339,7 +356,7 @@ class DFA:
 
     def witness(self) -> list[frozenset[str]] | None:
         """A shortest accepted trace, or None if the language is empty."""
-        from automata.ops import shortest_accepted
+        from ldlf.automata.ops import shortest_accepted
 
         return shortest_accepted(self)
 
@@ -349,8 +366,6 @@ class DFA:
 
     def counterexample(self, other: DFA) -> list[frozenset[str]] | None:
         """A shortest trace accepted by exactly one of the two automata, or None."""
-        from automata.ops import product, shortest_accepted
+        from ldlf.automata.ops import product, shortest_accepted
 
         return shortest_accepted(product(self, other, lambda x, y: x != y))
-
-

@@ -6,7 +6,7 @@ import json
 import shutil
 import subprocess
 
-from automata.dfa import DFA
+from ldlf.automata.dfa import DFA
 from ldlf.errors import AutomatonError
 
 __all__ = ["to_dot", "to_json", "render"]
@@ -21,15 +21,19 @@ def to_dot(dfa: DFA, *, hide_sink: bool = False, name: str = "dfa") -> str:
     edges labelled with guards in formula syntax; the rejecting sink optionally hidden.
 
     Example:
-        >>> import automata
+        >>> from ldlf import automata
         >>> "doublecircle" in automata.compile("F a").to_dot()
         True
     """
     hidden = dfa.sinks if hide_sink else frozenset()
-    lines = [f"digraph {_quote(name)} {{", "  rankdir=LR;",
-             '  node [shape=circle, fontname="Helvetica"];',
-             '  edge [fontname="Helvetica"];',
-             '  __start [shape=point, label=""];', f"  __start -> {dfa.initial};"]
+    lines = [
+        f"digraph {_quote(name)} {{",
+        "  rankdir=LR;",
+        '  node [shape=circle, fontname="Helvetica"];',
+        '  edge [fontname="Helvetica"];',
+        '  __start [shape=point, label=""];',
+        f"  __start -> {dfa.initial};",
+    ]
     for q in dfa.states:
         if q in hidden:
             continue
@@ -60,8 +64,11 @@ def to_json(dfa: DFA) -> str:
         "initial": dfa.initial,
         "accepting": sorted(dfa.accepting),
         "num_states": dfa.num_states,
-        "transitions": [{"source": q, "guard": g, "target": t}
-                        for q in dfa.states for g, t in dfa.transitions(q)],
+        "transitions": [
+            {"source": q, "guard": g, "target": t}
+            for q in dfa.states
+            for g, t in dfa.transitions(q)
+        ],
     }
     return json.dumps(data, indent=2) + "\n"
 
@@ -74,10 +81,13 @@ def render(dot_text: str, fmt: str = "svg") -> bytes:
     """
     exe = shutil.which("dot")
     if exe is None:
-        raise AutomatonError(f"expected Graphviz 'dot' on PATH to write {fmt.upper()} "
-                             "(apt-get install graphviz), actually: not found")
-    proc = subprocess.run([exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True,
-                          check=False)
+        raise AutomatonError(
+            f"expected Graphviz 'dot' on PATH to write {fmt.upper()} "
+            "(apt-get install graphviz), actually: not found"
+        )
+    proc = subprocess.run(
+        [exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, check=False
+    )
     if proc.returncode != 0:
         raise AutomatonError(f"Graphviz failed: {proc.stderr.decode(errors='replace')}")
     return proc.stdout

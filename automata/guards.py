@@ -52,8 +52,7 @@ def guard_text(cubes: Sequence[Cube], atoms: Sequence[str]) -> str:
     for c in cubes:
         if not c:
             return "true"
-        lits = [(atom_text(atoms[v]) if pos else "!" + atom_text(atoms[v]))
-                for v, pos in sorted(c)]
+        lits = [(atom_text(atoms[v]) if pos else "!" + atom_text(atoms[v])) for v, pos in sorted(c)]
         terms.append(" & ".join(lits))
     return " | ".join(terms)
 

@@ -15,15 +15,21 @@ the same language over the same atoms always gets the same numbers.
 
 from __future__ import annotations
 
-from automata.bdd import MTBDD
-from automata.dfa import DFA
+from ldlf.automata.bdd import MTBDD
+from ldlf.automata.dfa import DFA
 
 __all__ = ["minimize", "canonical_dfa"]
 
 
-def minimize(atoms: tuple[str, ...], mgr: MTBDD, roots: tuple[int, ...],
-             accepting: tuple[bool, ...], initial: int = 0, *,
-             reachable: bool = False) -> DFA:
+def minimize(
+    atoms: tuple[str, ...],
+    mgr: MTBDD,
+    roots: tuple[int, ...],
+    accepting: tuple[bool, ...],
+    initial: int = 0,
+    *,
+    reachable: bool = False,
+) -> DFA:
     """The minimal, canonically numbered DFA of a complete symbolic automaton.
 
     Args:
@@ -54,12 +60,18 @@ def minimize(atoms: tuple[str, ...], mgr: MTBDD, roots: tuple[int, ...],
         rep.setdefault(block[q], q)
     memo = {}
     block_roots = {b: mgr.map_leaves(block.__getitem__, roots[q], memo) for b, q in rep.items()}
-    return canonical_dfa(atoms, mgr, block_roots, {b: accepting[q] for b, q in rep.items()},
-                         block[initial])
+    return canonical_dfa(
+        atoms, mgr, block_roots, {b: accepting[q] for b, q in rep.items()}, block[initial]
+    )
 
 
-def canonical_dfa(atoms: tuple[str, ...], mgr: MTBDD, roots: dict[int, int],
-                  accepting: dict[int, bool], initial: int) -> DFA:
+def canonical_dfa(
+    atoms: tuple[str, ...],
+    mgr: MTBDD,
+    roots: dict[int, int],
+    accepting: dict[int, bool],
+    initial: int,
+) -> DFA:
     """Renumber states breadth-first in diagram order and freeze them into a :class:`DFA`."""
     number = {initial: 0}
     order = [initial]
@@ -75,8 +87,12 @@ def canonical_dfa(atoms: tuple[str, ...], mgr: MTBDD, roots: dict[int, int],
     nodes: list[tuple[int, int, int]] = []
     memo: dict[int, int] = {}
     flat = tuple(mgr.export(roots[s], number.__getitem__, nodes, memo) for s in order)
-    return DFA(atoms=atoms, nodes=tuple(nodes), roots=flat,
-               accepting=frozenset(number[s] for s in order if accepting[s]))
+    return DFA(
+        atoms=atoms,
+        nodes=tuple(nodes),
+        roots=flat,
+        accepting=frozenset(number[s] for s in order if accepting[s]),
+    )
 
 
 def _reachable(mgr: MTBDD, roots: tuple[int, ...], initial: int) -> list[int]:

@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable
 
-from automata.bdd import MTBDD
-from automata.dfa import DFA
-from automata.minimize import minimize
+from ldlf.automata.bdd import MTBDD
+from ldlf.automata.dfa import DFA
+from ldlf.automata.minimize import minimize
 
 __all__ = ["product", "product_all", "shortest_accepted", "load_into"]
 
@@ -55,8 +55,9 @@ def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> 
                 order.append(s)
     memo: dict[int, int] = {}
     roots = tuple(mgr.map_leaves(number.__getitem__, r, memo) for r in raw)
-    acc = tuple(accept(tuple(q in d.accepting for q, d in zip(s, dfas, strict=True)))
-                for s in order)
+    acc = tuple(
+        accept(tuple(q in d.accepting for q, d in zip(s, dfas, strict=True))) for s in order
+    )
     return minimize(atoms, mgr, roots, acc, reachable=True)
 
 

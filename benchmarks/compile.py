@@ -151,11 +151,18 @@ def tool_version(tool: str) -> str:
     """Installed version of a tool (ldlf: the git commit of the checkout)."""
     if tool == "ldlf":
         try:
-            rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
-                                 capture_output=True, text=True, check=True).stdout.strip()
-            dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain",
-                                    "automata", "ldlf", "grammar"],
-                                   capture_output=True, text=True, check=True).stdout.strip()
+            rev = subprocess.run(
+                ["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout.strip()
+            dirty = subprocess.run(
+                ["git", "-C", str(REPO), "status", "--porcelain", "automata", "ldlf", "grammar"],
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout.strip()
             return f"git {rev}{' + uncommitted changes' if dirty else ''}"
         except (OSError, subprocess.CalledProcessError):
             return "unknown"
@@ -246,8 +253,9 @@ class _LineReader:
         return None
 
 
-def run_instance(tool: str, text: str, timeout: float, mem_mb: int,
-                 clock: str = "cpu") -> tuple[str, dict]:
+def run_instance(
+    tool: str, text: str, timeout: float, mem_mb: int, clock: str = "cpu"
+) -> tuple[str, dict]:
     """Compile ``text`` (already in the tool's syntax) in a fresh worker process.
 
     ``clock="cpu"``: the timeout is on the CPU time of the worker and its children (MONA)
@@ -270,8 +278,13 @@ def run_instance(tool: str, text: str, timeout: float, mem_mb: int,
     with tempfile.TemporaryDirectory(prefix=f"ldlf-bench-{tool}-") as workdir:
         proc = subprocess.Popen(
             [sys.executable, str(Path(peers.__file__).resolve()), "--worker", tool],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-            cwd=workdir, env=env, start_new_session=True, preexec_fn=limit_memory,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            cwd=workdir,
+            env=env,
+            start_new_session=True,
+            preexec_fn=limit_memory,
         )
         reader = _LineReader(proc)
         line: str | None = None
@@ -296,8 +309,11 @@ def run_instance(tool: str, text: str, timeout: float, mem_mb: int,
                 if over_cpu or time.monotonic() - start > wall_limit:
                     _kill_tree(proc)
                     what = "CPU" if over_cpu else "wall-clock"
-                    return "timeout", {"error": f"> {timeout:g} s {what}" if over_cpu
-                                       else f"> {wall_limit:g} s {what}"}
+                    return "timeout", {
+                        "error": f"> {timeout:g} s {what}"
+                        if over_cpu
+                        else f"> {wall_limit:g} s {what}"
+                    }
             try:
                 payload = json.loads(line)
             except json.JSONDecodeError:
@@ -320,8 +336,12 @@ def run_instance(tool: str, text: str, timeout: float, mem_mb: int,
         return "fail", {"error": str(payload.get("error", "unknown error"))}
     states, seconds = payload.get("states"), payload.get("seconds")
     cpu = payload.get("cpu_seconds")
-    if (not isinstance(states, int) or states < 1 or not isinstance(seconds, float | int)
-            or not isinstance(cpu, float | int)):
+    if (
+        not isinstance(states, int)
+        or states < 1
+        or not isinstance(seconds, float | int)
+        or not isinstance(cpu, float | int)
+    ):
         return "fail", {"error": f"garbage output: {line[:200]!r}"}
     used = cpu if clock == "cpu" else seconds
     if used > timeout:  # finished, but beyond the limit by its own clock
@@ -343,8 +363,15 @@ def _finish_failure(proc: subprocess.Popen[bytes], line: str | None, what: str) 
     return "fail", {"error": f"{detail} {tail[:300]}".strip()}
 
 
-def _run_pair(fam: Family, tool: str, instances: list[tuple[int, str]], timeout: float,
-              mem_mb: int, clock: str, missing: str | None) -> tuple[list[Result], Result | None]:
+def _run_pair(
+    fam: Family,
+    tool: str,
+    instances: list[tuple[int, str]],
+    timeout: float,
+    mem_mb: int,
+    clock: str,
+    missing: str | None,
+) -> tuple[list[Result], Result | None]:
     """One tool on one family: increasing n until the first timeout or failure.
 
     Returns the results in order of n and the result that stopped the tool (``None`` if
@@ -374,23 +401,39 @@ def _run_pair(fam: Family, tool: str, instances: list[tuple[int, str]], timeout:
                 res.cpu_ms = 1000.0 * float(payload["cpu_seconds"])
                 res.ms = res.cpu_ms if clock == "cpu" else res.wall_ms
         results.append(res)
-        shown = (f"{res.cpu_ms:.1f} ms CPU, {res.wall_ms:.1f} ms wall, {res.states} states"
-                 if res.status == "ok" else f"{res.status} {res.error}".strip())
+        shown = (
+            f"{res.cpu_ms:.1f} ms CPU, {res.wall_ms:.1f} ms wall, {res.states} states"
+            if res.status == "ok"
+            else f"{res.status} {res.error}".strip()
+        )
         print(f"[{fam.name}] {tool} n={n}: {shown}", file=sys.stderr, flush=True)
         if res.status != "ok":
             return results, res
     return results, None
 
 
-def benchmark(families: list[Family], tools: list[str], timeout: float,
-              max_n: int | None, mem_mb: int, clock: str = "cpu", jobs: int = 1) -> Run:
+def benchmark(
+    families: list[Family],
+    tools: list[str],
+    timeout: float,
+    max_n: int | None,
+    mem_mb: int,
+    clock: str = "cpu",
+    jobs: int = 1,
+) -> Run:
     """Run every tool on every family, increasing n until the first timeout or failure.
 
     With ``jobs > 1`` that many (family, tool) pairs run at the same time (each still one
     compile at a time, in increasing n); use it only with the CPU clock.
     """
-    run = Run(families, tools, timeout, clock, jobs,
-              started=f"ldlf {tool_version('ldlf')}, load average {os.getloadavg()[0]:.2f}")
+    run = Run(
+        families,
+        tools,
+        timeout,
+        clock,
+        jobs,
+        started=f"ldlf {tool_version('ldlf')}, load average {os.getloadavg()[0]:.2f}",
+    )
     missing = {tool: tool_missing(tool) for tool in tools}
     pairs = []
     for fam in families:
@@ -398,8 +441,10 @@ def benchmark(families: list[Family], tools: list[str], timeout: float,
         run.cap[fam.name] = instances[-1][0] if instances else 0
         pairs += [(fam, tool, instances) for tool in tools]
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = [pool.submit(_run_pair, fam, tool, inst, timeout, mem_mb, clock,
-                               missing[tool]) for fam, tool, inst in pairs]
+        futures = [
+            pool.submit(_run_pair, fam, tool, inst, timeout, mem_mb, clock, missing[tool])
+            for fam, tool, inst in pairs
+        ]
         outcomes = [fut.result() for fut in futures]
     for (fam, tool, _), (results, stop) in zip(pairs, outcomes, strict=True):
         run.stop[(fam.name, tool)] = stop
@@ -408,8 +453,15 @@ def benchmark(families: list[Family], tools: list[str], timeout: float,
     return run
 
 
-def load_csv(path: Path, families: list[Family], tools: list[str], timeout: float,
-             max_n: int | None, clock: str, jobs: int) -> Run:
+def load_csv(
+    path: Path,
+    families: list[Family],
+    tools: list[str],
+    timeout: float,
+    max_n: int | None,
+    clock: str,
+    jobs: int,
+) -> Run:
     """Rebuild a :class:`Run` from a results CSV (to re-render the report without rerunning).
 
     A tool stopped on a family at its last row there if that row is not ``ok``.  The run's
@@ -423,8 +475,10 @@ def load_csv(path: Path, families: list[Family], tools: list[str], timeout: floa
         run.timeout = float(meta.get("timeout", timeout))
         run.clock = str(meta.get("clock", clock))
         run.jobs = int(meta.get("jobs", jobs))
-        run.header = (str(meta.get("header", "")) + "\n\n(Re-rendered from the CSV at "
-                      f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.)")
+        run.header = (
+            str(meta.get("header", "")) + "\n\n(Re-rendered from the CSV at "
+            f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.)"
+        )
     by_name = {fam.name: fam for fam in families}
     for fam in families:
         ns = [n for n, _ in fam.instances if max_n is None or n <= max_n]
@@ -435,11 +489,17 @@ def load_csv(path: Path, families: list[Family], tools: list[str], timeout: floa
         for row in csv.DictReader(fh):
             if row["family"] not in by_name or row["tool"] not in tools:
                 continue
-            res = Result(row["family"], int(row["n"]), row["tool"], row["status"],
-                         states=int(row["states"]) if row["states"] else None,
-                         cpu_ms=float(row["cpu_ms"]) if row["cpu_ms"] else None,
-                         wall_ms=float(row["wall_ms"]) if row["wall_ms"] else None,
-                         error=row["error"], formula=row["formula"])
+            res = Result(
+                row["family"],
+                int(row["n"]),
+                row["tool"],
+                row["status"],
+                states=int(row["states"]) if row["states"] else None,
+                cpu_ms=float(row["cpu_ms"]) if row["cpu_ms"] else None,
+                wall_ms=float(row["wall_ms"]) if row["wall_ms"] else None,
+                error=row["error"],
+                formula=row["formula"],
+            )
             res.ms = res.cpu_ms if clock == "cpu" else res.wall_ms
             run.results[(res.family, res.tool, res.n)] = res
             run.stop[(res.family, res.tool)] = None if res.status == "ok" else res
@@ -456,8 +516,11 @@ def largest_n_cell(run: Run, fam: Family, tool: str) -> str:
         return stop.error or "not installed"
     if stop is not None and stop.status == "unsupported":
         return "–"
-    solved = [n for (f, t, n), r in run.results.items()
-              if f == fam.name and t == tool and r.status == "ok"]
+    solved = [
+        n
+        for (f, t, n), r in run.results.items()
+        if f == fam.name and t == tool and r.status == "ok"
+    ]
     best = max(solved) if solved else None
     if stop is None:
         return f"≥ {best}" if best is not None else "–"
@@ -470,8 +533,9 @@ def _time_cell(res: Result | None) -> str:
         return ""
     if res.status == "ok" and res.ms is not None:
         return f"{res.ms:.1f}" if res.ms < 100 else f"{res.ms:.0f}"
-    return {"timeout": "t/o", "fail": "fail", "unsupported": "–",
-            "missing": "n/i"}.get(res.status, res.status)
+    return {"timeout": "t/o", "fail": "fail", "unsupported": "–", "missing": "n/i"}.get(
+        res.status, res.status
+    )
 
 
 def disagreements(run: Run) -> list[tuple[Family, int, str, dict[str, int]]]:
@@ -479,9 +543,13 @@ def disagreements(run: Run) -> list[tuple[Family, int, str, dict[str, int]]]:
     out = []
     for fam in run.families:
         for n, formula in fam.instances:
-            counts = {t: r.states for t in run.tools
-                      if (r := run.results.get((fam.name, t, n))) is not None
-                      and r.status == "ok" and r.states is not None}
+            counts = {
+                t: r.states
+                for t in run.tools
+                if (r := run.results.get((fam.name, t, n))) is not None
+                and r.status == "ok"
+                and r.states is not None
+            }
             if len(set(counts.values())) > 1:
                 out.append((fam, n, formula, counts))
     return out
@@ -493,8 +561,14 @@ def median_ratios(run: Run, fam: Family, peer: str) -> tuple[float | None, int]:
     for n, _ in fam.instances:
         a = run.results.get((fam.name, "ldlf", n))
         b = run.results.get((fam.name, peer, n))
-        if (a and b and a.status == b.status == "ok" and a.ms is not None
-                and b.ms is not None and b.ms > 0):
+        if (
+            a
+            and b
+            and a.status == b.status == "ok"
+            and a.ms is not None
+            and b.ms is not None
+            and b.ms > 0
+        ):
             ratios.append(a.ms / b.ms)
     return (statistics.median(ratios) if ratios else None), len(ratios)
 
@@ -520,35 +594,51 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
     """The Markdown report (all four tables and the notes)."""
     tools = run.tools
     lines: list[str] = [
-        "# Compile benchmark: ldlf vs LTLf2DFA vs FLLOAT", "",
-        run.header or run_header(run, command), "",
-        "## 1. Largest n compiled within the timeout", "",
+        "# Compile benchmark: ldlf vs LTLf2DFA vs FLLOAT",
+        "",
+        run.header or run_header(run, command),
+        "",
+        "## 1. Largest n compiled within the timeout",
+        "",
         "`≥ N`: every instance up to the family's last line (or `--max-n`) compiled; "
         "`K (t/o at K+1)`: first timeout; `fail`: crash or error; `–`: the tool cannot "
-        "express the family.", "",
+        "express the family.",
+        "",
         "| family | " + " | ".join(TOOL_TITLE[t] for t in tools) + " |",
         "|---|" + "---|" * len(tools),
     ]
     for fam in run.families:
         cells = [largest_n_cell(run, fam, t) for t in tools]
         lines.append(f"| {fam.name} | " + " | ".join(cells) + " |")
-    close = [r for r in run.results.values() if r.status == "ok" and r.ms is not None
-             and r.ms > 800 * run.timeout]
+    close = [
+        r
+        for r in run.results.values()
+        if r.status == "ok" and r.ms is not None and r.ms > 800 * run.timeout
+    ]
     if close:
-        lines += ["", "Close to the limit (over 80 % of the timeout, so these cells can move "
-                  "by one between runs): " + "; ".join(
-                      f"{r.family} {TOOL_TITLE[r.tool]} n={r.n} {r.ms / 1000:.1f} s"
-                      for r in close) + "."]
+        lines += [
+            "",
+            "Close to the limit (over 80 % of the timeout, so these cells can move "
+            "by one between runs): "
+            + "; ".join(
+                f"{r.family} {TOOL_TITLE[r.tool]} n={r.n} {r.ms / 1000:.1f} s" for r in close
+            )
+            + ".",
+        ]
 
     clock = "CPU" if run.clock == "cpu" else "wall-clock"
 
-    lines += ["", f"## 2. Per-instance compile times ({clock} ms)", "",
-              "`states`: ldlf's minimal DFA size (complete, sink included); a `≠` marks a "
-              "disagreement (section 4).  Empty: not run because the tool already stopped on "
-              "a smaller n.", "",
-              "| family | n | states | " + " | ".join(f"{TOOL_TITLE[t]} ms" for t in tools)
-              + " |",
-              "|---|---:|---:|" + "---:|" * len(tools)]
+    lines += [
+        "",
+        f"## 2. Per-instance compile times ({clock} ms)",
+        "",
+        "`states`: ldlf's minimal DFA size (complete, sink included); a `≠` marks a "
+        "disagreement (section 4).  Empty: not run because the tool already stopped on "
+        "a smaller n.",
+        "",
+        "| family | n | states | " + " | ".join(f"{TOOL_TITLE[t]} ms" for t in tools) + " |",
+        "|---|---:|---:|" + "---:|" * len(tools),
+    ]
     bad = {(fam.name, n) for fam, n, _, _ in disagreements(run)}
     for fam in run.families:
         ns = [n for n, _ in fam.instances if n <= run.cap.get(fam.name, 0)]
@@ -557,20 +647,32 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
             rs = {t: run.results.get((fam.name, t, n)) for t in tools}
             if all(r is None for r in rs.values()):
                 continue
-            states = next((str(r.states) for r in rs.values()
-                           if r is not None and r.status == "ok"), "")
+            states = next(
+                (str(r.states) for r in rs.values() if r is not None and r.status == "ok"), ""
+            )
             if (fam.name, n) in bad:
-                states = "≠ " + "/".join(f"{r.states}" for r in rs.values()
-                                         if r is not None and r.status == "ok")
-            lines.append(f"| {fam.name} | {n} | {states} | "
-                         + " | ".join(_time_cell(rs[t]) for t in tools) + " |")
+                states = "≠ " + "/".join(
+                    f"{r.states}" for r in rs.values() if r is not None and r.status == "ok"
+                )
+            lines.append(
+                f"| {fam.name} | {n} | {states} | "
+                + " | ".join(_time_cell(rs[t]) for t in tools)
+                + " |"
+            )
 
     peer_tools = [t for t in tools if t != "ldlf"]
-    lines += ["", "## 3. Median time ratio ldlf / peer (instances both solve)", "",
-              "Below 1: ldlf is faster.  `(k)`: number of instances in the median.", ""]
+    lines += [
+        "",
+        "## 3. Median time ratio ldlf / peer (instances both solve)",
+        "",
+        "Below 1: ldlf is faster.  `(k)`: number of instances in the median.",
+        "",
+    ]
     if "ldlf" in tools and peer_tools:
-        lines += ["| family | " + " | ".join(f"ldlf / {TOOL_TITLE[t]}" for t in peer_tools)
-                  + " |", "|---|" + "---:|" * len(peer_tools)]
+        lines += [
+            "| family | " + " | ".join(f"ldlf / {TOOL_TITLE[t]}" for t in peer_tools) + " |",
+            "|---|" + "---:|" * len(peer_tools),
+        ]
         for fam in run.families:
             cells = []
             for peer in peer_tools:
@@ -583,8 +685,9 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
     lines += ["", "## 4. State-count disagreements", ""]
     dis = disagreements(run)
     if not dis:
-        lines.append("None: wherever two or more tools finished, they report the same number "
-                     "of states.")
+        lines.append(
+            "None: wherever two or more tools finished, they report the same number of states."
+        )
     else:
         lines.append(f"**!!! {len(dis)} DISAGREEMENT(S): a correctness bug in some tool !!!**")
         lines.append("")
@@ -599,32 +702,37 @@ def report(run: Run, table_n: tuple[int, ...], command: str) -> str:
         for r in failures:
             lines.append(f"- {r.family} n={r.n} {TOOL_TITLE[r.tool]}: {r.error[:300]}")
 
-    lines += ["", "## What is compared", "",
-              "- States: complete minimal DFA, sink included, initial state included. "
-              "ldlf `dfa.num_states`; FLLOAT `len(formula.to_automaton().states)` "
-              "(pythomata's determinised, minimised, complete DFA); LTLf2DFA: the numeric "
-              "nodes of the DOT from `formula.to_dfa()`, i.e. MONA's states 1…N-1 — MONA's "
-              "extra initial state 0 is already dropped by LTLf2DFA and the plaintext `init` "
-              "node is only the initial-state arrow.",
-              "- Time: measured inside the worker around parse + construction, both as CPU "
-              "time (`time.process_time()` plus finished children's CPU time, i.e. MONA's) and "
-              f"as wall-clock time (`time.perf_counter()`); the tables show {clock} time, the "
-              "CSV both (`automata.compile(text)`; `parser(text).to_dfa()` incl. the MONA run; "
-              "`parser(text).to_automaton()`), after imports and after building each "
-              "tool's parser object (ldlf: one `ldlf.parse(\"true\")`).",
-              f"- Timeout: {clock} time of the worker and all its children (MONA), from "
-              "handing the formula to the ready worker (CPU mode also has a wall-clock safety "
-              "limit of 10 × timeout + 30 s); then the worker and everything it started is "
-              "killed.  LTLf2DFA's working file "
-              "`automa.mona` is redirected from its package folder to the worker's "
-              "temporary directory (its module constant `PACKAGE_DIR`).",
-              "- Empty trace: the tools do not agree on it (e.g. LTLf2DFA accepts ε for "
-              "`true`, giving 1 state where ldlf and FLLOAT have 2; FLLOAT rejects ε for `!a`, "
-              "ldlf and LTLf2DFA accept it), so a one-state difference can come from that "
-              "convention alone; the initial state's acceptance is not compared.",
-              "- Translation: `benchmarks/peers.py` reads our syntax and prints each peer's "
-              "(fully parenthesised; FLLOAT LDLf tests `?φ` before the formula). LTLf2DFA "
-              "has no LDLf: `–`.", ""]
+    lines += [
+        "",
+        "## What is compared",
+        "",
+        "- States: complete minimal DFA, sink included, initial state included. "
+        "ldlf `dfa.num_states`; FLLOAT `len(formula.to_automaton().states)` "
+        "(pythomata's determinised, minimised, complete DFA); LTLf2DFA: the numeric "
+        "nodes of the DOT from `formula.to_dfa()`, i.e. MONA's states 1…N-1 — MONA's "
+        "extra initial state 0 is already dropped by LTLf2DFA and the plaintext `init` "
+        "node is only the initial-state arrow.",
+        "- Time: measured inside the worker around parse + construction, both as CPU "
+        "time (`time.process_time()` plus finished children's CPU time, i.e. MONA's) and "
+        f"as wall-clock time (`time.perf_counter()`); the tables show {clock} time, the "
+        "CSV both (`automata.compile(text)`; `parser(text).to_dfa()` incl. the MONA run; "
+        "`parser(text).to_automaton()`), after imports and after building each "
+        'tool\'s parser object (ldlf: one `ldlf.parse("true")`).',
+        f"- Timeout: {clock} time of the worker and all its children (MONA), from "
+        "handing the formula to the ready worker (CPU mode also has a wall-clock safety "
+        "limit of 10 × timeout + 30 s); then the worker and everything it started is "
+        "killed.  LTLf2DFA's working file "
+        "`automa.mona` is redirected from its package folder to the worker's "
+        "temporary directory (its module constant `PACKAGE_DIR`).",
+        "- Empty trace: the tools do not agree on it (e.g. LTLf2DFA accepts ε for "
+        "`true`, giving 1 state where ldlf and FLLOAT have 2; FLLOAT rejects ε for `!a`, "
+        "ldlf and LTLf2DFA accept it), so a one-state difference can come from that "
+        "convention alone; the initial state's acceptance is not compared.",
+        "- Translation: `benchmarks/peers.py` reads our syntax and prints each peer's "
+        "(fully parenthesised; FLLOAT LDLf tests `?φ` before the formula). LTLf2DFA "
+        "has no LDLf: `–`.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -632,12 +740,23 @@ def write_csv(run: Run, path: Path) -> None:
     """One row per compile attempted."""
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow(["family", "n", "tool", "status", "states", "cpu_ms", "wall_ms", "error",
-                    "formula"])
+        w.writerow(
+            ["family", "n", "tool", "status", "states", "cpu_ms", "wall_ms", "error", "formula"]
+        )
         for r in run.results.values():
-            w.writerow([r.family, r.n, r.tool, r.status, "" if r.states is None else r.states,
-                        "" if r.cpu_ms is None else f"{r.cpu_ms:.3f}",
-                        "" if r.wall_ms is None else f"{r.wall_ms:.3f}", r.error, r.formula])
+            w.writerow(
+                [
+                    r.family,
+                    r.n,
+                    r.tool,
+                    r.status,
+                    "" if r.states is None else r.states,
+                    "" if r.cpu_ms is None else f"{r.cpu_ms:.3f}",
+                    "" if r.wall_ms is None else f"{r.wall_ms:.3f}",
+                    r.error,
+                    r.formula,
+                ]
+            )
 
 
 def plot_csv(csv_path: Path, png_path: Path) -> bool:
@@ -668,15 +787,21 @@ def plot_csv(csv_path: Path, png_path: Path) -> bool:
         for tool in peers.TOOLS:
             pts = sorted(series[name].get(tool, []))
             if pts:
-                ax.plot([n for n, _ in pts], [ms for _, ms in pts], marker="o", ms=3,
-                        label=TOOL_TITLE[tool], color=TOOL_COLOR[tool])
+                ax.plot(
+                    [n for n, _ in pts],
+                    [ms for _, ms in pts],
+                    marker="o",
+                    ms=3,
+                    label=TOOL_TITLE[tool],
+                    color=TOOL_COLOR[tool],
+                )
         ax.set_yscale("log")
         ax.set_title(name)
         ax.set_xlabel("n")
         ax.set_ylabel("CPU ms")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    for ax in list(axes.flat)[len(names):]:
+    for ax in list(axes.flat)[len(names) :]:
         ax.axis("off")
     fig.tight_layout()
     fig.savefig(png_path, dpi=100)
@@ -697,19 +822,39 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tools", nargs="*", help=f"subset of {','.join(peers.TOOLS)}")
     ap.add_argument("--timeout", type=float, default=10.0, help="seconds per compile")
     ap.add_argument("--max-n", type=int, default=None, help="cap on n (default: last line)")
-    ap.add_argument("--bench-dir", type=Path, default=DEFAULT_BENCH_DIR,
-                    help=f"folder of family files (default {DEFAULT_BENCH_DIR})")
-    ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
-                    help="folder for compile.md and compile.csv ('-' for none)")
+    ap.add_argument(
+        "--bench-dir",
+        type=Path,
+        default=DEFAULT_BENCH_DIR,
+        help=f"folder of family files (default {DEFAULT_BENCH_DIR})",
+    )
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        help="folder for compile.md and compile.csv ('-' for none)",
+    )
     ap.add_argument("--mem-mb", type=int, default=6144, help="address-space limit per worker")
-    ap.add_argument("--jobs", type=int, default=1,
-                    help="(family, tool) pairs run in parallel (default 1; CPU clock only)")
-    ap.add_argument("--from-csv", type=Path, default=None,
-                    help="do not run: re-render the report from this CSV (and the .json "
-                         "next to it; give the run's original --max-n)")
-    ap.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
-                    help="what the timeout and the tables measure (default: CPU time of the "
-                         "worker and its children, robust to other load on the machine)")
+    ap.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="(family, tool) pairs run in parallel (default 1; CPU clock only)",
+    )
+    ap.add_argument(
+        "--from-csv",
+        type=Path,
+        default=None,
+        help="do not run: re-render the report from this CSV (and the .json "
+        "next to it; give the run's original --max-n)",
+    )
+    ap.add_argument(
+        "--clock",
+        choices=("cpu", "wall"),
+        default="cpu",
+        help="what the timeout and the tables measure (default: CPU time of the "
+        "worker and its children, robust to other load on the machine)",
+    )
     args = ap.parse_args(argv)
 
     tools = _split(args.tools) or list(peers.TOOLS)
@@ -729,11 +874,13 @@ def main(argv: list[str] | None = None) -> int:
     families = [load_family(p) for p in paths]
 
     if args.from_csv is not None:
-        run = load_csv(args.from_csv, families, tools, args.timeout, args.max_n, args.clock,
-                       args.jobs)
+        run = load_csv(
+            args.from_csv, families, tools, args.timeout, args.max_n, args.clock, args.jobs
+        )
     else:
-        run = benchmark(families, tools, args.timeout, args.max_n, args.mem_mb, args.clock,
-                        args.jobs)
+        run = benchmark(
+            families, tools, args.timeout, args.max_n, args.mem_mb, args.clock, args.jobs
+        )
     command = "python benchmarks/compile.py " + " ".join(sys.argv[1:] if argv is None else argv)
     if not run.header:
         run.header = run_header(run, command.strip())
@@ -743,10 +890,8 @@ def main(argv: list[str] | None = None) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "compile.md").write_text(text + "\n", encoding="utf-8")
         write_csv(run, args.out / "compile.csv")
-        meta = {"header": run.header, "timeout": run.timeout, "clock": run.clock,
-                "jobs": run.jobs}
-        (args.out / "compile.json").write_text(json.dumps(meta, indent=1) + "\n",
-                                               encoding="utf-8")
+        meta = {"header": run.header, "timeout": run.timeout, "clock": run.clock, "jobs": run.jobs}
+        (args.out / "compile.json").write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
         print(f"wrote {args.out / 'compile.md'} and {args.out / 'compile.csv'}", file=sys.stderr)
         if plot_csv(args.out / "compile.csv", args.out / "compile.png"):
             print(f"wrote {args.out / 'compile.png'}", file=sys.stderr)

@@ -41,8 +41,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run from a checkout without installing the package
     sys.path.insert(0, str(ROOT))
 
-from rl import IndexLabeler, TemporalGoalWrapper, VectorTemporalGoalWrapper  # noqa: E402
-from rl.envs import (  # noqa: E402
+from ldlf.rl import IndexLabeler, TemporalGoalWrapper, VectorTemporalGoalWrapper  # noqa: E402
+from ldlf.rl.envs import (  # noqa: E402
     SapientinoCase,
     SapientinoLabeler,
     SapientinoVectorEnv,
@@ -50,8 +50,9 @@ from rl.envs import (  # noqa: E402
 )
 
 
-def _time(step: Callable[[np.ndarray], object], actions: np.ndarray, seconds: float,
-          batch: int) -> float:
+def _time(
+    step: Callable[[np.ndarray], object], actions: np.ndarray, seconds: float, batch: int
+) -> float:
     """Run ``step`` over ``actions`` (cycling) for about ``seconds``; env steps per second."""
     for a in actions[:100]:  # warm-up
         step(a)
@@ -72,8 +73,12 @@ def _wrapped(map_file: Path, **kw: object) -> TemporalGoalWrapper:
 
 def _vector_wrapped(n: int, map_file: Path, **kw: str) -> VectorTemporalGoalWrapper:
     base = SapientinoVectorEnv(n, map_file)
-    return VectorTemporalGoalWrapper(base, [(order_formula(base.colors), 1.0)],
-                                     IndexLabeler("beep_color_index", base.map_colors), **kw)
+    return VectorTemporalGoalWrapper(
+        base,
+        [(order_formula(base.colors), 1.0)],
+        IndexLabeler("beep_color_index", base.map_colors),
+        **kw,
+    )
 
 
 def main() -> None:
@@ -107,30 +112,46 @@ def main() -> None:
         rows.append((f"TemporalGoalWrapper (discrete){label}", 1, wrapped.step, acts, 0))
     acts64 = rng.integers(5, size=(500, 64))
     raw_sync = 0
-    for name, make in (("raw SapientinoCase", partial(SapientinoCase, args.map)),
-                       ("TemporalGoalWrapper", partial(_wrapped, args.map)),
-                       ("TemporalGoalWrapper(goal_info=False)",
-                        partial(_wrapped, args.map, goal_info=False))):
+    for name, make in (
+        ("raw SapientinoCase", partial(SapientinoCase, args.map)),
+        ("TemporalGoalWrapper", partial(_wrapped, args.map)),
+        ("TemporalGoalWrapper(goal_info=False)", partial(_wrapped, args.map, goal_info=False)),
+    ):
         sync = SyncVectorEnv([make] * 64)
         sync.reset(seed=0)
         envs.append(sync)
         if name.startswith("raw"):
             raw_sync = len(rows)
-        rows.append((f"SyncVectorEnv of {name}", 64, sync.step, acts64,
-                     None if name.startswith("raw") else raw_sync))
+        rows.append(
+            (
+                f"SyncVectorEnv of {name}",
+                64,
+                sync.step,
+                acts64,
+                None if name.startswith("raw") else raw_sync,
+            )
+        )
     for dynamics in ("discrete", "continuous"):
         batch = SapientinoVectorEnv(1024, args.map, dynamics=dynamics)
         batch.reset(seed=0)
         acts = rng.integers(batch.single_action_space.n, size=(500, 1024))
-        rows.append((f"SapientinoVectorEnv ({dynamics}), batched NumPy", 1024, batch.step, acts,
-                     None))
+        rows.append(
+            (f"SapientinoVectorEnv ({dynamics}), batched NumPy", 1024, batch.step, acts, None)
+        )
         if dynamics == "discrete":
             raw_batch = len(rows) - 1
             for label, kw in (("", {}), (", terminate_on=never", {"terminate_on": "never"})):
                 vec = _vector_wrapped(1024, args.map, **kw)
                 vec.reset(seed=0)
-                rows.append((f"VectorTemporalGoalWrapper (discrete){label}", 1024, vec.step,
-                             acts, raw_batch))
+                rows.append(
+                    (
+                        f"VectorTemporalGoalWrapper (discrete){label}",
+                        1024,
+                        vec.step,
+                        acts,
+                        raw_batch,
+                    )
+                )
     best = [0.0] * len(rows)
     for _ in range(max(1, args.rounds)):
         for i, (_, n, step, acts, _) in enumerate(rows):

@@ -27,8 +27,9 @@ from ldlf import formula as F  # noqa: E402
 from ldlf.traversal import subnodes  # noqa: E402
 
 #: the 20-operator formula evaluated on a long trace
-EVAL_FORMULA = ("G(a -> F b) & (a U (b R !c)) & <(a + b)*; c>tt"
-                " & [true*](<a>tt -> <true*; b>tt) & X WX F last")
+EVAL_FORMULA = (
+    "G(a -> F b) & (a U (b R !c)) & <(a + b)*; c>tt & [true*](<a>tt -> <true*; b>tt) & X WX F last"
+)
 
 
 def operators(f: F.Node) -> int:
@@ -74,15 +75,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--size", type=int, default=10_000)
     ap.add_argument("--trace-length", type=int, default=200)
-    ap.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
-                    help="wall time (default) or CPU time of this process")
+    ap.add_argument(
+        "--clock",
+        choices=sorted(CLOCKS),
+        default="wall",
+        help="wall time (default) or CPU time of this process",
+    )
     args = ap.parse_args(argv)
     global _clock
     _clock = CLOCKS[args.clock]
     print(f"({args.clock} clock, best of {args.repeat})")
 
-    header = (f"{'formula':<24} {'nodes':>6} {'parse ms':>9} {'print ms':>9} "
-              f"{'to_nnf ms':>10} {'to_ldlf ms':>11}")
+    header = (
+        f"{'formula':<24} {'nodes':>6} {'parse ms':>9} {'print ms':>9} "
+        f"{'to_nnf ms':>10} {'to_ldlf ms':>11}"
+    )
     print(header)
     print("-" * len(header))
     for name, text in formula_texts(args.size).items():
@@ -93,21 +100,29 @@ def main(argv: list[str] | None = None) -> int:
             best_ms(lambda f=f: to_nnf(f), args.repeat),
             best_ms(lambda f=f: to_ldlf(f), args.repeat),
         ]
-        print(f"{name:<24} {nodes(f):>6} " + " ".join(
-            f"{v:>{w}.1f}" for v, w in zip(row, (9, 9, 10, 11), strict=True)))
+        print(
+            f"{name:<24} {nodes(f):>6} "
+            + " ".join(f"{v:>{w}.1f}" for v, w in zip(row, (9, 9, 10, 11), strict=True))
+        )
 
     rng = random.Random(0)
     trace = [{x for x in "abc" if rng.random() < 0.4} for _ in range(args.trace_length)]
     g = parse(EVAL_FORMULA)
     core = to_ldlf(g)
     print()
-    print(f"evaluate on a {args.trace_length}-letter trace "
-          f"({operators(g)} operator nodes: {EVAL_FORMULA})")
-    print(f"  LTLf/LDLf as written   {best_ms(lambda: evaluate(g, trace), args.repeat):>9.1f} ms"
-          f"   -> {evaluate(g, trace)}")
-    print(f"  to_ldlf (core, {operators(core)} op.) "
-          f"{best_ms(lambda: evaluate(core, trace), args.repeat):>9.1f} ms"
-          f"   -> {evaluate(core, trace)}")
+    print(
+        f"evaluate on a {args.trace_length}-letter trace "
+        f"({operators(g)} operator nodes: {EVAL_FORMULA})"
+    )
+    print(
+        f"  LTLf/LDLf as written   {best_ms(lambda: evaluate(g, trace), args.repeat):>9.1f} ms"
+        f"   -> {evaluate(g, trace)}"
+    )
+    print(
+        f"  to_ldlf (core, {operators(core)} op.) "
+        f"{best_ms(lambda: evaluate(core, trace), args.repeat):>9.1f} ms"
+        f"   -> {evaluate(core, trace)}"
+    )
     return 0
 
 

@@ -73,7 +73,7 @@ def tokenize(text: str) -> list[str]:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None or m.end() == pos:
-            raise SyntaxProblem(f"unexpected character at {pos}: {text[pos:pos + 10]!r}")
+            raise SyntaxProblem(f"unexpected character at {pos}: {text[pos : pos + 10]!r}")
         tok = m.group("op") or m.group("kw") or m.group("const") or m.group("atom")
         tokens.append(tok)
         pos = m.end()
@@ -364,8 +364,8 @@ def count_dot_states(dot: str) -> int:
 
 
 def _setup_ldlf() -> Callable[[str], int]:
-    import automata  # noqa: PLC0415
     import ldlf  # noqa: PLC0415
+    from ldlf import automata  # noqa: PLC0415
 
     ldlf.parse("true")  # build the parser once, as the peers' parser objects are built
 
@@ -440,17 +440,20 @@ def worker(tool: str) -> int:
         states = run(text)
         seconds, cpu = time.perf_counter() - t0, _cpu_seconds() - c0
     except Exception as exc:  # noqa: BLE001 - any peer failure is a failed instance
-        print(json.dumps({"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}),
-              flush=True)
+        print(json.dumps({"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}), flush=True)
         return 0
-    print(json.dumps({"ok": True, "states": states, "seconds": seconds, "cpu_seconds": cpu}),
-          flush=True)
+    print(
+        json.dumps({"ok": True, "states": states, "seconds": seconds, "cpu_seconds": cpu}),
+        flush=True,
+    )
     return 0
 
 
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--worker":
         sys.exit(worker(sys.argv[2]))
-    print("usage: python benchmarks/peers.py --worker {ldlf,ltlf2dfa,flloat} < formula",
-          file=sys.stderr)
+    print(
+        "usage: python benchmarks/peers.py --worker {ldlf,ltlf2dfa,flloat} < formula",
+        file=sys.stderr,
+    )
     sys.exit(2)

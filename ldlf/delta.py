@@ -36,8 +36,18 @@ from ldlf.nnf import to_nnf
 from ldlf.translate import to_ldlf
 from ldlf.traversal import fold_keyed
 
-__all__ = ["LetterAlgebra", "Delta", "ConcreteLetter", "DNF", "dnf_and", "dnf_or",
-           "successor_dnf", "DNF_TRUE", "DNF_FALSE", "prepare"]
+__all__ = [
+    "LetterAlgebra",
+    "Delta",
+    "ConcreteLetter",
+    "DNF",
+    "dnf_and",
+    "dnf_or",
+    "successor_dnf",
+    "DNF_TRUE",
+    "DNF_FALSE",
+    "prepare",
+]
 
 T = TypeVar("T")
 
@@ -108,8 +118,9 @@ def successor_dnf(f: F.Formula) -> DNF:
     if isinstance(f, F.And):
         return frozenset({frozenset(f.args)})
     if isinstance(f, F.Or):
-        return _absorb({frozenset(d.args) if isinstance(d, F.And) else frozenset({d})
-                        for d in f.args})
+        return _absorb(
+            {frozenset(d.args) if isinstance(d, F.And) else frozenset({d}) for d in f.args}
+        )
     return frozenset({frozenset({f})})
 
 
@@ -188,8 +199,10 @@ def _children(f: F.Formula) -> Sequence[F.Formula]:
                 case F.RStar(args=(body,)):
                     mark = M.fmark(f) if diamond else M.tmark(f)
                     return (phi, modal_unfold(diamond, body, mark))
-    raise TypeError(f"expected core LDLf in negation normal form, actually: {f!r} "
-                    "(apply ldlf.to_nnf(ldlf.to_ldlf(f)) first)")
+    raise TypeError(
+        f"expected core LDLf in negation normal form, actually: {f!r} "
+        "(apply ldlf.to_nnf(ldlf.to_ldlf(f)) first)"
+    )
 
 
 def _negate(f: F.Formula) -> F.Formula:
@@ -297,8 +310,11 @@ class Delta(Generic[T]):
             case F.RSeq():
                 return k[0]
             case F.RTest() | F.RStar():
-                return alg.and_(k[0], k[1]) if diamond == isinstance(r, F.RTest) else \
-                    alg.or_(k[0], k[1])
+                return (
+                    alg.and_(k[0], k[1])
+                    if diamond == isinstance(r, F.RTest)
+                    else alg.or_(k[0], k[1])
+                )
             case _:  # RUnion
                 return _reduce(alg.or_ if diamond else alg.and_, k)
 

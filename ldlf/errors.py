@@ -20,8 +20,15 @@ class SourceError(LdlfError, ValueError):
         filename: the file the text came from, or None for a string.
     """
 
-    def __init__(self, message: str, *, line: int = 0, column: int = 0,
-                 source_line: str = "", filename: str | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        *,
+        line: int = 0,
+        column: int = 0,
+        source_line: str = "",
+        filename: str | None = None,
+    ) -> None:
         self.message = message
         self.line = line
         self.column = column
@@ -48,8 +55,13 @@ class SourceError(LdlfError, ValueError):
 
     def with_file(self, filename: str, line_offset: int = 0) -> SourceError:
         """A copy of this error attributed to ``filename``, its line shifted by ``line_offset``."""
-        return type(self)(self.message, line=self.line + line_offset, column=self.column,
-                          source_line=self.source_line, filename=filename)
+        return type(self)(
+            self.message,
+            line=self.line + line_offset,
+            column=self.column,
+            source_line=self.source_line,
+            filename=filename,
+        )
 
 
 class ParseError(SourceError):

@@ -25,15 +25,47 @@ from collections.abc import Iterable, Sequence
 from typing import Any, ClassVar
 
 __all__ = [
-    "Node", "Formula", "Prop", "Regex",
-    "Atom", "PropTrue", "PropFalse", "TT", "FF", "Last", "End",
-    "Not", "And", "Or", "Implies", "Equiv",
-    "Next", "WeakNext", "Eventually", "Always",
-    "Until", "Release", "WeakUntil", "StrongRelease",
-    "Diamond", "Box", "FMark", "TMark",
-    "PAtom", "PTrue", "PFalse", "PNot", "PAnd", "POr",
-    "RProp", "RTest", "RSeq", "RUnion", "RStar",
-    "NodeFactory", "FACTORY",
+    "Node",
+    "Formula",
+    "Prop",
+    "Regex",
+    "Atom",
+    "PropTrue",
+    "PropFalse",
+    "TT",
+    "FF",
+    "Last",
+    "End",
+    "Not",
+    "And",
+    "Or",
+    "Implies",
+    "Equiv",
+    "Next",
+    "WeakNext",
+    "Eventually",
+    "Always",
+    "Until",
+    "Release",
+    "WeakUntil",
+    "StrongRelease",
+    "Diamond",
+    "Box",
+    "FMark",
+    "TMark",
+    "PAtom",
+    "PTrue",
+    "PFalse",
+    "PNot",
+    "PAnd",
+    "POr",
+    "RProp",
+    "RTest",
+    "RSeq",
+    "RUnion",
+    "RStar",
+    "NodeFactory",
+    "FACTORY",
 ]
 
 
@@ -467,8 +499,7 @@ class NodeFactory:
     def or_(self, *fs: Formula) -> Formula:
         return self._nary(Or, FF, TT, fs)
 
-    def _nary(self, cls: type[Node], unit: type[Node], zero: type[Node],
-              fs: Iterable[Node]) -> Any:
+    def _nary(self, cls: type[Node], unit: type[Node], zero: type[Node], fs: Iterable[Node]) -> Any:
         seen: dict[Node, None] = {}
         stack = list(fs)
         stack.reverse()
@@ -600,11 +631,30 @@ class NodeFactory:
 
 
 _BUILDERS: dict[type[Node], str] = {
-    Not: "not_", And: "and_", Or: "or_", Implies: "implies", Equiv: "equiv", Next: "next",
-    WeakNext: "weak_next", Eventually: "eventually", Always: "always", Until: "until",
-    Release: "release", WeakUntil: "weak_until", StrongRelease: "strong_release",
-    Diamond: "diamond", Box: "box", FMark: "fmark", TMark: "tmark", PNot: "pnot",
-    PAnd: "pand", POr: "por", RProp: "rprop", RTest: "rtest", RSeq: "rseq", RUnion: "runion",
+    Not: "not_",
+    And: "and_",
+    Or: "or_",
+    Implies: "implies",
+    Equiv: "equiv",
+    Next: "next",
+    WeakNext: "weak_next",
+    Eventually: "eventually",
+    Always: "always",
+    Until: "until",
+    Release: "release",
+    WeakUntil: "weak_until",
+    StrongRelease: "strong_release",
+    Diamond: "diamond",
+    Box: "box",
+    FMark: "fmark",
+    TMark: "tmark",
+    PNot: "pnot",
+    PAnd: "pand",
+    POr: "por",
+    RProp: "rprop",
+    RTest: "rtest",
+    RSeq: "rseq",
+    RUnion: "runion",
     RStar: "rstar",
 }
 

@@ -39,8 +39,12 @@ def _letter_implies(p: F.Prop, q: F.Prop) -> bool:
 
 
 def _is_not_end(f: F.Formula) -> bool:
-    return (isinstance(f, F.Diamond) and isinstance(f.regex, F.RProp)
-            and isinstance(f.regex.prop, F.PTrue) and isinstance(f.arg, F.TT))
+    return (
+        isinstance(f, F.Diamond)
+        and isinstance(f.regex, F.RProp)
+        and isinstance(f.regex.prop, F.PTrue)
+        and isinstance(f.arg, F.TT)
+    )
 
 
 class Implication:
@@ -95,14 +99,21 @@ class Implication:
             # [ρ*]A ⇒ [ρ*]B when [ρ*]A ⇒ B  ([ρ*]A = [ρ*][ρ*]A)
             if isinstance(y, F.Box) and x.regex is y.regex and imp(x, y.arg, d):
                 return True
-        if (isinstance(x, F.Diamond) and isinstance(y, F.Diamond)
-                and isinstance(x.regex, F.RProp) and isinstance(y.regex, F.RProp)):
+        if (
+            isinstance(x, F.Diamond)
+            and isinstance(y, F.Diamond)
+            and isinstance(x.regex, F.RProp)
+            and isinstance(y.regex, F.RProp)
+        ):
             return _letter_implies(x.regex.prop, y.regex.prop) and imp(x.arg, y.arg, d)
-        if (isinstance(x, F.Box) and isinstance(y, F.Box)
-                and isinstance(x.regex, F.RProp) and isinstance(y.regex, F.RProp)):
+        if (
+            isinstance(x, F.Box)
+            and isinstance(y, F.Box)
+            and isinstance(x.regex, F.RProp)
+            and isinstance(y.regex, F.RProp)
+        ):
             return _letter_implies(y.regex.prop, x.regex.prop) and imp(x.arg, y.arg, d)
-        if (type(x) is type(y) and isinstance(x, (F.Diamond, F.Box))
-                and x.regex is y.regex):
+        if type(x) is type(y) and isinstance(x, (F.Diamond, F.Box)) and x.regex is y.regex:
             return imp(x.arg, y.arg, d)
         return False
 
@@ -142,8 +153,9 @@ class Implication:
         conjs = sorted({self.reduce_conj(c) for c in dnf}, key=_conj_key)
         return self._absorb_into([], conjs)
 
-    def union(self, a: frozenset[frozenset[F.Formula]],
-              b: frozenset[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
+    def union(
+        self, a: frozenset[frozenset[F.Formula]], b: frozenset[frozenset[F.Formula]]
+    ) -> frozenset[frozenset[F.Formula]]:
         """The reduced disjunction of two reduced DNFs (only cross pairs are compared)."""
         if not a:
             return b
@@ -151,8 +163,9 @@ class Implication:
             return a
         return self._absorb_into(sorted(a, key=_conj_key), sorted(b - a, key=_conj_key))
 
-    def _absorb_into(self, kept: list[frozenset[F.Formula]],
-                     new: list[frozenset[F.Formula]]) -> frozenset[frozenset[F.Formula]]:
+    def _absorb_into(
+        self, kept: list[frozenset[F.Formula]], new: list[frozenset[F.Formula]]
+    ) -> frozenset[frozenset[F.Formula]]:
         imp = self.conj_implies
         for c in new:
             if any(imp(c, k) for k in kept):

@@ -35,8 +35,16 @@ def _children(item: Item) -> Sequence[Item]:
             return [(n.left, not pos), (n.right, pos)]
         case F.Equiv():
             return [(n.left, True), (n.right, True), (n.left, False), (n.right, False)]
-        case (F.Next() | F.WeakNext() | F.Eventually() | F.Always() | F.Until() | F.Release()
-              | F.WeakUntil() | F.StrongRelease()):
+        case (
+            F.Next()
+            | F.WeakNext()
+            | F.Eventually()
+            | F.Always()
+            | F.Until()
+            | F.Release()
+            | F.WeakUntil()
+            | F.StrongRelease()
+        ):
             return [(c, pos) for c in n.args]
         case F.Diamond() | F.Box():
             return [(n.regex, True), (n.arg, pos)]
@@ -52,12 +60,18 @@ def _children(item: Item) -> Sequence[Item]:
             return []
 
 
-_DUAL = {F.Next: (M.next, M.weak_next), F.WeakNext: (M.weak_next, M.next),
-         F.Eventually: (M.eventually, M.always), F.Always: (M.always, M.eventually),
-         F.Until: (M.until, M.release), F.Release: (M.release, M.until),
-         F.WeakUntil: (M.weak_until, M.strong_release),
-         F.StrongRelease: (M.strong_release, M.weak_until),
-         F.Diamond: (M.diamond, M.box), F.Box: (M.box, M.diamond)}
+_DUAL = {
+    F.Next: (M.next, M.weak_next),
+    F.WeakNext: (M.weak_next, M.next),
+    F.Eventually: (M.eventually, M.always),
+    F.Always: (M.always, M.eventually),
+    F.Until: (M.until, M.release),
+    F.Release: (M.release, M.until),
+    F.WeakUntil: (M.weak_until, M.strong_release),
+    F.StrongRelease: (M.strong_release, M.weak_until),
+    F.Diamond: (M.diamond, M.box),
+    F.Box: (M.box, M.diamond),
+}
 
 
 def _combine(item: Item, k: Sequence[F.Node]) -> F.Node:

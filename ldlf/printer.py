@@ -22,10 +22,24 @@ _IDENT = re.compile(r"[a-z_][a-z0-9_]*\Z")
 _EQUIV, _IMPL, _OR, _AND, _BIN, _PREFIX_L, _PRIMARY = 1, 2, 3, 4, 5, 6, 7
 _R_UNION, _R_SEQ, _R_ITEM, _R_POST, _R_ATOM = 1, 2, 3, 4, 5
 
-_CONST = {F.PropTrue: "true", F.PropFalse: "false", F.TT: "tt", F.FF: "ff", F.Last: "last",
-          F.End: "end", F.PTrue: "true", F.PFalse: "false"}
-_PREFIX = {F.Next: "X ", F.WeakNext: "WX ", F.Eventually: "F ", F.Always: "G ",
-           F.Not: "!", F.PNot: "!"}
+_CONST = {
+    F.PropTrue: "true",
+    F.PropFalse: "false",
+    F.TT: "tt",
+    F.FF: "ff",
+    F.Last: "last",
+    F.End: "end",
+    F.PTrue: "true",
+    F.PFalse: "false",
+}
+_PREFIX = {
+    F.Next: "X ",
+    F.WeakNext: "WX ",
+    F.Eventually: "F ",
+    F.Always: "G ",
+    F.Not: "!",
+    F.PNot: "!",
+}
 _BINARY = {F.Until: " U ", F.Release: " R ", F.WeakUntil: " W ", F.StrongRelease: " M "}
 
 Text = tuple[str, int]
@@ -35,8 +49,13 @@ def atom_text(name: str) -> str:
     """An atom name as written in the syntax: bare when possible, else quoted."""
     if _IDENT.match(name) and name not in KEYWORDS:
         return name
-    escaped = (name.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-               .replace("\r", "\\r").replace("\t", "\\t"))
+    escaped = (
+        name.replace("\\", "\\\\")
+        .replace('"', '\\"')
+        .replace("\n", "\\n")
+        .replace("\r", "\\r")
+        .replace("\t", "\\t")
+    )
     return f'"{escaped}"'
 
 

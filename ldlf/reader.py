@@ -29,15 +29,28 @@ _TERMINALS = {
     "CONST": "a constant",
     "ATOM": "an atom",
     "STRING": "a quoted atom",
-    "EQUIV": "'<->'", "IMPLIES": "'->'", "OR": "'|'", "AND": "'&'", "NOT": "'!'",
-    "LANGLE": "'<'", "RANGLE": "'>'", "LSQB": "'['", "RSQB": "']'", "LPAR": "'('",
-    "RPAR": "')'", "STAR": "'*'", "QMARK": "'?'", "PLUS": "'+'", "SEMI": "';'",
-    "AT": "'@'", "LABEL": "a name followed by ':'", "REWARD": "a number",
+    "EQUIV": "'<->'",
+    "IMPLIES": "'->'",
+    "OR": "'|'",
+    "AND": "'&'",
+    "NOT": "'!'",
+    "LANGLE": "'<'",
+    "RANGLE": "'>'",
+    "LSQB": "'['",
+    "RSQB": "']'",
+    "LPAR": "'('",
+    "RPAR": "')'",
+    "STAR": "'*'",
+    "QMARK": "'?'",
+    "PLUS": "'+'",
+    "SEMI": "';'",
+    "AT": "'@'",
+    "LABEL": "a name followed by ':'",
+    "REWARD": "a number",
     "$END": "end of input",
 }
 #: the tokens that can start a formula, reported together as "a formula"
-_FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE", "LSQB",
-                            "LPAR"})
+_FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE", "LSQB", "LPAR"})
 
 
 _ESCAPES = {"n": "\n", "r": "\r", "t": "\t"}
@@ -82,8 +95,9 @@ def _to_prop(f: F.Formula) -> F.Prop:
         if isinstance(n, F.Implies):
             return FACTORY.por(FACTORY.pnot(k[0]), k[1])
         # Equiv: (a & b) | (!a & !b)
-        return FACTORY.por(FACTORY.pand(k[0], k[1]),
-                           FACTORY.pand(FACTORY.pnot(k[0]), FACTORY.pnot(k[1])))
+        return FACTORY.por(
+            FACTORY.pand(k[0], k[1]), FACTORY.pand(FACTORY.pnot(k[0]), FACTORY.pnot(k[1]))
+        )
 
     return fold(f, conv)
 
@@ -99,9 +113,12 @@ class _Builder(Transformer):  # type: ignore[type-arg]
 
     def _formula(self, v: _Val) -> F.Formula:
         if isinstance(v.node, F.Regex):
-            raise self._error(v, "expected a formula, found a regular expression (a regex "
-                                 "stands directly inside <…> or […]; postfix * and ? bind "
-                                 "tighter than prefix operators: write (!a)*, not !a*)")
+            raise self._error(
+                v,
+                "expected a formula, found a regular expression (a regex "
+                "stands directly inside <…> or […]; postfix * and ? bind "
+                "tighter than prefix operators: write (!a)*, not !a*)",
+            )
         return v.node
 
     def _regex(self, v: _Val) -> F.Regex:
@@ -109,8 +126,11 @@ class _Builder(Transformer):  # type: ignore[type-arg]
             return v.node
         if _is_propositional(v.node):
             return FACTORY.rprop(_to_prop(v.node))
-        raise self._error(v, "expected a propositional formula as a regex step, found a "
-                             "temporal formula (write it as a test: (φ)?)")
+        raise self._error(
+            v,
+            "expected a propositional formula as a regex step, found a "
+            "temporal formula (write it as a test: (φ)?)",
+        )
 
     # -- rules -----------------------------------------------------------------------------
     def atom(self, c: list[Token]) -> _Val:
@@ -131,8 +151,14 @@ class _Builder(Transformer):  # type: ignore[type-arg]
             raise self._error(c[0], "expected a non-empty quoted atom name")
         return _Val(FACTORY.atom("".join(out)), c[0].line, c[0].column)
 
-    _CONST = {"true": FACTORY.prop_true, "false": FACTORY.prop_false, "tt": FACTORY.tt,
-              "ff": FACTORY.ff, "last": FACTORY.last, "end": FACTORY.end}
+    _CONST = {
+        "true": FACTORY.prop_true,
+        "false": FACTORY.prop_false,
+        "tt": FACTORY.tt,
+        "ff": FACTORY.ff,
+        "last": FACTORY.last,
+        "end": FACTORY.end,
+    }
 
     def const(self, c: list[Token]) -> _Val:
         return _Val(self._CONST[str(c[0])](), c[0].line, c[0].column)
@@ -143,8 +169,13 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     def not_(self, c: list[Any]) -> _Val:
         return _Val(FACTORY.not_(self._formula(c[1])), c[0].line, c[0].column)
 
-    _PREFIX = {"X": FACTORY.next, "X[!]": FACTORY.next, "WX": FACTORY.weak_next,
-               "F": FACTORY.eventually, "G": FACTORY.always}
+    _PREFIX = {
+        "X": FACTORY.next,
+        "X[!]": FACTORY.next,
+        "WX": FACTORY.weak_next,
+        "F": FACTORY.eventually,
+        "G": FACTORY.always,
+    }
 
     def prefix(self, c: list[Any]) -> _Val:
         op = str(c[0])
@@ -162,8 +193,12 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     def box(self, c: list[Any]) -> _Val:
         return _Val(FACTORY.box(self._regex(c[1]), self._formula(c[3])), c[0].line, c[0].column)
 
-    _BINARY = {"U": FACTORY.until, "R": FACTORY.release, "W": FACTORY.weak_until,
-               "M": FACTORY.strong_release}
+    _BINARY = {
+        "U": FACTORY.until,
+        "R": FACTORY.release,
+        "W": FACTORY.weak_until,
+        "M": FACTORY.strong_release,
+    }
 
     def binary_temporal(self, c: list[Any]) -> _Val:
         node = self._BINARY[str(c[1])](self._formula(c[0]), self._formula(c[2]))
@@ -190,8 +225,7 @@ class _Builder(Transformer):  # type: ignore[type-arg]
 
     def test(self, c: list[Any]) -> _Val:
         if isinstance(c[0].node, F.Regex):
-            raise self._error(c[0], "expected a formula before '?', found a regular "
-                                    "expression")
+            raise self._error(c[0], "expected a formula before '?', found a regular expression")
         return _Val(FACTORY.rtest(c[0].node), c[0].line, c[0].column)
 
     def seq(self, c: list[Any]) -> _Val:
@@ -206,21 +240,30 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     def spec_entry(self, c: list[Any]) -> Entry:
         label, val, _at, reward = c
         name = str(label).rstrip(": \t") if label is not None else None
-        return Entry(name, self._formula(val), None if reward is None else str(reward),
-                     0 if reward is None else reward.column)
+        return Entry(
+            name,
+            self._formula(val),
+            None if reward is None else str(reward),
+            0 if reward is None else reward.column,
+        )
 
 
 @functools.cache
 def _grammar_text() -> str:
-    return importlib.resources.files("grammar").joinpath("ldlf.lark").read_text("utf-8")
+    return importlib.resources.files("ldlf.grammar").joinpath("ldlf.lark").read_text("utf-8")
 
 
 @functools.cache
 def _lark() -> Lark:
     # The callbacks are stateless, so one parser (built on first use) serves every parse;
     # building the tree inside the LALR reductions avoids a recursive tree transformation.
-    return Lark(_grammar_text(), parser="lalr", start=["formula_start", "spec_entry"],
-                maybe_placeholders=True, transformer=_Builder())
+    return Lark(
+        _grammar_text(),
+        parser="lalr",
+        start=["formula_start", "spec_entry"],
+        maybe_placeholders=True,
+        transformer=_Builder(),
+    )
 
 
 #: tokens that only continue a regular expression, which needs an enclosing < or [
@@ -228,8 +271,11 @@ _REGEX_ONLY = frozenset({"PLUS", "SEMI", "STAR", "QMARK"})
 _CLOSERS = frozenset({"RANGLE", "RSQB"})
 
 
-def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True,
-              impossible: frozenset[str] = frozenset()) -> str:
+def _describe(
+    expected: set[str] | frozenset[str],
+    regex_possible: bool = True,
+    impossible: frozenset[str] = frozenset(),
+) -> str:
     names = set(expected) if regex_possible else set(expected) - _REGEX_ONLY - _CLOSERS
     names -= impossible
     parts: list[str] = []
@@ -242,19 +288,26 @@ def _describe(expected: set[str] | frozenset[str], regex_possible: bool = True,
     return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " or " + parts[-1]
 
 
-def _translate(e: lark.exceptions.UnexpectedInput, text: str,
-               lines: Sequence[str], start: str = "formula_start") -> ParseError:
+def _translate(
+    e: lark.exceptions.UnexpectedInput,
+    text: str,
+    lines: Sequence[str],
+    start: str = "formula_start",
+) -> ParseError:
     line, col = e.line, e.column
     regex = "<" in text or "[" in text  # else a regex operator cannot continue the text
     # the lexer's allowed set is that of merged LALR states: drop what cannot close here
     impossible = frozenset({"RPAR"} if "(" not in text else ()) | frozenset(
-        {"AT"} if start == "formula_start" else ())
+        {"AT"} if start == "formula_start" else ()
+    )
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream]
         found = f"character {ch!r}"
         if ch.isupper():
-            found += (" (operators are capital letters standing alone, as in 'X a';"
-                      " atom names are lower-case)")
+            found += (
+                " (operators are capital letters standing alone, as in 'X a';"
+                " atom names are lower-case)"
+            )
         expected = _describe(e.allowed or set(), regex, impossible)
     elif isinstance(e, lark.exceptions.UnexpectedToken):
         tok = e.token
@@ -275,8 +328,7 @@ def _translate(e: lark.exceptions.UnexpectedInput, text: str,
     if line is None or line < 1:
         line, col = _end_position(lines)
     src = lines[line - 1] if 0 < line <= len(lines) else ""
-    return ParseError(f"expected {expected}, found {found}", line=line, column=col,
-                      source_line=src)
+    return ParseError(f"expected {expected}, found {found}", line=line, column=col, source_line=src)
 
 
 def _end_position(lines: Sequence[str]) -> tuple[int, int]:
@@ -325,7 +377,8 @@ def parse_entry(text: str) -> Entry:
 
 def _unpickle(cls_name: str, text: str) -> F.Node:
     if cls_name in {"Atom", "PropTrue", "PropFalse", "TT", "FF", "Last", "End"} or issubclass(
-            getattr(F, cls_name), F.Formula):
+        getattr(F, cls_name), F.Formula
+    ):
         return parse(text)
     f = parse(f"<{text}>tt")
     assert isinstance(f, F.Diamond)

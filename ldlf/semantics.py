@@ -42,22 +42,28 @@ _Mat = np.ndarray  # shape (n+1, n+1) for regular expressions
 
 def _letters(trace: Trace) -> list[frozenset[str]]:
     if isinstance(trace, str | bytes):
-        raise TypeError("expected a trace as a sequence of letters (sets of atom names), "
-                        f"actually: {type(trace).__name__} {trace!r}")
+        raise TypeError(
+            "expected a trace as a sequence of letters (sets of atom names), "
+            f"actually: {type(trace).__name__} {trace!r}"
+        )
     out: list[frozenset[str]] = []
     for k, letter in enumerate(trace):
         if isinstance(letter, str | bytes):
             # a bare string is ambiguous (one atom, or a set of characters?): refuse it
-            raise TypeError(f"expected letter {k} as a set of atom names, actually: "
-                            f"{type(letter).__name__} {letter!r} (write {{{letter!r}}})")
+            raise TypeError(
+                f"expected letter {k} as a set of atom names, actually: "
+                f"{type(letter).__name__} {letter!r} (write {{{letter!r}}})"
+            )
         try:
             if isinstance(letter, Mapping):  # an assignment {atom: truth value}
                 out.append(frozenset(name for name, value in letter.items() if value))
             else:
                 out.append(frozenset(letter))
         except TypeError:
-            raise TypeError(f"expected letter {k} as a set of atom names, actually: "
-                            f"{type(letter).__name__} {letter!r}") from None
+            raise TypeError(
+                f"expected letter {k} as a set of atom names, actually: "
+                f"{type(letter).__name__} {letter!r}"
+            ) from None
     return out
 
 
@@ -66,8 +72,7 @@ def _matmul(a: _Mat, b: _Mat) -> _Mat:
     # A float product counts the j's, so "> 0" is exact.  einsum without optimisation runs
     # numpy's own single-threaded loop: BLAS threads, on a busy machine, made the same
     # product ten times slower.
-    return np.einsum("ij,jk->ik", a.astype(np.float32), b.astype(np.float32),
-                     optimize=False) > 0
+    return np.einsum("ij,jk->ik", a.astype(np.float32), b.astype(np.float32), optimize=False) > 0
 
 
 def _star(m: _Mat) -> _Mat:
@@ -115,19 +120,17 @@ class _Evaluator:
 
     def _eventually(self, phi: _Vec) -> _Vec:
         """F φ at i iff ∃ j ∈ [i, n): φ(j)."""
-        return np.array([bool(np.any(phi[i:self.n])) for i in range(self.positions)],
-                        dtype=bool)
+        return np.array([bool(np.any(phi[i : self.n])) for i in range(self.positions)], dtype=bool)
 
     def _always(self, phi: _Vec) -> _Vec:
         """G φ at i iff ∀ j ∈ [i, n): φ(j)."""
-        return np.array([bool(np.all(phi[i:self.n])) for i in range(self.positions)],
-                        dtype=bool)
+        return np.array([bool(np.all(phi[i : self.n])) for i in range(self.positions)], dtype=bool)
 
     def _next(self, phi: _Vec, weak: bool) -> _Vec:
         """X φ at i iff i+1 < n ∧ φ(i+1);  WX φ at i iff i+1 ≥ n ∨ φ(i+1)."""
         out = self._vec(weak)
         # the positions i with i + 1 < n (i.e. i < n - 1) read φ at i + 1
-        out[:max(self.n - 1, 0)] = phi[1:self.n]
+        out[: max(self.n - 1, 0)] = phi[1 : self.n]
         return out
 
     def _letter_atom(self, name: str) -> _Vec:
@@ -211,8 +214,10 @@ class _Evaluator:
                 return np.logical_or.reduce(kids)
             case F.RStar():
                 return _star(kids[0])
-        raise TypeError(f"expected an LTLf/LDLf formula node, actually: {type(node).__name__} "
-                        "(FMark/TMark are internal to delta and have no trace semantics)")
+        raise TypeError(
+            f"expected an LTLf/LDLf formula node, actually: {type(node).__name__} "
+            "(FMark/TMark are internal to delta and have no trace semantics)"
+        )
 
 
 def _as_formula(formula: F.Formula | str) -> F.Formula:
@@ -221,8 +226,7 @@ def _as_formula(formula: F.Formula | str) -> F.Formula:
 
         return parse(formula)
     if not isinstance(formula, F.Formula):
-        raise TypeError("expected a Formula (or formula text), actually: "
-                        f"{type(formula).__name__}")
+        raise TypeError(f"expected a Formula (or formula text), actually: {type(formula).__name__}")
     return formula
 
 

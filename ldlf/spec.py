@@ -23,8 +23,15 @@ from ldlf.errors import ParseError, SourceError, SpecError
 from ldlf.formula import Formula
 from ldlf.reader import parse
 
-__all__ = ["RewardSpec", "load_spec", "parse_spec", "check_spec", "scan_spec", "read_spec_text",
-           "DEFAULT_REWARD"]
+__all__ = [
+    "RewardSpec",
+    "load_spec",
+    "parse_spec",
+    "check_spec",
+    "scan_spec",
+    "read_spec_text",
+    "DEFAULT_REWARD",
+]
 
 #: the reward of a line without ``@ reward``
 DEFAULT_REWARD = 1.0
@@ -61,8 +68,10 @@ class RewardSpec:
         if not isinstance(self.name, str) or not self.name:
             raise TypeError(f"expected a non-empty name (str), actually: {self.name!r}")
         if not isinstance(self.formula, Formula):
-            raise TypeError("expected formula as an ldlf Formula (use ldlf.parse), actually: "
-                            f"{type(self.formula).__name__}")
+            raise TypeError(
+                "expected formula as an ldlf Formula (use ldlf.parse), actually: "
+                f"{type(self.formula).__name__}"
+            )
         if isinstance(self.reward, bool) or not isinstance(self.reward, int | float):
             raise TypeError(f"expected reward as a number, actually: {self.reward!r}")
         if not math.isfinite(self.reward):
@@ -96,30 +105,44 @@ def _split_reward(line: str) -> tuple[int, int]:
     return at, len(line)
 
 
-def _reward(line: str, lineno: int, at: int, stop: int,
-            filename: str | None) -> float | SpecError:
-    raw = line[at + 1:stop]
+def _reward(line: str, lineno: int, at: int, stop: int, filename: str | None) -> float | SpecError:
+    raw = line[at + 1 : stop]
     text = raw.strip()
     column = at + 2 + (len(raw) - len(raw.lstrip()))  # 1-based column of the reward text
     if not text:
-        return SpecError("expected a reward (a number such as 1.0 or -0.5) after '@', found "
-                         "the end of the line", line=lineno, column=at + 2,
-                         source_line=line, filename=filename)
+        return SpecError(
+            "expected a reward (a number such as 1.0 or -0.5) after '@', found the end of the line",
+            line=lineno,
+            column=at + 2,
+            source_line=line,
+            filename=filename,
+        )
     if not _NUMBER.match(text):
-        return SpecError(f"expected a reward (a number such as 1.0 or -0.5), found {text!r}",
-                         line=lineno, column=column, source_line=line, filename=filename)
+        return SpecError(
+            f"expected a reward (a number such as 1.0 or -0.5), found {text!r}",
+            line=lineno,
+            column=column,
+            source_line=line,
+            filename=filename,
+        )
     value = float(text)
     if not math.isfinite(value):
-        return SpecError(f"expected a finite reward, found {text!r} (too large)", line=lineno,
-                         column=column, source_line=line, filename=filename)
+        return SpecError(
+            f"expected a finite reward, found {text!r} (too large)",
+            line=lineno,
+            column=column,
+            source_line=line,
+            filename=filename,
+        )
     return value
 
 
-def _formula(line: str, label: re.Match[str] | None, at: int, lineno: int,
-             filename: str | None) -> Formula | ParseError:
+def _formula(
+    line: str, label: re.Match[str] | None, at: int, lineno: int, filename: str | None
+) -> Formula | ParseError:
     """The formula of a line: between the name (if any) and the ``@`` (if any)."""
     # blanking the name out keeps the columns of the parser's errors those of the line
-    body = line if label is None else " " * label.end() + line[label.end():]
+    body = line if label is None else " " * label.end() + line[label.end() :]
     try:
         return parse(body[:at] if at >= 0 else body)
     except ParseError as e:
@@ -127,8 +150,9 @@ def _formula(line: str, label: re.Match[str] | None, at: int, lineno: int,
         if at >= 0 and e.column == at + 1 and message.endswith(", found end of input"):
             # the formula stops at the '@': say so rather than "end of input"
             message = message.removesuffix("end of input") + "'@'"
-        return ParseError(message, line=lineno + e.line - 1, column=e.column,
-                          source_line=line, filename=filename)
+        return ParseError(
+            message, line=lineno + e.line - 1, column=e.column, source_line=line, filename=filename
+        )
 
 
 def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[SourceError]]:
@@ -155,11 +179,17 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
             continue
         name = label.group(1) if label is not None else f"line{lineno}"
         if name in first_line:
-            column = label.start(1) + 1 if label is not None else len(line) - len(
-                line.lstrip()) + 1
-            errors.append(SpecError(f"expected a unique name, found {name!r} again (first "
-                                    f"defined on line {first_line[name]})", line=lineno,
-                                    column=column, source_line=line, filename=filename))
+            column = label.start(1) + 1 if label is not None else len(line) - len(line.lstrip()) + 1
+            errors.append(
+                SpecError(
+                    f"expected a unique name, found {name!r} again (first "
+                    f"defined on line {first_line[name]})",
+                    line=lineno,
+                    column=column,
+                    source_line=line,
+                    filename=filename,
+                )
+            )
             continue
         first_line[name] = lineno
         if not isinstance(reward, SpecError):
@@ -168,8 +198,7 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
     return specs, errors
 
 
-def scan_spec(text: str,
-              filename: str | None = None) -> tuple[list[RewardSpec], list[SourceError]]:
+def scan_spec(text: str, filename: str | None = None) -> tuple[list[RewardSpec], list[SourceError]]:
     """The goals of the valid lines and every error of a spec file's text.
 
     Example:
@@ -238,11 +267,14 @@ def read_spec_text(path: str | Path) -> str:
     try:
         return Path(path).read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as e:
-        raise SpecError(f"cannot read spec file '{path}': not UTF-8 text ({e.reason} at byte "
-                        f"{e.start})", filename=str(path)) from None
+        raise SpecError(
+            f"cannot read spec file '{path}': not UTF-8 text ({e.reason} at byte {e.start})",
+            filename=str(path),
+        ) from None
     except OSError as e:
-        raise SpecError(f"cannot read spec file '{path}': {e.strerror or e}",
-                        filename=str(path)) from None
+        raise SpecError(
+            f"cannot read spec file '{path}': {e.strerror or e}", filename=str(path)
+        ) from None
 
 
 def load_spec(path: str | Path) -> list[RewardSpec]:

@@ -69,8 +69,7 @@ def _translate(n: F.Node, k: Sequence[F.Node]) -> F.Node:
         case F.Until():
             return _until(k[0], k[1])
         case F.Release():
-            return M.box(M.rstar(M.rseq(M.rtest(M.not_(k[0])), _true_step())),
-                         M.or_(k[1], _end()))
+            return M.box(M.rstar(M.rseq(M.rtest(M.not_(k[0])), _true_step())), M.or_(k[1], _end()))
         case F.WeakUntil():
             return M.or_(_until(k[0], k[1]), _always(k[0]))
         case F.StrongRelease():

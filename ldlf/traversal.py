@@ -19,8 +19,9 @@ R = TypeVar("R")
 K = TypeVar("K", bound=Hashable)
 
 
-def fold(root: Node, combine: Callable[[Node, Sequence[R]], R],
-         cache: dict[Node, R] | None = None) -> R:
+def fold(
+    root: Node, combine: Callable[[Node, Sequence[R]], R], cache: dict[Node, R] | None = None
+) -> R:
     """Fold ``combine`` bottom-up over the sub-nodes of ``root``.
 
     Args:
@@ -32,12 +33,16 @@ def fold(root: Node, combine: Callable[[Node, Sequence[R]], R],
         ``combine`` applied at ``root``.
     """
     memo: dict[Node, R] = {} if cache is None else cache
-    return fold_keyed(root, lambda n: n, lambda n: n.children, lambda n, rs: combine(n, rs),
-                      memo)
+    return fold_keyed(root, lambda n: n, lambda n: n.children, lambda n, rs: combine(n, rs), memo)
 
 
-def fold_keyed(root: K, key: Callable[[K], Hashable], children: Callable[[K], Sequence[K]],
-               combine: Callable[[K, Sequence[R]], R], memo: dict[Hashable, R]) -> R:
+def fold_keyed(
+    root: K,
+    key: Callable[[K], Hashable],
+    children: Callable[[K], Sequence[K]],
+    combine: Callable[[K, Sequence[R]], R],
+    memo: dict[Hashable, R],
+) -> R:
     """General iterative fold over items with explicit ``children`` (e.g. (node, polarity)).
 
     Args:

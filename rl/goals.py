@@ -21,14 +21,21 @@ from pathlib import Path
 
 import numpy as np
 
-import automata
-from automata import DFA
+from ldlf import automata
+from ldlf.automata import DFA
 from ldlf.formula import Formula
 from ldlf.reader import parse
 from ldlf.spec import RewardSpec, load_spec
 
-__all__ = ["DFACache", "DEFAULT_DFA_CACHE", "Goal", "GoalItem", "Goals", "GoalViews",
-           "resolve_goals"]
+__all__ = [
+    "DFACache",
+    "DEFAULT_DFA_CACHE",
+    "Goal",
+    "GoalItem",
+    "Goals",
+    "GoalViews",
+    "resolve_goals",
+]
 
 #: one item of a goal list
 GoalItem = RewardSpec | tuple[str | Formula, float]
@@ -67,8 +74,10 @@ class DFACache:
         if isinstance(formula, Formula):
             return formula
         if not isinstance(formula, str):
-            raise TypeError(f"expected a formula as text or an ldlf Formula, actually: "
-                            f"{type(formula).__name__} {formula!r}")
+            raise TypeError(
+                f"expected a formula as text or an ldlf Formula, actually: "
+                f"{type(formula).__name__} {formula!r}"
+            )
         f = self._text.get(formula)
         if f is None:
             f = self._text[formula] = parse(formula)
@@ -138,8 +147,10 @@ def _items(goals: Goals) -> list[RewardSpec]:
     if isinstance(goals, str | Path):
         return load_spec(goals)
     if not isinstance(goals, Iterable):
-        raise TypeError(f"expected goals as a spec-file path or a list of RewardSpec / "
-                        f"(formula, reward) pairs, actually: {type(goals).__name__}")
+        raise TypeError(
+            f"expected goals as a spec-file path or a list of RewardSpec / "
+            f"(formula, reward) pairs, actually: {type(goals).__name__}"
+        )
     return list(goals)  # type: ignore[arg-type]
 
 
@@ -177,8 +188,10 @@ def resolve_goals(goals: Goals, cache: DFACache | None = None) -> list[Goal]:
             formula = cache.formula(item[0])
             reward = _reward(item[1], f"goal {i}")
         else:
-            raise TypeError(f"expected goal {i} as a RewardSpec or a (formula, reward) pair, "
-                            f"actually: {type(item).__name__} {item!r}")
+            raise TypeError(
+                f"expected goal {i} as a RewardSpec or a (formula, reward) pair, "
+                f"actually: {type(item).__name__} {item!r}"
+            )
         out.append(Goal(name, formula, reward, cache.dfa(formula)))
     names = [g.name for g in out]
     if len(set(names)) != len(names):

@@ -35,15 +35,16 @@ class FunctionLabeler:
         ({'low'}, set())
     """
 
-    def __init__(self, fn: Callable[[Any, Mapping[str, Any]], Iterable[str]],
-                 reset: Callable[[], object] | None = None) -> None:
+    def __init__(
+        self,
+        fn: Callable[[Any, Mapping[str, Any]], Iterable[str]],
+        reset: Callable[[], object] | None = None,
+    ) -> None:
         """Wrap ``fn`` (see the class docstring)."""
         if not callable(fn):
-            raise TypeError(f"expected fn callable as fn(obs, info), actually: "
-                            f"{type(fn).__name__}")
+            raise TypeError(f"expected fn callable as fn(obs, info), actually: {type(fn).__name__}")
         if reset is not None and not callable(reset):
-            raise TypeError(f"expected reset callable or None, actually: "
-                            f"{type(reset).__name__}")
+            raise TypeError(f"expected reset callable or None, actually: {type(reset).__name__}")
         self.fn = fn
         self._reset = reset
 
@@ -89,8 +90,10 @@ class InfoKeyLabeler:
         elif isinstance(v, Iterable):
             out = set(v)
         else:
-            raise TypeError(f"expected info[{self.key!r}] as an atom name, a set of names or "
-                            f"None, actually: {type(v).__name__} {v!r}")
+            raise TypeError(
+                f"expected info[{self.key!r}] as an atom name, a set of names or "
+                f"None, actually: {type(v).__name__} {v!r}"
+            )
         if self.atoms is not None:
             out &= self.atoms
         return out
@@ -152,21 +155,25 @@ class IndexLabeler:
         self.key = key
         self.atoms: tuple[str, ...] = tuple(atoms)
         if not self.atoms or len(set(self.atoms)) != len(self.atoms):
-            raise ValueError(f"expected distinct atoms, at least one, actually: "
-                             f"{list(self.atoms)}")
+            raise ValueError(f"expected distinct atoms, at least one, actually: {list(self.atoms)}")
         # row k is the letter of index k; the last row (index -1) is the empty letter
-        self._rows = np.vstack([np.eye(len(self.atoms), dtype=bool),
-                                np.zeros((1, len(self.atoms)), dtype=bool)])
+        self._rows = np.vstack(
+            [np.eye(len(self.atoms), dtype=bool), np.zeros((1, len(self.atoms)), dtype=bool)]
+        )
 
     def indices(self, info: Mapping[str, Any]) -> np.ndarray:
         """``info[key]`` validated: an integer array of indices in ``-1..len(atoms)-1``."""
         idx = np.asarray(info[self.key])
         if idx.ndim != 1 or idx.dtype.kind not in "iu":  # (cheaper than np.issubdtype)
-            raise TypeError(f"expected info[{self.key!r}] as a 1-d integer array, actually: "
-                            f"{idx.dtype} array of shape {idx.shape}")
+            raise TypeError(
+                f"expected info[{self.key!r}] as a 1-d integer array, actually: "
+                f"{idx.dtype} array of shape {idx.shape}"
+            )
         if idx.size and (idx.min() < -1 or idx.max() >= len(self.atoms)):
-            raise ValueError(f"expected indices in -1..{len(self.atoms) - 1}, actually: "
-                             f"min {idx.min()}, max {idx.max()}")
+            raise ValueError(
+                f"expected indices in -1..{len(self.atoms) - 1}, actually: "
+                f"min {idx.min()}, max {idx.max()}"
+            )
         return idx
 
     def __call__(self, obs: Any, info: Mapping[str, Any]) -> np.ndarray:

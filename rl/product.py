@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from automata import DFA
+from ldlf.automata import DFA
 
 __all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition"]
 
@@ -65,25 +65,32 @@ class GoalProduct:
         tables: the dense table of each DFA (computed when not given).
 
     Example:
-        >>> import automata
+        >>> from ldlf import automata
         >>> p = GoalProduct([automata.compile("F a")], [1.0])
         >>> j, states, paid, per_goal, sat, done, _ = p.transition(0, p.letter_mask({"a"}))
         >>> states.tolist(), paid, sat.tolist(), done
         ([1], 1.0, [True], True)
     """
 
-    def __init__(self, dfas: Sequence[DFA], rewards: Sequence[float], *,
-                 reward_on: str = "accepting", terminate_on: str = "sink_or_accept",
-                 tables: Sequence[np.ndarray] | None = None) -> None:
+    def __init__(
+        self,
+        dfas: Sequence[DFA],
+        rewards: Sequence[float],
+        *,
+        reward_on: str = "accepting",
+        terminate_on: str = "sink_or_accept",
+        tables: Sequence[np.ndarray] | None = None,
+    ) -> None:
         """Set up the product (no joint state beyond the initial one is built yet)."""
         if reward_on not in REWARD_ON:
             raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
         if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: "
-                             f"{terminate_on!r}")
+            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
         if len(dfas) != len(rewards) or not dfas:
-            raise ValueError(f"expected one reward per DFA, at least one DFA, actually: "
-                             f"{len(dfas)} DFAs and {len(rewards)} rewards")
+            raise ValueError(
+                f"expected one reward per DFA, at least one DFA, actually: "
+                f"{len(dfas)} DFAs and {len(rewards)} rewards"
+            )
         self.dfas: tuple[DFA, ...] = tuple(dfas)
         self.rewards: np.ndarray = _readonly(np.array(rewards, dtype=np.float64))
         self.reward_on = reward_on
@@ -91,14 +98,16 @@ class GoalProduct:
         self.atoms: tuple[str, ...] = tuple(sorted({a for d in self.dfas for a in d.atoms}))
         #: atom name -> its bit in a letter mask over :attr:`atoms`
         self.bits: dict[str, int] = {a: 1 << i for i, a in enumerate(self.atoms)}
-        self.nvec: np.ndarray = _readonly(np.array([d.num_states for d in self.dfas],
-                                                   dtype=np.int64))
+        self.nvec: np.ndarray = _readonly(
+            np.array([d.num_states for d in self.dfas], dtype=np.int64)
+        )
         if tables is None:
             tables = [d.table() for d in self.dfas]
         self._tables: list[list[list[int]]] = [np.asarray(t).tolist() for t in tables]
         # per goal, the bit of the union mask of each of its atoms (to project letters)
         self._proj: list[tuple[tuple[int, int], ...]] = [
-            tuple((self.bits[a], 1 << j) for j, a in enumerate(d.atoms)) for d in self.dfas]
+            tuple((self.bits[a], 1 << j) for j, a in enumerate(d.atoms)) for d in self.dfas
+        ]
         self._accepting = [d.accepting for d in self.dfas]
         self._sinks = [d.sinks for d in self.dfas]
         self._traps = [frozenset(q for q in d.states if d.is_trap(q)) for d in self.dfas]
@@ -143,8 +152,9 @@ class GoalProduct:
             return any(q in s for q, s in zip(states, self._sinks, strict=True))
         if rule == "trap":
             return all(q in t for q, t in zip(states, self._traps, strict=True))
-        return all(q in a or q in s for q, a, s in
-                   zip(states, self._accepting, self._sinks, strict=True))
+        return all(
+            q in a or q in s for q, a, s in zip(states, self._accepting, self._sinks, strict=True)
+        )
 
     def transition(self, joint: int, mask: int) -> Transition:
         """Step every DFA of joint state ``joint`` on the letter ``mask``; memoised."""
@@ -168,7 +178,14 @@ class GoalProduct:
             paying = sat
         per_goal = np.where(paying, self.rewards, 0.0)
         j = self._id(nxt)
-        t = (j, self._arrays[j], float(per_goal.sum()), _readonly(per_goal), _readonly(sat),
-             self.done(nxt), self.succ[j])
+        t = (
+            j,
+            self._arrays[j],
+            float(per_goal.sum()),
+            _readonly(per_goal),
+            _readonly(sat),
+            self.done(nxt),
+            self.succ[j],
+        )
         self.succ[joint][mask] = t
         return t

@@ -44,16 +44,19 @@ def encode_png(image: np.ndarray) -> bytes:
     if image.ndim == 2:
         image = image[:, :, None]
     if image.ndim != 3 or image.shape[2] not in (1, 3, 4) or 0 in image.shape[:2]:
-        raise ValueError(f"expected shape (h, w), (h, w, 3) or (h, w, 4), actually: "
-                         f"{image.shape}")
+        raise ValueError(f"expected shape (h, w), (h, w, 3) or (h, w, 4), actually: {image.shape}")
     h, w, channels = image.shape
     color_type = {1: 0, 3: 2, 4: 6}[channels]
     # every scanline starts with filter byte 0 (no filter)
     raw = np.zeros((h, 1 + w * channels), dtype=np.uint8)
     raw[:, 1:] = image.reshape(h, w * channels)
     header = struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0)
-    return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", header)
-            + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 9)) + _chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + _chunk(b"IHDR", header)
+        + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 9))
+        + _chunk(b"IEND", b"")
+    )
 
 
 def write_png(path: str | Path, image: np.ndarray) -> None:
@@ -64,7 +67,7 @@ def write_png(path: str | Path, image: np.ndarray) -> None:
 def fill_rect(image: np.ndarray, x0: int, y0: int, x1: int, y1: int, color: RGB) -> None:
     """Fill the pixels ``x0 <= x < x1``, ``y0 <= y < y1`` with ``color``."""
     h, w = image.shape[:2]
-    image[max(y0, 0):min(y1, h), max(x0, 0):min(x1, w)] = color
+    image[max(y0, 0) : min(y1, h), max(x0, 0) : min(x1, w)] = color
 
 
 def fill_disc(image: np.ndarray, cx: float, cy: float, radius: float, color: RGB) -> None:
@@ -79,8 +82,9 @@ def fill_disc(image: np.ndarray, cx: float, cy: float, radius: float, color: RGB
     image[y0:y1, x0:x1][mask] = color
 
 
-def draw_segment(image: np.ndarray, ax: float, ay: float, bx: float, by: float,
-                 width: float, color: RGB) -> None:
+def draw_segment(
+    image: np.ndarray, ax: float, ay: float, bx: float, by: float, width: float, color: RGB
+) -> None:
     """Draw the segment from ``(ax, ay)`` to ``(bx, by)`` with round caps, ``width`` thick."""
     h, w = image.shape[:2]
     r = width / 2

@@ -33,8 +33,8 @@ import numpy as np
 import torch
 from gymnasium.vector import SyncVectorEnv, VectorEnv
 
-from automata import DFA
-from rl.agents import (
+from ldlf.automata import DFA
+from ldlf.rl.agents import (
     A2C,
     NETWORK_KINDS,
     A2CConfig,
@@ -44,16 +44,25 @@ from rl.agents import (
     make_network,
     product_spaces,
 )
-from rl.agents.shaping import AutomatonPotential
-from rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
-from rl.envs.sapientino import resolve_map
-from rl.goals import Goals, resolve_goals
-from rl.labelers import IndexLabeler
-from rl.vector_wrapper import VectorTemporalGoalWrapper
-from rl.wrapper import TemporalGoalWrapper
+from ldlf.rl.agents.shaping import AutomatonPotential
+from ldlf.rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
+from ldlf.rl.envs.sapientino import resolve_map
+from ldlf.rl.goals import Goals, resolve_goals
+from ldlf.rl.labelers import IndexLabeler
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+from ldlf.rl.wrapper import TemporalGoalWrapper
 
-__all__ = ["Args", "TrainResult", "train", "make_vector_env", "make_goals", "success_curve",
-           "write_csv", "plot_curves", "VECTOR_KINDS"]
+__all__ = [
+    "Args",
+    "TrainResult",
+    "train",
+    "make_vector_env",
+    "make_goals",
+    "success_curve",
+    "write_csv",
+    "plot_curves",
+    "VECTOR_KINDS",
+]
 
 #: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
 #: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
@@ -129,12 +138,18 @@ class Args:
 
     def a2c_config(self) -> A2CConfig:
         """The :class:`~rl.agents.A2CConfig` of these arguments."""
-        return A2CConfig(n_steps=self.n_steps, gamma=self.gamma, gae_lambda=self.gae_lambda,
-                         ent_coef=self.ent_coef, vf_coef=self.vf_coef,
-                         max_grad_norm=self.max_grad_norm, learning_rate=self.learning_rate,
-                         optimizer=self.optimizer,
-                         normalize_advantage=self.normalize_advantage,
-                         anneal_lr=self.anneal_lr)
+        return A2CConfig(
+            n_steps=self.n_steps,
+            gamma=self.gamma,
+            gae_lambda=self.gae_lambda,
+            ent_coef=self.ent_coef,
+            vf_coef=self.vf_coef,
+            max_grad_norm=self.max_grad_norm,
+            learning_rate=self.learning_rate,
+            optimizer=self.optimizer,
+            normalize_advantage=self.normalize_advantage,
+            anneal_lr=self.anneal_lr,
+        )
 
 
 @dataclass
@@ -193,16 +208,24 @@ def make_goals(args: Args) -> tuple[Goals, tuple[str, ...]]:
     atoms = sorted({a for g in goals for a in g.dfa.atoms})
     unknown = [a for a in atoms if a not in grid.colors]
     if unknown:
-        raise ValueError(f"expected the spec's atoms among the map's colours "
-                         f"{list(grid.colors)}, actually: {unknown}")
+        raise ValueError(
+            f"expected the spec's atoms among the map's colours "
+            f"{list(grid.colors)}, actually: {unknown}"
+        )
     return str(args.spec), grid.colors
 
 
 def _single_env(args: Args, goals: Goals, colors: Sequence[str]) -> Callable[[], gym.Env]:
     def make() -> gym.Env:
-        base = gym.make(ENV_ID, map_file=args.map, colors=list(colors),
-                        max_episode_steps=args.max_episode_steps, disable_env_checker=True)
+        base = gym.make(
+            ENV_ID,
+            map_file=args.map,
+            colors=list(colors),
+            max_episode_steps=args.max_episode_steps,
+            disable_env_checker=True,
+        )
         return TemporalGoalWrapper(base, goals, SapientinoLabeler())
+
     return make
 
 
@@ -211,10 +234,10 @@ def make_vector_env(args: Args) -> VectorEnv:
     goals, colors = make_goals(args)
     if args.vector == "sync":
         return SyncVectorEnv([_single_env(args, goals, colors)] * args.num_envs)
-    base = SapientinoVectorEnv(args.num_envs, args.map, list(colors),
-                               max_episode_steps=args.max_episode_steps)
-    return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index",
-                                                               base.map_colors))
+    base = SapientinoVectorEnv(
+        args.num_envs, args.map, list(colors), max_episode_steps=args.max_episode_steps
+    )
+    return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index", base.map_colors))
 
 
 def _goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[float, ...]]:
@@ -226,8 +249,10 @@ def _goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[
     return tuple(src.goal_names), tuple(src.dfas), tuple(src.goal_rewards)
 
 
-def train(args: Args, callback: Callable[[A2C, UpdateStats], bool | None] | None = None,
-          ) -> TrainResult:
+def train(
+    args: Args,
+    callback: Callable[[A2C, UpdateStats], bool | None] | None = None,
+) -> TrainResult:
     """Run one training (see the module docstring).
 
     Args:
@@ -241,26 +266,41 @@ def train(args: Args, callback: Callable[[A2C, UpdateStats], bool | None] | None
     envs = make_vector_env(args)
     try:
         obs_dim, nvec, low, high = product_spaces(envs.single_observation_space)
-        net = make_network(args.network, obs_dim, int(envs.single_action_space.n), nvec,
-                           hidden=args.hidden, obs_low=low, obs_high=high, seed=args.seed)
+        net = make_network(
+            args.network,
+            obs_dim,
+            int(envs.single_action_space.n),
+            nvec,
+            hidden=args.hidden,
+            obs_low=low,
+            obs_high=high,
+            seed=args.seed,
+        )
         if args.init_from is not None:
-            net.load_state_dict(torch.load(args.init_from, map_location="cpu",
-                                           weights_only=True))
+            net.load_state_dict(torch.load(args.init_from, map_location="cpu", weights_only=True))
         names, dfas, rewards = _goals_of(envs)
         potential = AutomatonPotential(dfas, rewards, args.shaping) if args.shaping else None
         agent = A2C(envs, net, args.a2c_config(), seed=args.seed, potential=potential)
         agent.learn(args.total_steps, callback)
     finally:
         envs.close()
-    result = TrainResult(args, list(agent.episodes), net, agent.global_step, agent.num_updates,
-                         time.perf_counter() - start, names)
+    result = TrainResult(
+        args,
+        list(agent.episodes),
+        net,
+        agent.global_step,
+        agent.num_updates,
+        time.perf_counter() - start,
+        names,
+    )
     if args.out_dir is not None:
         _write_outputs(result, Path(args.out_dir))
     return result
 
 
-def success_curve(episodes: Sequence[EpisodeRecord], grid: np.ndarray | Sequence[int],
-                  window: int = 100) -> np.ndarray:
+def success_curve(
+    episodes: Sequence[EpisodeRecord], grid: np.ndarray | Sequence[int], window: int = 100
+) -> np.ndarray:
     """The success rate of the last ``window`` episodes ended by each step of ``grid``.
 
     nan where no episode has ended yet.
@@ -285,16 +325,31 @@ def write_csv(episodes: Sequence[EpisodeRecord], path: Path, window: int = 100) 
     rate = success_curve(episodes, [e.step for e in episodes], window) if episodes else []
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["step", "env", "return", "length", "success", "terminated",
-                    f"success_rate_{window}"])
+        w.writerow(
+            ["step", "env", "return", "length", "success", "terminated", f"success_rate_{window}"]
+        )
         for e, r in zip(episodes, rate, strict=True):
-            w.writerow([e.step, e.env, f"{e.ret:.6g}", e.length,
-                        "" if e.success is None else int(e.success), int(e.terminated),
-                        f"{r:.4f}"])
+            w.writerow(
+                [
+                    e.step,
+                    e.env,
+                    f"{e.ret:.6g}",
+                    e.length,
+                    "" if e.success is None else int(e.success),
+                    int(e.terminated),
+                    f"{r:.4f}",
+                ]
+            )
 
 
-def plot_curves(curves: dict[str, np.ndarray], grid: np.ndarray, path: Path, *,
-                title: str = "", ylabel: str = "success rate") -> str | None:
+def plot_curves(
+    curves: dict[str, np.ndarray],
+    grid: np.ndarray,
+    path: Path,
+    *,
+    title: str = "",
+    ylabel: str = "success rate",
+) -> str | None:
     """A PNG of one curve per label; ``curves[label]`` is ``[runs, len(grid)]`` or 1-D.
 
     Several runs are drawn as their mean with a band from the minimum to the maximum.
@@ -304,6 +359,7 @@ def plot_curves(curves: dict[str, np.ndarray], grid: np.ndarray, path: Path, *,
     """
     try:
         import matplotlib
+
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as e:
@@ -341,16 +397,25 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
     files["model"] = out / "model.pt"
     torch.save(result.network.state_dict(), files["model"])
     files["args"] = out / "args.json"
-    meta = {**asdict(a), "steps": result.steps, "updates": result.updates,
-            "wall_time_s": round(result.wall_time, 2), "goal_names": list(result.goal_names),
-            "episodes": len(result.episodes), "final_success_rate": result.success_rate()}
+    meta = {
+        **asdict(a),
+        "steps": result.steps,
+        "updates": result.updates,
+        "wall_time_s": round(result.wall_time, 2),
+        "goal_names": list(result.goal_names),
+        "episodes": len(result.episodes),
+        "final_success_rate": result.success_rate(),
+    }
     files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
     grid = np.linspace(0, result.steps, 101)
     curve = success_curve(result.episodes, grid, a.window)
     png = out / "learning_curve.png"
-    why = plot_curves({a.network: curve}, grid, png,
-                      title=f"A2C {a.network} on "
-                            f"{Path(a.map).name if a.map else 'two colours'}, seed {a.seed}")
+    why = plot_curves(
+        {a.network: curve},
+        grid,
+        png,
+        title=f"A2C {a.network} on {Path(a.map).name if a.map else 'two colours'}, seed {a.seed}",
+    )
     if why is None:
         files["png"] = png
     result.plot_skipped = why

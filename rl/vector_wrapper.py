@@ -36,9 +36,9 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 
-from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
-from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
-from rl.wrapper import LabelError
+from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
+from ldlf.rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+from ldlf.rl.wrapper import LabelError
 
 __all__ = ["VectorTemporalGoalWrapper", "BatchLabeler"]
 
@@ -69,8 +69,8 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             that no goal mentions is true (default: ignore such atoms).
 
     Example:
-        >>> from rl.envs import SapientinoVectorEnv, order_formula
-        >>> from rl.labelers import IndexLabeler
+        >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula
+        >>> from ldlf.rl.labelers import IndexLabeler
         >>> base = SapientinoVectorEnv(4)
         >>> env = VectorTemporalGoalWrapper(base, [(order_formula(base.colors), 1.0)],
         ...                                 IndexLabeler("beep_color_index", base.map_colors))
@@ -79,33 +79,47 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         ([[0], [0], [0], [0]], MultiDiscrete([4]))
     """
 
-    def __init__(self, env: VectorEnv, goals: Goals, labeler: BatchLabeler, *,
-                 reward_on: str = "accepting", terminate_on: str = "sink_or_accept",
-                 dfa_cache: DFACache | None = None, strict_labels: bool = False) -> None:
+    def __init__(
+        self,
+        env: VectorEnv,
+        goals: Goals,
+        labeler: BatchLabeler,
+        *,
+        reward_on: str = "accepting",
+        terminate_on: str = "sink_or_accept",
+        dfa_cache: DFACache | None = None,
+        strict_labels: bool = False,
+    ) -> None:
         """Compile the goals and build the batched tables (see the class docstring)."""
         super().__init__(env)
         if reward_on not in REWARD_ON:
             raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
         if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: "
-                             f"{terminate_on!r}")
+            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
         mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
         if mode != AutoresetMode.NEXT_STEP:
-            raise ValueError(f"expected a vector env with autoreset_mode NEXT_STEP, "
-                             f"actually: {mode}")
+            raise ValueError(
+                f"expected a vector env with autoreset_mode NEXT_STEP, actually: {mode}"
+            )
         atoms = getattr(labeler, "atoms", None)
         if not callable(labeler) or atoms is None:
-            raise TypeError(f"expected a batched labeler: labeler(obs, info) -> bool array "
-                            f"with an atoms attribute, actually: {type(labeler).__name__}")
+            raise TypeError(
+                f"expected a batched labeler: labeler(obs, info) -> bool array "
+                f"with an atoms attribute, actually: {type(labeler).__name__}"
+            )
         cache = DEFAULT_DFA_CACHE if dfa_cache is None else dfa_cache
         self.goals = resolve_goals(goals, cache)
         self.reward_on, self.terminate_on = reward_on, terminate_on
         self.labeler = labeler
         self.labeler_atoms: tuple[str, ...] = tuple(atoms)
         self.strict_labels = bool(strict_labels)
-        self.product = GoalProduct([g.dfa for g in self.goals], [g.reward for g in self.goals],
-                                   reward_on=reward_on, terminate_on=terminate_on,
-                                   tables=[cache.table(g.formula) for g in self.goals])
+        self.product = GoalProduct(
+            [g.dfa for g in self.goals],
+            [g.reward for g in self.goals],
+            reward_on=reward_on,
+            terminate_on=terminate_on,
+            tables=[cache.table(g.formula) for g in self.goals],
+        )
         self.nvec = self.product.nvec
         bits = self.product.bits
         atom_bits = [bits.get(a, 0) for a in self.labeler_atoms]
@@ -118,17 +132,23 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             self._col_of_index = np.append(np.arange(k), k).astype(np.int64)
         else:
             if k > _MAX_MATRIX_ATOMS:
-                raise ValueError(f"expected a matrix labeler with at most {_MAX_MATRIX_ATOMS} "
-                                 f"atoms, actually: {k}")
+                raise ValueError(
+                    f"expected a matrix labeler with at most {_MAX_MATRIX_ATOMS} "
+                    f"atoms, actually: {k}"
+                )
             # column c: the letter whose atoms are the set bits of c
-            self._col_masks = [sum(b for j, b in enumerate(atom_bits) if c >> j & 1)
-                               for c in range(1 << k)]
+            self._col_masks = [
+                sum(b for j, b in enumerate(atom_bits) if c >> j & 1) for c in range(1 << k)
+            ]
             self._col_weight = (1 << np.arange(k)).astype(np.int64)
         self._nc = len(self._col_masks)
         n = env.num_envs
         self.single_observation_space = spaces.Dict(
-            {"automata": spaces.MultiDiscrete(self.nvec.copy()),
-             "obs": env.single_observation_space})
+            {
+                "automata": spaces.MultiDiscrete(self.nvec.copy()),
+                "obs": env.single_observation_space,
+            }
+        )
         self.observation_space = batch_space(self.single_observation_space, n)
         self._alloc(8)
         self._j = np.zeros(n, dtype=np.int64)  # joint state of each sub-environment
@@ -140,15 +160,17 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         """(Re)allocate the per-joint-state and per-transition arrays for ``rows`` states."""
         m, nc = len(self.goals), self._nc
         old = getattr(self, "_rows", 0)
-        grow = {"_next": (np.full(rows * nc, -1, dtype=np.int64), nc),
-                "_paid": (np.zeros(rows * nc), nc),
-                "_per_goal": (np.zeros((rows * nc, m)), nc),
-                "_states_of": (np.zeros((rows, m), dtype=np.int64), 1),
-                "_sat_of": (np.zeros((rows, m), dtype=bool), 1),
-                "_done_of": (np.zeros(rows, dtype=bool), 1)}
+        grow = {
+            "_next": (np.full(rows * nc, -1, dtype=np.int64), nc),
+            "_paid": (np.zeros(rows * nc), nc),
+            "_per_goal": (np.zeros((rows * nc, m)), nc),
+            "_states_of": (np.zeros((rows, m), dtype=np.int64), 1),
+            "_sat_of": (np.zeros((rows, m), dtype=bool), 1),
+            "_done_of": (np.zeros(rows, dtype=bool), 1),
+        }
         for name, (arr, per_row) in grow.items():
             if old:
-                arr[:old * per_row] = getattr(self, name)
+                arr[: old * per_row] = getattr(self, name)
             setattr(self, name, arr)
         self._rows = rows
 
@@ -157,7 +179,8 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         for t in np.unique(missing).tolist():
             joint, col = divmod(t, self._nc)
             nxt, states, paid, per_goal, sat, done, _ = self.product.transition(
-                joint, self._col_masks[col])
+                joint, self._col_masks[col]
+            )
             if nxt >= self._rows:
                 self._alloc(2 * self._rows)
             self._next[t], self._paid[t], self._per_goal[t] = nxt, paid, per_goal
@@ -172,17 +195,20 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             return self._col_of_index[idx]
         labels = np.asarray(self.labeler(obs, info))
         if labels.shape != (self.num_envs, len(self.labeler_atoms)) or labels.dtype != bool:
-            raise LabelError(f"expected the labeler to return a bool array of shape "
-                             f"({self.num_envs}, {len(self.labeler_atoms)}), actually: "
-                             f"{labels.dtype} array of shape {labels.shape}")
+            raise LabelError(
+                f"expected the labeler to return a bool array of shape "
+                f"({self.num_envs}, {len(self.labeler_atoms)}), actually: "
+                f"{labels.dtype} array of shape {labels.shape}"
+            )
         if self.strict_labels and labels[:, self._unknown].any():
             self._reject(self._unknown & labels.any(axis=0))
         return labels @ self._col_weight
 
     def _reject(self, bad: np.ndarray) -> None:
         atom = self.labeler_atoms[int(np.flatnonzero(bad)[0])]
-        raise LabelError(f"expected labels among the goals' atoms, actually: {atom!r} "
-                         f"(strict_labels=True)")
+        raise LabelError(
+            f"expected labels among the goals' atoms, actually: {atom!r} (strict_labels=True)"
+        )
 
     def _read(self, cols: np.ndarray, restart: np.ndarray | None) -> np.ndarray:
         """Step every joint state on its column (restarted rows from the initial state);
@@ -201,8 +227,13 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         """The current states, ``[num_envs, m]`` (a fresh array)."""
         return self._states_of[self._j]
 
-    def _info(self, info: dict[str, Any], states: np.ndarray, per_goal: np.ndarray,
-              base_reward: np.ndarray) -> dict[str, Any]:
+    def _info(
+        self,
+        info: dict[str, Any],
+        states: np.ndarray,
+        per_goal: np.ndarray,
+        base_reward: np.ndarray,
+    ) -> dict[str, Any]:
         info = dict(info)
         mask = np.ones(self.num_envs, dtype=bool)
         info["automata"] = states
@@ -213,8 +244,9 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             info["_" + k] = mask
         return info
 
-    def reset(self, *, seed: int | list[int] | None = None,
-              options: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         """Reset the base env and the automata (only the masked rows with a ``reset_mask``)."""
         mask = None if options is None else options.get("reset_mask")
         obs, info = self.env.reset(seed=seed, options=options)
@@ -226,11 +258,14 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         self._base_done[rows] = False
         states = self._states_of[self._j]
         zeros = np.zeros((self.num_envs, len(self.goals)))
-        return ({"automata": states, "obs": obs},
-                self._info(info, states, zeros, np.zeros(self.num_envs)))
+        return (
+            {"automata": states, "obs": obs},
+            self._info(info, states, zeros, np.zeros(self.num_envs)),
+        )
 
-    def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray,
-                                          dict[str, Any]]:
+    def step(
+        self, actions: Any
+    ) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step the base env and every automaton (see the module docstring)."""
         restart = self._done
         extra = restart & ~self._base_done  # ended by the automata: the base must reset them
@@ -260,5 +295,10 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         self._done = terminated | truncated
         base_reward = np.asarray(reward, dtype=np.float64)
         states = self._states_of[self._j]
-        return ({"automata": states, "obs": obs}, base_reward + paid, terminated, truncated,
-                self._info(info, states, per_goal, base_reward))
+        return (
+            {"automata": states, "obs": obs},
+            base_reward + paid,
+            terminated,
+            truncated,
+            self._info(info, states, per_goal, base_reward),
+        )

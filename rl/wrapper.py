@@ -33,8 +33,8 @@ import numpy as np
 from gymnasium import spaces
 
 from ldlf.errors import LdlfError
-from rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
-from rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
+from ldlf.rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
 
 __all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
 
@@ -53,13 +53,16 @@ class Labeler(Protocol):
 def _labels_set(labels: object) -> frozenset[str]:
     """Validate a labeler output that is not a set (the fast path handles sets)."""
     if isinstance(labels, str | bytes) or not isinstance(labels, Iterable):
-        raise LabelError(f"expected the labeler to return a set of atom names (str), "
-                         f"actually: {type(labels).__name__} {labels!r}")
+        raise LabelError(
+            f"expected the labeler to return a set of atom names (str), "
+            f"actually: {type(labels).__name__} {labels!r}"
+        )
     out = frozenset(labels)
     bad = [a for a in out if not isinstance(a, str)]
     if bad:
-        raise LabelError(f"expected the labeler to return atom names (str), actually: "
-                         f"{bad[0]!r} in {labels!r}")
+        raise LabelError(
+            f"expected the labeler to return atom names (str), actually: {bad[0]!r} in {labels!r}"
+        )
     return out
 
 
@@ -85,7 +88,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             need the observation and the total reward; ``reset`` always adds them.
 
     Example:
-        >>> from rl.envs import SapientinoCase, SapientinoLabeler
+        >>> from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
         >>> base = SapientinoCase()  # the built-in two-colour map
         >>> env = TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler())
         >>> obs, info = env.reset(seed=0)
@@ -93,29 +96,42 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         ([0], ('goal0',), MultiDiscrete([4]))
     """
 
-    def __init__(self, env: gym.Env[Any, Any], goals: Goals,
-                 labeler: Labeler | Callable[[Any, Mapping[str, Any]], Iterable[str]], *,
-                 reward_on: str = "accepting", terminate_on: str = "sink_or_accept",
-                 dfa_cache: DFACache | None = None, strict_labels: bool = False,
-                 goal_info: bool = True) -> None:
+    def __init__(
+        self,
+        env: gym.Env[Any, Any],
+        goals: Goals,
+        labeler: Labeler | Callable[[Any, Mapping[str, Any]], Iterable[str]],
+        *,
+        reward_on: str = "accepting",
+        terminate_on: str = "sink_or_accept",
+        dfa_cache: DFACache | None = None,
+        strict_labels: bool = False,
+        goal_info: bool = True,
+    ) -> None:
         """Compile the goals and build the product spaces (see the class docstring)."""
         super().__init__(env)
         if reward_on not in REWARD_ON:
             raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
         if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: "
-                             f"{terminate_on!r}")
+            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
         if not callable(labeler):
-            raise TypeError(f"expected a labeler callable as labeler(obs, info), actually: "
-                            f"{type(labeler).__name__}")
+            raise TypeError(
+                f"expected a labeler callable as labeler(obs, info), actually: "
+                f"{type(labeler).__name__}"
+            )
         if dfa_cache is not None and not isinstance(dfa_cache, DFACache):
-            raise TypeError(f"expected dfa_cache as a DFACache or None, actually: "
-                            f"{type(dfa_cache).__name__}")
+            raise TypeError(
+                f"expected dfa_cache as a DFACache or None, actually: {type(dfa_cache).__name__}"
+            )
         cache = DEFAULT_DFA_CACHE if dfa_cache is None else dfa_cache
         self.goals = resolve_goals(goals, cache)
-        self.product = GoalProduct([g.dfa for g in self.goals], [g.reward for g in self.goals],
-                                   reward_on=reward_on, terminate_on=terminate_on,
-                                   tables=[cache.table(g.formula) for g in self.goals])
+        self.product = GoalProduct(
+            [g.dfa for g in self.goals],
+            [g.reward for g in self.goals],
+            reward_on=reward_on,
+            terminate_on=terminate_on,
+            tables=[cache.table(g.formula) for g in self.goals],
+        )
         self.reward_on = reward_on
         self.terminate_on = terminate_on
         self.strict_labels = bool(strict_labels)
@@ -124,8 +140,11 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         reset = getattr(labeler, "reset", None)
         self._labeler_reset: Callable[[], object] | None = reset if callable(reset) else None
         self.observation_space = spaces.Dict(
-            {"automata": spaces.MultiDiscrete(self.product.nvec.copy()),
-             "obs": env.observation_space})
+            {
+                "automata": spaces.MultiDiscrete(self.product.nvec.copy()),
+                "obs": env.observation_space,
+            }
+        )
         self._zeros = np.zeros(len(self.goals))
         self._joint = 0
         self._row = self.product.succ[0]
@@ -152,17 +171,20 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
     # -- labels ---------------------------------------------------------------------------
     def _unknown(self, atom: object, labels: object) -> None:
         if not isinstance(atom, str):
-            raise LabelError(f"expected the labeler to return atom names (str), actually: "
-                             f"{atom!r} in {labels!r}")
+            raise LabelError(
+                f"expected the labeler to return atom names (str), actually: {atom!r} in {labels!r}"
+            )
         if self.strict_labels:
-            raise LabelError(f"expected labels among the goals' atoms {list(self.atoms)}, "
-                             f"actually: {atom!r} (strict_labels=True)")
+            raise LabelError(
+                f"expected labels among the goals' atoms {list(self.atoms)}, "
+                f"actually: {atom!r} (strict_labels=True)"
+            )
 
     def label_mask(self, labels: object) -> int:
         """The letter bitmask (over :attr:`atoms`) of a labeler output, validated.
 
         Example:
-            >>> from rl.envs import SapientinoCase
+            >>> from ldlf.rl.envs import SapientinoCase
             >>> no_labels = lambda obs, info: set()
             >>> env = TemporalGoalWrapper(SapientinoCase(), [("F a & F b", 1.0)], no_labels)
             >>> env.label_mask({"b"}), env.label_mask(["a", "b", "other"])
@@ -181,8 +203,9 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         return mask
 
     # -- the environment API --------------------------------------------------------------
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         """Reset the labeler (if it can), the base environment and the automata.
 
         The automata start in their initial states and read the label of the reset
@@ -201,8 +224,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         info["base_reward"] = 0.0
         return {"automata": states, "obs": obs}, info
 
-    def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool,
-                                         dict[str, Any]]:
+    def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
         """Step the base environment and the automata; see the module docstring."""
         obs, reward, terminated, truncated, info = self._env_step(action)
         labels = self.labeler(obs, info)
@@ -229,8 +251,14 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             info["goal_rewards"] = per_goal.copy()
             info["satisfied"] = satisfied.copy()
             info["base_reward"] = reward
-        return ({"automata": states, "obs": obs}, reward + paid, terminated or done,
-                truncated, info)
+        return (
+            {"automata": states, "obs": obs},
+            reward + paid,
+            terminated or done,
+            truncated,
+            info,
+        )
+
 
 def one_hot_automata(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.ndarray:
     """Concatenated one-hot codes of automaton states, for a network input.
@@ -254,8 +282,7 @@ def one_hot_automata(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.n
     if a.shape[-1:] != n.shape:
         raise ValueError(f"expected automata of shape [..., {n.size}], actually: {a.shape}")
     if a.size and ((a < 0).any() or (a >= n).any()):
-        raise ValueError(f"expected automaton states below {n.tolist()}, actually: "
-                         f"{a.tolist()}")
+        raise ValueError(f"expected automaton states below {n.tolist()}, actually: {a.tolist()}")
     offsets = np.concatenate(([0], np.cumsum(n)[:-1]))
     out = np.zeros((*a.shape[:-1], int(n.sum())), dtype=np.float32)
     np.put_along_axis(out, a.astype(np.int64) + offsets, 1.0, axis=-1)

@@ -29,17 +29,22 @@ from hypothesis import strategies as st
 
 from ldlf.formula import FACTORY, Formula, Prop, Regex
 
-__all__ = ["ATOMS", "KINDS", "props", "regexes", "formulas", "letters", "traces",
-           "all_traces"]
+__all__ = ["ATOMS", "KINDS", "props", "regexes", "formulas", "letters", "traces", "all_traces"]
 
 ATOMS: tuple[str, ...] = ("a", "b", "c")
 KINDS = ("ltlf", "ldlf", "core", "mixed")
 
 _UNARY_LTL: tuple[Callable[[Formula], Formula], ...] = (
-    FACTORY.next, FACTORY.weak_next, FACTORY.eventually, FACTORY.always,
+    FACTORY.next,
+    FACTORY.weak_next,
+    FACTORY.eventually,
+    FACTORY.always,
 )
 _BINARY_LTL: tuple[Callable[[Formula, Formula], Formula], ...] = (
-    FACTORY.until, FACTORY.release, FACTORY.weak_until, FACTORY.strong_release,
+    FACTORY.until,
+    FACTORY.release,
+    FACTORY.weak_until,
+    FACTORY.strong_release,
 )
 _SUGAR: tuple[Callable[[Formula, Formula], Formula], ...] = (FACTORY.implies, FACTORY.equiv)
 
@@ -61,8 +66,9 @@ def props(atoms: Sequence[str] = ATOMS, max_leaves: int = 4) -> st.SearchStrateg
     return st.recursive(base, extend, max_leaves=max_leaves)
 
 
-def regexes(tests: st.SearchStrategy[Formula], atoms: Sequence[str] = ATOMS,
-            max_leaves: int = 4) -> st.SearchStrategy[Regex]:
+def regexes(
+    tests: st.SearchStrategy[Formula], atoms: Sequence[str] = ATOMS, max_leaves: int = 4
+) -> st.SearchStrategy[Regex]:
     """Regexes whose steps are letter formulas over ``atoms`` and whose tests come from ``tests``.
 
     Every regex form is generated: a step, a test ``φ?``, ``;``, ``+`` and ``*``.
@@ -88,16 +94,23 @@ def regexes(tests: st.SearchStrategy[Formula], atoms: Sequence[str] = ATOMS,
 def _leaves(kind: str, atoms: Sequence[str]) -> st.SearchStrategy[Formula]:
     if kind == "core":
         return st.sampled_from([FACTORY.tt(), FACTORY.ff()])
-    constants = [FACTORY.prop_true(), FACTORY.prop_false(), FACTORY.tt(), FACTORY.ff(),
-                 FACTORY.last(), FACTORY.end()]
+    constants = [
+        FACTORY.prop_true(),
+        FACTORY.prop_false(),
+        FACTORY.tt(),
+        FACTORY.ff(),
+        FACTORY.last(),
+        FACTORY.end(),
+    ]
     # about three leaves in four are atoms: constants fold away (a & ff = ff) and make
     # small automata; atoms first, so that examples shrink towards atoms
     repeat = max(1, -(-3 * len(constants) // max(len(atoms), 1)))
     return st.sampled_from([FACTORY.atom(a) for a in atoms] * repeat + constants)
 
 
-def formulas(kind: str = "mixed", atoms: Sequence[str] = ATOMS,
-             max_leaves: int = 8) -> st.SearchStrategy[Formula]:
+def formulas(
+    kind: str = "mixed", atoms: Sequence[str] = ATOMS, max_leaves: int = 8
+) -> st.SearchStrategy[Formula]:
     """Random formulas of one of :data:`KINDS` over ``atoms``, with at most ``max_leaves`` leaves.
 
     Args:
@@ -119,13 +132,16 @@ def formulas(kind: str = "mixed", atoms: Sequence[str] = ATOMS,
             st.lists(children, min_size=2, max_size=3).map(lambda fs: FACTORY.or_(*fs)),
         ]
         if full_boolean:
-            options.append(st.tuples(st.sampled_from(_SUGAR), pairs).map(
-                lambda t: t[0](*t[1])))
+            options.append(st.tuples(st.sampled_from(_SUGAR), pairs).map(lambda t: t[0](*t[1])))
         if ltl:  # two branches each for the unary and the binary operators
-            options += [st.tuples(st.sampled_from(ops), children).map(lambda t: t[0](t[1]))
-                        for ops in (_UNARY_LTL[:2], _UNARY_LTL[2:])]
-            options += [st.tuples(st.sampled_from(ops), pairs).map(lambda t: t[0](*t[1]))
-                        for ops in (_BINARY_LTL[:2], _BINARY_LTL[2:])]
+            options += [
+                st.tuples(st.sampled_from(ops), children).map(lambda t: t[0](t[1]))
+                for ops in (_UNARY_LTL[:2], _UNARY_LTL[2:])
+            ]
+            options += [
+                st.tuples(st.sampled_from(ops), pairs).map(lambda t: t[0](*t[1]))
+                for ops in (_BINARY_LTL[:2], _BINARY_LTL[2:])
+            ]
         if modal:
             rx = regexes(children, atoms, max_leaves=4)
             options += [
@@ -142,16 +158,18 @@ def letters(atoms: Sequence[str] = ATOMS) -> st.SearchStrategy[frozenset[str]]:
     return st.frozensets(st.sampled_from(tuple(atoms)))
 
 
-def traces(atoms: Sequence[str] = ATOMS, max_len: int = 6,
-           min_len: int = 0) -> st.SearchStrategy[list[frozenset[str]]]:
+def traces(
+    atoms: Sequence[str] = ATOMS, max_len: int = 6, min_len: int = 0
+) -> st.SearchStrategy[list[frozenset[str]]]:
     """Finite traces over ``atoms`` of length ``min_len..max_len`` (the empty trace included)."""
     return st.lists(letters(atoms), min_size=min_len, max_size=max_len)
 
 
 def all_traces(atoms: Sequence[str], max_len: int) -> Iterator[list[frozenset[str]]]:
     """Every trace over ``atoms`` of length 0..max_len, shortest first (for exhaustive tests)."""
-    alphabet = [frozenset(c) for r in range(len(atoms) + 1)
-                for c in itertools.combinations(atoms, r)]
+    alphabet = [
+        frozenset(c) for r in range(len(atoms) + 1) for c in itertools.combinations(atoms, r)
+    ]
     for length in range(max_len + 1):
         for word in itertools.product(alphabet, repeat=length):
             yield list(word)

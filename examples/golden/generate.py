@@ -37,28 +37,38 @@ class Family:
 
 
 FAMILIES: dict[str, Family] = {
-    "e_pattern": Family(8, lambda n: 2 ** n,
-                        "one state per subset of the F p_i still pending"),
-    "s_pattern": Family(8, lambda n: 2 ** n,
-                        "one state per subset of the G p_i still alive (empty: the sink)"),
-    "gf_and": Family(9, lambda n: 2 ** (n - 1) + 1,
-                     "G p1 alive and a subset of the n-1 pending F p_i, plus the sink"),
-    "c1_pattern": Family(20, lambda n: 2,
-                         "GF p holds iff the trace is empty or p holds at the last letter: "
-                         "'last letter good (or none)' and 'last letter bad'"),
+    "e_pattern": Family(8, lambda n: 2**n, "one state per subset of the F p_i still pending"),
+    "s_pattern": Family(
+        8, lambda n: 2**n, "one state per subset of the G p_i still alive (empty: the sink)"
+    ),
+    "gf_and": Family(
+        9,
+        lambda n: 2 ** (n - 1) + 1,
+        "G p1 alive and a subset of the n-1 pending F p_i, plus the sink",
+    ),
+    "c1_pattern": Family(
+        20,
+        lambda n: 2,
+        "GF p holds iff the trace is empty or p holds at the last letter: "
+        "'last letter good (or none)' and 'last letter bad'",
+    ),
     "c2_pattern": Family(20, lambda n: 2, "as c1_pattern, with all p_i at the last letter"),
     "f_chain": Family(20, lambda n: n + 1, "how many events of the sequence are done"),
     "ldlf_seq": Family(12, lambda n: n + 1, "how many events of the sequence are done"),
-    "x_chain": Family(20, lambda n: n + 2,
-                      "the length 0..n of the current run of p, and 'done'"),
-    "nth_last": Family(8, lambda n: 2 ** n, "the values of p in the last n letters"),
-    "ldlf_nth_last": Family(8, lambda n: 2 ** n, "the values of p in the last n letters"),
-    "u_right": Family(20, lambda n: n + 1,
-                      "which p_k U (...) of the right-nested chain is the obligation "
-                      "(n-1 of them), the accepting trap and the sink"),
-    "u_left": Family(9, lambda n: 2 ** (n - 1) + 1,
-                     "residuals of the left-nested chain (confirmed by brute force for "
-                     "n <= 5: 3, 5, 9, 17)"),
+    "x_chain": Family(20, lambda n: n + 2, "the length 0..n of the current run of p, and 'done'"),
+    "nth_last": Family(8, lambda n: 2**n, "the values of p in the last n letters"),
+    "ldlf_nth_last": Family(8, lambda n: 2**n, "the values of p in the last n letters"),
+    "u_right": Family(
+        20,
+        lambda n: n + 1,
+        "which p_k U (...) of the right-nested chain is the obligation "
+        "(n-1 of them), the accepting trap and the sink",
+    ),
+    "u_left": Family(
+        9,
+        lambda n: 2 ** (n - 1) + 1,
+        "residuals of the left-nested chain (confirmed by brute force for n <= 5: 3, 5, 9, 17)",
+    ),
 }
 
 
@@ -79,9 +89,10 @@ def read_family(path: Path) -> tuple[int, list[str]]:
 
 
 def golden_text(name: str, family: Family, n0: int, formulas: list[str]) -> str:
-    lines = [f"# {name}: {family.why}",
-             f"# n0={n0}: line i after this header is size n0+i; "
-             "'formula  # minimal DFA states'"]
+    lines = [
+        f"# {name}: {family.why}",
+        f"# n0={n0}: line i after this header is size n0+i; 'formula  # minimal DFA states'",
+    ]
     for i, text in enumerate(formulas):
         n = n0 + i
         if n > family.max_n:

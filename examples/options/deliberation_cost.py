@@ -29,8 +29,8 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
 
 
 def run(job: tuple[float, int, int]) -> dict:
@@ -38,7 +38,9 @@ def run(job: tuple[float, int, int]) -> dict:
     cost, seed, episodes = job
     env = FourRoomsEnv(goal=(7, 9), gamma=0.99, max_episode_steps=1000)
     agent = TabularOptionCritic(
-        env.layout.n_states, 4, OptionCriticConfig(n_options=4, deliberation_cost=cost),
+        env.layout.n_states,
+        4,
+        OptionCriticConfig(n_options=4, deliberation_cost=cost),
         seed=seed,
     )
     steps, durations, decisions = [], [], []
@@ -48,9 +50,15 @@ def run(job: tuple[float, int, int]) -> dict:
         steps.append(result.steps)
         durations.append(result.steps / len(result.durations))
         decisions.append(len(result.durations))
-    return {"cost": cost, "seed": seed, "steps": steps, "durations": durations,
-            "decisions": decisions, "mean_beta": float(agent.terminations().mean()),
-            "seconds": time.time() - start}
+    return {
+        "cost": cost,
+        "seed": seed,
+        "steps": steps,
+        "durations": durations,
+        "decisions": decisions,
+        "mean_beta": float(agent.terminations().mean()),
+        "seconds": time.time() - start,
+    }
 
 
 def summarise(runs: list[dict], last: int) -> dict:
@@ -59,8 +67,7 @@ def summarise(runs: list[dict], last: int) -> dict:
     for cost in sorted({r["cost"] for r in runs}):
         group = [r for r in runs if r["cost"] == cost]
         # Option duration over the window: total steps / total option runs, per seed.
-        dur = np.array([np.sum(r["steps"][-last:]) / np.sum(r["decisions"][-last:])
-                        for r in group])
+        dur = np.array([np.sum(r["steps"][-last:]) / np.sum(r["decisions"][-last:]) for r in group])
         steps = np.array([np.mean(r["steps"][-last:]) for r in group])
         out[str(cost)] = {
             "seeds": len(group),
@@ -117,13 +124,19 @@ def main() -> None:
             runs.append(result)
             window = slice(-args.last, None)
             duration = np.sum(result["steps"][window]) / np.sum(result["decisions"][window])
-            print(f"eta {result['cost']:<5g} seed {result['seed']:3d}: duration {duration:.2f}"
-                  f", steps {np.mean(result['steps'][-args.last:]):.1f} "
-                  f"({result['seconds']:.0f}s, {len(runs)}/{len(jobs)})", flush=True)
+            print(
+                f"eta {result['cost']:<5g} seed {result['seed']:3d}: duration {duration:.2f}"
+                f", steps {np.mean(result['steps'][-args.last :]):.1f} "
+                f"({result['seconds']:.0f}s, {len(runs)}/{len(jobs)})",
+                flush=True,
+            )
     summary = summarise(runs, args.last)
     print(json.dumps(summary, indent=2))
-    (args.out / "deliberation_cost.json").write_text(json.dumps(
-        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1))
+    (args.out / "deliberation_cost.json").write_text(
+        json.dumps(
+            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
+        )
+    )
     path = args.out / "deliberation_cost.png"
     plot(runs, path)
     print("saved", path)

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options import (  # noqa: E402
+from ldlf.rl.options import (  # noqa: E402
     FourRoomsEnv,
     exact_option_models,
     greedy_policy,
@@ -36,7 +36,7 @@ from rl.options import (  # noqa: E402
     smdp_value_iteration,
     value_iteration,
 )
-from rl.options.interruption import evaluate_interruption  # noqa: E402
+from ldlf.rl.options.interruption import evaluate_interruption  # noqa: E402
 
 
 def main() -> None:
@@ -51,8 +51,10 @@ def main() -> None:
     live = ~env.mdp.terminal
     uniform = models.available / models.available.sum(axis=1, keepdims=True)
     q_star = option_values(models, smdp_value_iteration(models, tolerance=1e-13).values)
-    policies = {"uniform over H": uniform, "greedy for Q*_H": greedy_policy(q_star,
-                                                                            models.available)}
+    policies = {
+        "uniform over H": uniform,
+        "greedy for Q*_H": greedy_policy(q_star, models.available),
+    }
     v_star = value_iteration(env.mdp, tolerance=1e-13).values
     report, gains = {}, {}
     for name, mu in policies.items():

@@ -32,17 +32,17 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options import (  # noqa: E402
+from ldlf.rl.options import (  # noqa: E402
     FourRoomsEnv,
     exact_option_models,
     hallway_options,
     option_values,
     smdp_value_iteration,
 )
-from rl.options.intra_option import IntraOptionQLearning  # noqa: E402
-from rl.options.model_learning import IntraOptionModelLearner  # noqa: E402
-from rl.options.models import markov_option_arrays  # noqa: E402
-from rl.options.subgoal import (  # noqa: E402
+from ldlf.rl.options.intra_option import IntraOptionQLearning  # noqa: E402
+from ldlf.rl.options.model_learning import IntraOptionModelLearner  # noqa: E402
+from ldlf.rl.options.models import markov_option_arrays  # noqa: E402
+from ldlf.rl.options.subgoal import (  # noqa: E402
     SubgoalOptionLearner,
     exact_subgoal_values,
     subgoal_policy_values,
@@ -100,24 +100,32 @@ def run(seed: int, steps: int, every: int) -> dict:
             optimal = (np.abs(chosen - best_exact) < 1e-9)[..., 0][domain]
             greedy = sub_learner.greedy_policies()
             loss = max(
-                float((best_exact[k, :, 0] - subgoal_policy_values(
-                    mdp, greedy[k], beta[k], g[k]))[domain[k]].max())
+                float(
+                    (best_exact[k, :, 0] - subgoal_policy_values(mdp, greedy[k], beta[k], g[k]))[
+                        domain[k]
+                    ].max()
+                )
                 for k in range(8)
             )
-            curve.append({
-                "steps": t,
-                "q_max_error": float(err.max()),
-                "q_mean_error": float(err.mean()),
-                "model_value_max_error": float(np.abs(v_model - v_star).max()),
-                "subgoal_optimal_actions": float(optimal.mean()),
-                "subgoal_max_value_loss": loss,
-            })
+            curve.append(
+                {
+                    "steps": t,
+                    "q_max_error": float(err.max()),
+                    "q_mean_error": float(err.mean()),
+                    "model_value_max_error": float(np.abs(v_model - v_star).max()),
+                    "subgoal_optimal_actions": float(optimal.mean()),
+                    "subgoal_max_value_loss": loss,
+                }
+            )
             c = curve[-1]
-            print(f"seed {seed} step {t:8d}  Q max err {c['q_max_error']:.4f}  "
-                  f"mean {c['q_mean_error']:.5f}  model V err {c['model_value_max_error']:.4f}  "
-                  f"subgoal optimal {c['subgoal_optimal_actions']:.3f}  "
-                  f"subgoal value loss {c['subgoal_max_value_loss']:.4f}  "
-                  f"({time.time() - start:.0f}s)", flush=True)
+            print(
+                f"seed {seed} step {t:8d}  Q max err {c['q_max_error']:.4f}  "
+                f"mean {c['q_mean_error']:.5f}  model V err {c['model_value_max_error']:.4f}  "
+                f"subgoal optimal {c['subgoal_optimal_actions']:.3f}  "
+                f"subgoal value loss {c['subgoal_max_value_loss']:.4f}  "
+                f"({time.time() - start:.0f}s)",
+                flush=True,
+            )
     return {"seed": seed, "curve": curve}
 
 
@@ -129,10 +137,12 @@ def plot(runs: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 4, figsize=(18, 4))
-    keys = [("q_max_error", "max |Q - Q*| (hallway options)"),
-            ("q_mean_error", "mean |Q - Q*|"),
-            ("model_value_max_error", "max |V(learned models) - V*_H|"),
-            ("subgoal_max_value_loss", "subgoal options: max value loss of greedy policy")]
+    keys = [
+        ("q_max_error", "max |Q - Q*| (hallway options)"),
+        ("q_mean_error", "mean |Q - Q*|"),
+        ("model_value_max_error", "max |V(learned models) - V*_H|"),
+        ("subgoal_max_value_loss", "subgoal options: max value loss of greedy policy"),
+    ]
     for ax, (key, title) in zip(axes, keys, strict=True):
         for run_ in runs:
             xs = [c["steps"] for c in run_["curve"]]

@@ -30,22 +30,22 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options.actor_critic import ActorCritic  # noqa: E402
-from rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+from ldlf.rl.options.actor_critic import ActorCritic  # noqa: E402
+from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
 
 START_GOAL = (7, 9)
 AGENTS = ("AC", "OC-4", "OC-8")
 
 
-def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float,
-               temperature: float):
+def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float, temperature: float):
     """Builds one of the compared agents."""
     if name == "AC":
         return ActorCritic(n_states, 4, seed=seed, temperature=temperature)
     n_options = int(name.split("-")[1])
-    config = OptionCriticConfig(n_options=n_options, deliberation_cost=deliberation_cost,
-                                temperature=temperature)
+    config = OptionCriticConfig(
+        n_options=n_options, deliberation_cost=deliberation_cost, temperature=temperature
+    )
     return TabularOptionCritic(n_states, 4, config, seed=seed)
 
 
@@ -70,15 +70,22 @@ def run(job: tuple[str, int, int, int, float, float]) -> dict:
         result = agent.run_episode(env, seed=seed if episode == 0 else None)
         steps.append(result.steps)
         durations.append(float(np.mean(result.durations)))
-    return {"agent": name, "seed": seed, "goal": goal, "steps": steps,
-            "durations": durations, "seconds": time.time() - start}
+    return {
+        "agent": name,
+        "seed": seed,
+        "goal": goal,
+        "steps": steps,
+        "durations": durations,
+        "seconds": time.time() - start,
+    }
 
 
-def recovery_episode(steps: np.ndarray, switch: int, factor: float = 1.5,
-                     window: int = 20) -> float:
+def recovery_episode(
+    steps: np.ndarray, switch: int, factor: float = 1.5, window: int = 20
+) -> float:
     """Episodes after the switch until the moving average is back within ``factor`` of the
     pre-switch level (mean of the 100 episodes before the switch); ``inf`` if never."""
-    before = steps[switch - 100:switch].mean()
+    before = steps[switch - 100 : switch].mean()
     moving = np.convolve(steps[switch:], np.ones(window) / window, mode="valid")
     hits = np.flatnonzero(moving <= factor * before)
     return float(hits[0] + window) if hits.size else float("inf")
@@ -90,32 +97,40 @@ def summarise(runs: list[dict], switch: int) -> dict:
     for name in sorted({r["agent"] for r in runs}):
         steps = np.array([r["steps"] for r in runs if r["agent"] == name], dtype=float)
         windows = {
-            "before switch (last 100)": steps[:, switch - 100:switch].mean(axis=1),
-            "after switch (first 100)": steps[:, switch:switch + 100].mean(axis=1),
-            "after switch (first 500)": steps[:, switch:switch + 500].mean(axis=1),
+            "before switch (last 100)": steps[:, switch - 100 : switch].mean(axis=1),
+            "after switch (first 100)": steps[:, switch : switch + 100].mean(axis=1),
+            "after switch (first 500)": steps[:, switch : switch + 500].mean(axis=1),
             "end (last 100)": steps[:, -100:].mean(axis=1),
         }
         out[name] = {
             "seeds": int(steps.shape[0]),
-            **{k: {"mean": float(v.mean()), "std": float(v.std()),
-                   "median": float(np.median(v))} for k, v in windows.items()},
+            **{
+                k: {"mean": float(v.mean()), "std": float(v.std()), "median": float(np.median(v))}
+                for k, v in windows.items()
+            },
             "truncated episodes after switch": float((steps[:, switch:] >= 1000).mean()),
         }
         recovery = np.array([recovery_episode(row, switch) for row in steps])
         out[name]["recovered (20-episode average <= 1.5x pre-switch)"] = {
             "seeds": int(np.isfinite(recovery).sum()),
-            "median episodes": (float(np.median(recovery))
-                                if np.isfinite(np.median(recovery)) else None),
+            "median episodes": (
+                float(np.median(recovery)) if np.isfinite(np.median(recovery)) else None
+            ),
         }
-    baseline = {r["seed"]: np.mean(r["steps"][switch:switch + 500])
-                for r in runs if r["agent"] == "AC"}
+    baseline = {
+        r["seed"]: np.mean(r["steps"][switch : switch + 500]) for r in runs if r["agent"] == "AC"
+    }
     for name in out:
         if name != "AC" and baseline:
-            mine = {r["seed"]: np.mean(r["steps"][switch:switch + 500])
-                    for r in runs if r["agent"] == name}
+            mine = {
+                r["seed"]: np.mean(r["steps"][switch : switch + 500])
+                for r in runs
+                if r["agent"] == name
+            }
             common = sorted(set(mine) & set(baseline))
             out[name]["seeds with fewer steps than AC (first 500 after switch)"] = (
-                f"{sum(mine[s] < baseline[s] for s in common)}/{len(common)}")
+                f"{sum(mine[s] < baseline[s] for s in common)}/{len(common)}"
+            )
     return out
 
 
@@ -135,10 +150,17 @@ def save_runs(runs: list[dict], path: Path) -> None:
 def load_runs(path: Path) -> list[dict]:
     """Inverse of :func:`save_runs`."""
     data = np.load(path)
-    return [{"agent": str(data["agent"][i]), "seed": int(data["seed"][i]),
-             "goal": tuple(int(x) for x in data["goal"][i]),
-             "steps": data["steps"][i].tolist(), "durations": data["durations"][i].tolist(),
-             "seconds": float(data["seconds"][i])} for i in range(len(data["agent"]))]
+    return [
+        {
+            "agent": str(data["agent"][i]),
+            "seed": int(data["seed"][i]),
+            "goal": tuple(int(x) for x in data["goal"][i]),
+            "steps": data["steps"][i].tolist(),
+            "durations": data["durations"][i].tolist(),
+            "seconds": float(data["seconds"][i]),
+        }
+        for i in range(len(data["agent"]))
+    ]
 
 
 def plot(runs: list[dict], switch: int, path: Path, smooth: int = 20, title: str = "") -> None:
@@ -178,19 +200,30 @@ def main() -> None:
     parser.add_argument("--switch", type=int, default=1000)
     parser.add_argument("--agents", nargs="+", default=list(AGENTS), choices=AGENTS)
     parser.add_argument("--deliberation-cost", type=float, default=0.0)
-    parser.add_argument("--temperature", type=float, default=0.01,
-                        help="softmax temperature of every agent's policies")
+    parser.add_argument(
+        "--temperature",
+        type=float,
+        default=0.01,
+        help="softmax temperature of every agent's policies",
+    )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
     parser.add_argument("--tag", default="", help="suffix of the output file names")
-    parser.add_argument("--from-runs", type=Path, default=None,
-                        help="re-summarise and re-plot saved runs (.npz) instead of training")
+    parser.add_argument(
+        "--from-runs",
+        type=Path,
+        default=None,
+        help="re-summarise and re-plot saved runs (.npz) instead of training",
+    )
     args = parser.parse_args()
     if not 100 <= args.switch <= args.episodes - 100:
         raise SystemExit(f"expected 100 <= switch <= episodes - 100, actually: {args.switch}")
     args.out.mkdir(parents=True, exist_ok=True)
-    jobs = [(a, s, args.episodes, args.switch, args.deliberation_cost, args.temperature)
-            for s in args.seeds for a in args.agents]
+    jobs = [
+        (a, s, args.episodes, args.switch, args.deliberation_cost, args.temperature)
+        for s in args.seeds
+        for a in args.agents
+    ]
     runs: list[dict] = []
     if args.from_runs is not None:
         runs, jobs = load_runs(args.from_runs), []
@@ -198,16 +231,22 @@ def main() -> None:
         for result in pool.imap_unordered(run, jobs):
             runs.append(result)
             steps = np.array(result["steps"])
-            print(f"{result['agent']:5s} seed {result['seed']:3d}: "
-                  f"steps before switch {steps[args.switch - 100:args.switch].mean():7.1f}, "
-                  f"after {steps[args.switch:args.switch + 100].mean():7.1f}, "
-                  f"end {steps[-100:].mean():7.1f}  ({result['seconds']:.0f}s, "
-                  f"{len(runs)}/{len(jobs)})", flush=True)
+            print(
+                f"{result['agent']:5s} seed {result['seed']:3d}: "
+                f"steps before switch {steps[args.switch - 100 : args.switch].mean():7.1f}, "
+                f"after {steps[args.switch : args.switch + 100].mean():7.1f}, "
+                f"end {steps[-100:].mean():7.1f}  ({result['seconds']:.0f}s, "
+                f"{len(runs)}/{len(jobs)})",
+                flush=True,
+            )
     summary = summarise(runs, args.switch)
     print(json.dumps(summary, indent=2))
     stem = "option_critic_four_rooms" + (args.tag and f"_{args.tag}")
-    (args.out / f"{stem}.json").write_text(json.dumps(
-        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1))
+    (args.out / f"{stem}.json").write_text(
+        json.dumps(
+            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
+        )
+    )
     save_runs(runs, args.out / f"{stem}_runs.npz")
     path = args.out / f"{stem}.png"
     plot(runs, args.switch, path, title=f"temperature {args.temperature:g}")

@@ -27,9 +27,9 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from rl.options.option_critic import TabularOptionCritic  # noqa: E402
-from rl.options.option_critic_torch import TorchOptionCritic, one_hot_encoder  # noqa: E402
+from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.options.option_critic import TabularOptionCritic  # noqa: E402
+from ldlf.rl.options.option_critic_torch import TorchOptionCritic, one_hot_encoder  # noqa: E402
 
 
 def train(kind: str, seed: int, episodes: int, lr: float) -> dict:
@@ -47,9 +47,12 @@ def train(kind: str, seed: int, episodes: int, lr: float) -> dict:
         steps.append(result.steps)
         durations.append(result.steps / len(result.durations))
         if kind == "torch" and (episode + 1) % 25 == 0:
-            print(f"{kind} seed {seed} episode {episode + 1}: mean steps (last 25) "
-                  f"{np.mean(steps[-25:]):.1f}, option duration {np.mean(durations[-25:]):.2f}"
-                  f" ({time.time() - start:.0f}s)", flush=True)
+            print(
+                f"{kind} seed {seed} episode {episode + 1}: mean steps (last 25) "
+                f"{np.mean(steps[-25:]):.1f}, option duration {np.mean(durations[-25:]):.2f}"
+                f" ({time.time() - start:.0f}s)",
+                flush=True,
+            )
     return {"kind": kind, "seed": seed, "steps": steps, "durations": durations}
 
 
@@ -63,20 +66,29 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     args.out.mkdir(parents=True, exist_ok=True)
-    runs = [train(kind, seed, args.episodes, args.lr)
-            for seed in args.seeds for kind in ("torch", "tabular")]
+    runs = [
+        train(kind, seed, args.episodes, args.lr)
+        for seed in args.seeds
+        for kind in ("torch", "tabular")
+    ]
     summary = {}
     for kind in ("torch", "tabular"):
         last = [np.mean(r["steps"][-50:]) for r in runs if r["kind"] == kind]
         first = [np.mean(r["steps"][:50]) for r in runs if r["kind"] == kind]
-        summary[kind] = {"first 50 episodes": float(np.mean(first)),
-                         "last 50 episodes": float(np.mean(last)),
-                         "last 50 per seed": [float(x) for x in last]}
-        print(f"{kind}: mean steps, first 50 episodes {np.mean(first):.1f}, "
-              f"last 50 {np.mean(last):.1f} (per seed {np.round(last, 1).tolist()})")
+        summary[kind] = {
+            "first 50 episodes": float(np.mean(first)),
+            "last 50 episodes": float(np.mean(last)),
+            "last 50 per seed": [float(x) for x in last],
+        }
+        print(
+            f"{kind}: mean steps, first 50 episodes {np.mean(first):.1f}, "
+            f"last 50 {np.mean(last):.1f} (per seed {np.round(last, 1).tolist()})"
+        )
     (args.out / "option_critic_torch_four_rooms.json").write_text(
-        json.dumps({"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary,
-                    "runs": runs}))
+        json.dumps(
+            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary, "runs": runs}
+        )
+    )
 
     import matplotlib
 
@@ -86,8 +98,9 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(8, 4))
     kernel = np.ones(10) / 10
     for kind in ("torch", "tabular"):
-        curves = np.array([np.convolve(r["steps"], kernel, mode="valid")
-                           for r in runs if r["kind"] == kind])
+        curves = np.array(
+            [np.convolve(r["steps"], kernel, mode="valid") for r in runs if r["kind"] == kind]
+        )
         x = np.arange(curves.shape[1]) + 10
         ax.plot(x, curves.mean(axis=0), label=f"{kind} option-critic ({len(curves)} seeds)")
         ax.fill_between(x, curves.min(axis=0), curves.max(axis=0), alpha=0.15)

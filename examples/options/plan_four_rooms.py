@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options import (  # noqa: E402
+from ldlf.rl.options import (  # noqa: E402
     FourRoomsEnv,
     exact_option_models,
     hallway_options,
@@ -60,11 +60,14 @@ def run_task(goal: tuple[int, int], gamma: float) -> dict:
             continue
         history = smdp_value_iteration(models, tolerance=1e-14, max_sweeps=400).history
         histories[name] = (history, final)
-        row: dict = {"V_O(start)": float(final[start]),
-                     "max |V_O - V*|": float(np.abs(final - v_star).max())}
+        row: dict = {
+            "V_O(start)": float(final[start]),
+            "max |V_O - V*|": float(np.abs(final - v_star).max()),
+        }
         for tol in TOLERANCES:
             row[f"sweeps to {tol:g} at start"] = sweeps_to_tolerance(
-                history, final, tol, np.array([start]))
+                history, final, tol, np.array([start])
+            )
             row[f"sweeps to {tol:g} everywhere"] = sweeps_to_tolerance(history, final, tol)
         out[name] = row
     out["_histories"] = histories

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from rl.options import (  # noqa: E402
+from ldlf.rl.options import (  # noqa: E402
     FourRoomsEnv,
     SMDPQLearning,
     exact_option_models,
@@ -43,16 +43,20 @@ def run(name: str, seed: int, episodes: int) -> dict:
     sets = {"A": primitive_options(4), "H": hallway_options(env.layout)}
     sets["A+H"] = sets["A"] + sets["H"]
     options = sets[name]
-    agent = SMDPQLearning(env.layout.n_states, options, gamma=0.9, step_size=0.1,
-                          epsilon=0.1, seed=seed)
-    steps = [agent.run_episode(env, seed=seed if i == 0 else None).steps
-             for i in range(episodes)]
+    agent = SMDPQLearning(
+        env.layout.n_states, options, gamma=0.9, step_size=0.1, epsilon=0.1, seed=seed
+    )
+    steps = [agent.run_episode(env, seed=seed if i == 0 else None).steps for i in range(episodes)]
     models = exact_option_models(env.mdp, options)
     v_exact = smdp_value_iteration(models, tolerance=1e-12).values
     live = ~env.mdp.terminal
     v_learned = np.where(agent.available, agent.q, -np.inf).max(axis=1)
-    return {"options": name, "seed": seed, "steps": steps,
-            "value_max_error": float(np.abs(v_learned - v_exact)[live].max())}
+    return {
+        "options": name,
+        "seed": seed,
+        "steps": steps,
+        "value_max_error": float(np.abs(v_learned - v_exact)[live].max()),
+    }
 
 
 def main() -> None:
@@ -68,9 +72,12 @@ def main() -> None:
         for name in ("A", "H", "A+H"):
             runs.append(run(name, seed, args.episodes))
             r = runs[-1]
-            print(f"{name:4s} seed {seed}: steps/episode first 50 {np.mean(r['steps'][:50]):7.1f}"
-                  f", last 100 {np.mean(r['steps'][-100:]):6.1f}; max |V - V*_O| "
-                  f"{r['value_max_error']:.3f}", flush=True)
+            print(
+                f"{name:4s} seed {seed}: steps/episode first 50 {np.mean(r['steps'][:50]):7.1f}"
+                f", last 100 {np.mean(r['steps'][-100:]):6.1f}; max |V - V*_O| "
+                f"{r['value_max_error']:.3f}",
+                flush=True,
+            )
     summary = {}
     for name in ("A", "H", "A+H"):
         group = [r for r in runs if r["options"] == name]
@@ -80,8 +87,11 @@ def main() -> None:
             "value max error": float(np.mean([r["value_max_error"] for r in group])),
         }
     print(json.dumps(summary, indent=2))
-    (args.out / "smdp_q_four_rooms.json").write_text(json.dumps(
-        {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1))
+    (args.out / "smdp_q_four_rooms.json").write_text(
+        json.dumps(
+            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
+        )
+    )
 
     import matplotlib
 
@@ -91,8 +101,9 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(8, 4))
     kernel = np.ones(20) / 20
     for name in ("A", "H", "A+H"):
-        curves = np.array([np.convolve(r["steps"], kernel, mode="valid")
-                           for r in runs if r["options"] == name])
+        curves = np.array(
+            [np.convolve(r["steps"], kernel, mode="valid") for r in runs if r["options"] == name]
+        )
         x = np.arange(curves.shape[1]) + 20
         ax.plot(x, curves.mean(axis=0), label=f"{name} ({len(curves)} seeds)")
         ax.fill_between(x, *np.percentile(curves, [25, 75], axis=0), alpha=0.2)

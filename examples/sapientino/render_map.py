@@ -27,9 +27,9 @@ if str(ROOT) not in sys.path:  # run from a checkout without installing the pack
     sys.path.insert(0, str(ROOT))
 
 import ldlf  # noqa: E402
-from rl.envs import SapientinoCase, SapientinoLabeler  # noqa: E402
-from rl.envs.drawing import render_rgb  # noqa: E402
-from rl.render import write_png  # noqa: E402
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler  # noqa: E402
+from ldlf.rl.envs.drawing import render_rgb  # noqa: E402
+from ldlf.rl.render import write_png  # noqa: E402
 
 OUT = Path(__file__).resolve().parent
 LEFT, RIGHT, FORWARD, BEEP = 0, 1, 2, 4
@@ -40,8 +40,7 @@ def plan_to(env: SapientinoCase, targets: set[tuple[int, int]]) -> list[int]:
     cell, by breadth-first search over (cell, heading); empty if already there."""
     m = env.map
     start = (*env.cell, env.heading_index)
-    parent: dict[tuple[int, int, int], tuple[tuple[int, int, int], int] | None] = {
-        start: None}
+    parent: dict[tuple[int, int, int], tuple[tuple[int, int, int], int] | None] = {start: None}
     todo = deque([start])
     n = env.dynamics.num_headings
     cos, sin = env.dynamics.tables()
@@ -70,8 +69,7 @@ def scripted(env: SapientinoCase) -> list[int]:
     actions: list[int] = []
     for color in env.colors:
         index = env.map.color_of(color)
-        cells = {(int(c), int(r)) for r, c in zip(*np.nonzero(env.map.cells == index),
-                                                  strict=True)}
+        cells = {(int(c), int(r)) for r, c in zip(*np.nonzero(env.map.cells == index), strict=True)}
         for a in [*plan_to(env, cells), BEEP]:
             env.step(a)
             actions.append(a)
@@ -81,10 +79,16 @@ def scripted(env: SapientinoCase) -> list[int]:
 def main() -> None:
     """Render the maps given on the command line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("maps", nargs="*", type=Path,
-                        default=sorted((ROOT / "examples" / "maps").glob("*.txt")))
-    parser.add_argument("--random", type=int, default=None, metavar="SEED",
-                        help="roll out a seeded random policy instead of the planner")
+    parser.add_argument(
+        "maps", nargs="*", type=Path, default=sorted((ROOT / "examples" / "maps").glob("*.txt"))
+    )
+    parser.add_argument(
+        "--random",
+        type=int,
+        default=None,
+        metavar="SEED",
+        help="roll out a seeded random policy instead of the planner",
+    )
     parser.add_argument("--steps", type=int, default=400, help="random rollout length")
     parser.add_argument("--cell-pixels", type=int, default=32)
     args = parser.parse_args()
@@ -112,8 +116,10 @@ def main() -> None:
         img = render_rgb(env.map, *env.position, cos[k], hy, p, trail=trail, marks=beeps)
         write_png(OUT / f"{path.stem}_trajectory.png", img)
         ok = ldlf.evaluate(ldlf.parse(env.goal_formula), trace)
-        print(f"{path.name}: {len(actions)} steps, beeped "
-              f"{[next(iter(s)) for s in trace if s]}, goal satisfied: {ok}")
+        print(
+            f"{path.name}: {len(actions)} steps, beeped "
+            f"{[next(iter(s)) for s in trace if s]}, goal satisfied: {ok}"
+        )
 
 
 if __name__ == "__main__":

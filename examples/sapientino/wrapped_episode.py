@@ -34,8 +34,8 @@ for p in (ROOT, HERE):  # run from a checkout without installing the package
 from render_map import BEEP, plan_to  # noqa: E402
 
 from ldlf import to_str  # noqa: E402
-from rl import TemporalGoalWrapper  # noqa: E402
-from rl.envs import SapientinoCase, SapientinoLabeler  # noqa: E402
+from ldlf.rl import TemporalGoalWrapper  # noqa: E402
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler  # noqa: E402
 
 NAMES = ["left", "right", "forward", "noop", "beep"]
 
@@ -55,8 +55,9 @@ def scripted_episode(map_file: Path) -> None:
     actions: list[int] = []
     for color in planner.colors:
         index = planner.map.color_of(color)
-        cells = {(int(c), int(r)) for r, c in zip(*np.nonzero(planner.map.cells == index),
-                                                  strict=True)}
+        cells = {
+            (int(c), int(r)) for r, c in zip(*np.nonzero(planner.map.cells == index), strict=True)
+        }
         for a in [*plan_to(planner, cells), BEEP]:
             planner.step(a)
             actions.append(a)
@@ -64,17 +65,17 @@ def scripted_episode(map_file: Path) -> None:
     obs, info = env.reset(seed=0)
     for g in env.goals:
         print(f"goal {g.name} @ {g.reward}: {to_str(g.formula)}")
-    print(f"automata: {env.observation_space['automata']}, after reset: "
-          f"{obs['automata'].tolist()}")
-    print(f"{'t':>3} {'action':>8} {'label':>8} {'automata':>9} {'goal_rewards':>13} "
-          f"{'reward':>6}")
+    print(f"automata: {env.observation_space['automata']}, after reset: {obs['automata'].tolist()}")
+    print(f"{'t':>3} {'action':>8} {'label':>8} {'automata':>9} {'goal_rewards':>13} {'reward':>6}")
     total = 0.0
     for t, a in enumerate(actions, start=1):
         obs, reward, terminated, truncated, info = env.step(a)
         total += float(reward)
         label = info["beep_color"] or ""
-        print(f"{t:>3} {NAMES[a]:>8} {label:>8} {str(obs['automata'].tolist()):>9} "
-              f"{str(info['goal_rewards'].tolist()):>13} {float(reward):>6.2f}")
+        print(
+            f"{t:>3} {NAMES[a]:>8} {label:>8} {str(obs['automata'].tolist()):>9} "
+            f"{str(info['goal_rewards'].tolist()):>13} {float(reward):>6.2f}"
+        )
         if terminated or truncated:
             break
     print(f"terminated={terminated} after {t} steps, return {total:.2f}\n")
@@ -95,8 +96,9 @@ def random_episodes(map_file: Path, episodes: int, seed: int) -> None:
             ret += float(r)
             done = terminated or truncated
         q = env.automaton_states[0]
-        outcomes["goal" if q in order.accepting else "sink" if q in order.sinks
-                 else "step limit"] += 1
+        outcomes[
+            "goal" if q in order.accepting else "sink" if q in order.sinks else "step limit"
+        ] += 1
         returns.append(ret)
     print(f"{episodes} random episodes: {outcomes}, mean return {np.mean(returns):.3f}")
 

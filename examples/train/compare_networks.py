@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
-from rl.agents import EpisodeRecord  # noqa: E402
-from rl.train import Args, plot_curves, success_curve, train, write_csv  # noqa: E402
+from ldlf.rl.agents import EpisodeRecord  # noqa: E402
+from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv  # noqa: E402
 
 
 def _run(job: tuple[Args, bool]) -> tuple[str, int, list[tuple[int, bool]], int, float, float]:
@@ -55,8 +55,14 @@ def _run(job: tuple[Args, bool]) -> tuple[str, int, list[tuple[int, bool]], int,
         runs.mkdir(exist_ok=True)
         write_csv(res.episodes, runs / f"{args.network}_seed{args.seed}.csv", args.window)
     eps = [(e.step, bool(e.success)) for e in res.episodes]
-    return (args.network, args.seed, eps, res.steps, time.perf_counter() - start,
-            res.success_rate())
+    return (
+        args.network,
+        args.seed,
+        eps,
+        res.steps,
+        time.perf_counter() - start,
+        res.success_rate(),
+    )
 
 
 Result = tuple[str, int, list[tuple[int, bool]], int, float, float]
@@ -87,27 +93,53 @@ def _summarise(results: list[Result], ns: argparse.Namespace, out: Path) -> None
             w.writerow([kind, seed, *[f"{v:.4f}" for v in c]])
     with open(out / "summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["kind", "seeds", "steps", "final_success_mean", "final_success_min",
-                    "final_success_max", "runs_reaching_0.9", "steps_to_0.9",
-                    "wall_time_s_mean"])
+        w.writerow(
+            [
+                "kind",
+                "seeds",
+                "steps",
+                "final_success_mean",
+                "final_success_min",
+                "final_success_max",
+                "runs_reaching_0.9",
+                "steps_to_0.9",
+                "wall_time_s_mean",
+            ]
+        )
         for kind in kinds:
             rs = [r for r in results if r[0] == kind]
             rates = np.array([r[5] for r in rs])
             reach = [_first_reach(r[2], ns.window, 0.9) for r in rs]
             hits = [x for x in reach if x is not None]
-            w.writerow([kind, len(rs), ns.steps, f"{rates.mean():.3f}", f"{rates.min():.3f}",
-                        f"{rates.max():.3f}", len(hits), " ".join(map(str, sorted(hits))),
-                        f"{np.mean([r[4] for r in rs]):.1f}"])
-            print(f"{kind:>8}: final success {rates.mean():.3f} (min {rates.min():.3f}, max "
-                  f"{rates.max():.3f}) over {len(rs)} seeds; {len(hits)} reached 0.9 at "
-                  f"steps {sorted(hits)}")
-    extra = (f", shaping {ns.shaping:g}" if ns.shaping else "") + \
-        (", annealed lr" if ns.anneal_lr else "")
+            w.writerow(
+                [
+                    kind,
+                    len(rs),
+                    ns.steps,
+                    f"{rates.mean():.3f}",
+                    f"{rates.min():.3f}",
+                    f"{rates.max():.3f}",
+                    len(hits),
+                    " ".join(map(str, sorted(hits))),
+                    f"{np.mean([r[4] for r in rs]):.1f}",
+                ]
+            )
+            print(
+                f"{kind:>8}: final success {rates.mean():.3f} (min {rates.min():.3f}, max "
+                f"{rates.max():.3f}) over {len(rs)} seeds; {len(hits)} reached 0.9 at "
+                f"steps {sorted(hits)}"
+            )
+    extra = (f", shaping {ns.shaping:g}" if ns.shaping else "") + (
+        ", annealed lr" if ns.anneal_lr else ""
+    )
     seeds = sorted({r[1] for r in results})
-    why = plot_curves({k: np.stack(v) for k, v in curves.items() if v}, grid,
-                      out / "success_rate.png",
-                      title=f"A2C on {Path(ns.map).name}{extra}\nsuccess rate (last "
-                            f"{ns.window} episodes): mean, min-max over seeds {seeds}")
+    why = plot_curves(
+        {k: np.stack(v) for k, v in curves.items() if v},
+        grid,
+        out / "success_rate.png",
+        title=f"A2C on {Path(ns.map).name}{extra}\nsuccess rate (last "
+        f"{ns.window} episodes): mean, min-max over seeds {seeds}",
+    )
     print(f"note: {why}" if why else f"wrote {out / 'success_rate.png'}")
 
 
@@ -116,11 +148,20 @@ def _load_runs(out: Path) -> list[Result]:
     results: list[Result] = []
     meta = list(csv.DictReader((out / "runs" / "meta.csv").read_text().splitlines()))
     for m in meta:
-        rows = csv.DictReader((out / "runs" / f"{m['kind']}_seed{m['seed']}.csv")
-                              .read_text().splitlines())
+        rows = csv.DictReader(
+            (out / "runs" / f"{m['kind']}_seed{m['seed']}.csv").read_text().splitlines()
+        )
         eps = [(int(r["step"]), r["success"] == "1") for r in rows]
-        results.append((m["kind"], int(m["seed"]), eps, int(m["steps"]),
-                        float(m["wall_time_s"]), float(m["final_success"])))
+        results.append(
+            (
+                m["kind"],
+                int(m["seed"]),
+                eps,
+                int(m["steps"]),
+                float(m["wall_time_s"]),
+                float(m["final_success"]),
+            )
+        )
     return results
 
 
@@ -135,40 +176,66 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n-steps", type=int, default=8)
     p.add_argument("--lr", type=float, default=1e-2)
     p.add_argument("--gae-lambda", type=float, default=0.95)
-    p.add_argument("--anneal-lr", action="store_true",
-                   help="decay the learning rate linearly to 0 over each run")
-    p.add_argument("--shaping", type=float, default=0.0,
-                   help="automaton-distance potential shaping scale (0: off)")
+    p.add_argument(
+        "--anneal-lr",
+        action="store_true",
+        help="decay the learning rate linearly to 0 over each run",
+    )
+    p.add_argument(
+        "--shaping",
+        type=float,
+        default=0.0,
+        help="automaton-distance potential shaping scale (0: off)",
+    )
     p.add_argument("--ent-coef", type=float, default=0.01)
     p.add_argument("--max-episode-steps", type=int, default=400)
     p.add_argument("--window", type=int, default=100)
     p.add_argument("--vector", default="batched", choices=["sync", "batched"])
     p.add_argument("--jobs", type=int, default=2)
-    p.add_argument("--keep-runs", action="store_true",
-                   help="also write runs/<kind>_seed<s>.csv, one row per episode")
-    p.add_argument("--replot", action="store_true",
-                   help="no training: rebuild the CSVs and the PNG from --out's runs/")
+    p.add_argument(
+        "--keep-runs",
+        action="store_true",
+        help="also write runs/<kind>_seed<s>.csv, one row per episode",
+    )
+    p.add_argument(
+        "--replot",
+        action="store_true",
+        help="no training: rebuild the CSVs and the PNG from --out's runs/",
+    )
     p.add_argument("--out", default=str(ROOT / "examples/train/two_colors"))
     ns = p.parse_args(argv)
     out = Path(ns.out)
     out.mkdir(parents=True, exist_ok=True)
-    base = Args(map=ns.map, total_steps=ns.steps, num_envs=ns.num_envs, n_steps=ns.n_steps,
-                learning_rate=ns.lr, gae_lambda=ns.gae_lambda, ent_coef=ns.ent_coef,
-                max_episode_steps=ns.max_episode_steps, window=ns.window, vector=ns.vector,
-                shaping=ns.shaping, anneal_lr=ns.anneal_lr, out_dir=str(out))
+    base = Args(
+        map=ns.map,
+        total_steps=ns.steps,
+        num_envs=ns.num_envs,
+        n_steps=ns.n_steps,
+        learning_rate=ns.lr,
+        gae_lambda=ns.gae_lambda,
+        ent_coef=ns.ent_coef,
+        max_episode_steps=ns.max_episode_steps,
+        window=ns.window,
+        vector=ns.vector,
+        shaping=ns.shaping,
+        anneal_lr=ns.anneal_lr,
+        out_dir=str(out),
+    )
     if ns.replot:
         _summarise(_load_runs(out), ns, out)
         return 0
-    jobs = [(replace(base, network=k, seed=s), ns.keep_runs) for k in ns.kinds
-            for s in ns.seeds]
+    jobs = [(replace(base, network=k, seed=s), ns.keep_runs) for k in ns.kinds for s in ns.seeds]
     start = time.perf_counter()
     results: list[Result] = []
     with ProcessPoolExecutor(max_workers=ns.jobs) if ns.jobs > 1 else nullcontext() as pool:
-        for r in (pool.map(_run, jobs) if pool is not None else map(_run, jobs)):
+        for r in pool.map(_run, jobs) if pool is not None else map(_run, jobs):
             kind, seed, _, steps, wall, rate = r
-            print(f"{kind:>8} seed {seed}: {steps} steps in {wall:6.1f}s, success rate over "
-                  f"the last {ns.window} episodes {rate:.3f}  "
-                  f"[{time.perf_counter() - start:.0f}s]", flush=True)
+            print(
+                f"{kind:>8} seed {seed}: {steps} steps in {wall:6.1f}s, success rate over "
+                f"the last {ns.window} episodes {rate:.3f}  "
+                f"[{time.perf_counter() - start:.0f}s]",
+                flush=True,
+            )
             results.append(r)
     if ns.keep_runs:
         with open(out / "runs" / "meta.csv", "w", newline="") as fh:

@@ -25,8 +25,8 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
-from rl.agents import EpisodeRecord  # noqa: E402
-from rl.train import Args, TrainResult, plot_curves, success_curve, train  # noqa: E402
+from ldlf.rl.agents import EpisodeRecord  # noqa: E402
+from ldlf.rl.train import Args, TrainResult, plot_curves, success_curve, train  # noqa: E402
 
 
 def _first_reach(eps: list[EpisodeRecord], window: int, level: float) -> int | None:
@@ -46,9 +46,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--network", default="separate", choices=["shared", "separate", "flat"])
     p.add_argument("--base-steps", type=int, default=1_500_000)
     p.add_argument("--steps", type=int, default=1_000_000, help="steps per target run")
-    p.add_argument("--targets", nargs="+", default=[
-        str(ROOT / "examples/maps/two_colors_wall.txt"),
-        str(ROOT / "examples/maps/two_colors_start.txt")])
+    p.add_argument(
+        "--targets",
+        nargs="+",
+        default=[
+            str(ROOT / "examples/maps/two_colors_wall.txt"),
+            str(ROOT / "examples/maps/two_colors_start.txt"),
+        ],
+    )
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
     p.add_argument("--anneal-lr", action="store_true")
     p.add_argument("--num-envs", type=int, default=128)
@@ -59,44 +64,82 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(ns.out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    common = Args(network=ns.network, num_envs=ns.num_envs, window=ns.window,
-                  vector=ns.vector, anneal_lr=ns.anneal_lr)
-    base = train(replace(common, map=str(ROOT / "examples/maps/two_colors.txt"),
-                         total_steps=ns.base_steps, seed=0))
+    common = Args(
+        network=ns.network,
+        num_envs=ns.num_envs,
+        window=ns.window,
+        vector=ns.vector,
+        anneal_lr=ns.anneal_lr,
+    )
+    base = train(
+        replace(
+            common,
+            map=str(ROOT / "examples/maps/two_colors.txt"),
+            total_steps=ns.base_steps,
+            seed=0,
+        )
+    )
     model = out / "base_model.pt"
     torch.save(base.network.state_dict(), model)
-    print(f"base {ns.network} on two_colors.txt: {base.steps} steps, success "
-          f"{base.success_rate():.2f}  [{time.perf_counter() - start:.0f}s]", flush=True)
+    print(
+        f"base {ns.network} on two_colors.txt: {base.steps} steps, success "
+        f"{base.success_rate():.2f}  [{time.perf_counter() - start:.0f}s]",
+        flush=True,
+    )
     grid = np.linspace(0, ns.steps, 41)
     runs: list[tuple[str, str, int, TrainResult]] = []
     for target in ns.targets:
         for seed in ns.seeds:
             for how, init in (("scratch", None), ("transfer", str(model))):
-                res = train(replace(common, map=target, total_steps=ns.steps, seed=seed,
-                                    init_from=init))
+                res = train(
+                    replace(common, map=target, total_steps=ns.steps, seed=seed, init_from=init)
+                )
                 runs.append((Path(target).stem, how, seed, res))
-                print(f"{Path(target).stem:>18} {how:>8} seed {seed}: success "
-                      f"{res.success_rate():.2f}, reached 0.9 at "
-                      f"{_first_reach(res.episodes, ns.window, 0.9)}  "
-                      f"[{time.perf_counter() - start:.0f}s]", flush=True)
+                print(
+                    f"{Path(target).stem:>18} {how:>8} seed {seed}: success "
+                    f"{res.success_rate():.2f}, reached 0.9 at "
+                    f"{_first_reach(res.episodes, ns.window, 0.9)}  "
+                    f"[{time.perf_counter() - start:.0f}s]",
+                    flush=True,
+                )
     with open(out / "transfer_curves.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["map", "start", "seed", *[int(g) for g in grid]])
         for m, how, seed, res in runs:
-            w.writerow([m, how, seed, *[f"{v:.4f}" for v in
-                                        success_curve(res.episodes, grid, ns.window)]])
+            w.writerow(
+                [m, how, seed, *[f"{v:.4f}" for v in success_curve(res.episodes, grid, ns.window)]]
+            )
     with open(out / "transfer_summary.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["map", "start", "seed", "steps_to_0.9", "final_success", "wall_time_s"])
         for m, how, seed, res in runs:
-            w.writerow([m, how, seed, _first_reach(res.episodes, ns.window, 0.9) or "",
-                        f"{res.success_rate():.3f}", f"{res.wall_time:.1f}"])
-    curves = {f"{m} {how}": np.stack([success_curve(r.episodes, grid, ns.window)
-                                      for m2, h2, _, r in runs if (m2, h2) == (m, how)])
-              for m, how in dict.fromkeys((m, how) for m, how, _, _ in runs)}
-    why = plot_curves(curves, grid, out / "transfer.png",
-                      title=f"A2C {ns.network}: from scratch vs from the two-colour model\n"
-                            f"success rate (last {ns.window} episodes), seeds {ns.seeds}")
+            w.writerow(
+                [
+                    m,
+                    how,
+                    seed,
+                    _first_reach(res.episodes, ns.window, 0.9) or "",
+                    f"{res.success_rate():.3f}",
+                    f"{res.wall_time:.1f}",
+                ]
+            )
+    curves = {
+        f"{m} {how}": np.stack(
+            [
+                success_curve(r.episodes, grid, ns.window)
+                for m2, h2, _, r in runs
+                if (m2, h2) == (m, how)
+            ]
+        )
+        for m, how in dict.fromkeys((m, how) for m, how, _, _ in runs)
+    }
+    why = plot_curves(
+        curves,
+        grid,
+        out / "transfer.png",
+        title=f"A2C {ns.network}: from scratch vs from the two-colour model\n"
+        f"success rate (last {ns.window} episodes), seeds {ns.seeds}",
+    )
     print(f"note: {why}" if why else f"wrote {out / 'transfer.png'}")
     print(f"total {time.perf_counter() - start:.0f}s")
     return 0

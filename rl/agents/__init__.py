@@ -5,12 +5,12 @@ layers with one output head per automaton state) and a flat baseline, trained by
 vector of :class:`~rl.wrapper.TemporalGoalWrapper` environments.
 
 Example:
-    >>> from rl.agents import make_network
+    >>> from ldlf.rl.agents import make_network
     >>> make_network("separate", obs_dim=4, num_actions=5, nvec=[4], seed=0).num_heads
     4
 """
 
-from rl.agents.a2c import (
+from ldlf.rl.agents.a2c import (
     A2C,
     A2CConfig,
     Callback,
@@ -19,7 +19,7 @@ from rl.agents.a2c import (
     compute_gae,
     product_spaces,
 )
-from rl.agents.networks import (
+from ldlf.rl.agents.networks import (
     NETWORK_KINDS,
     ActorCritic,
     FlatActorCritic,
@@ -30,11 +30,25 @@ from rl.agents.networks import (
     layer_init,
     make_network,
 )
-from rl.agents.shaping import AutomatonPotential, acceptance_distances
+from ldlf.rl.agents.shaping import AutomatonPotential, acceptance_distances
 
 __all__ = [
-    "A2C", "A2CConfig", "Callback", "EpisodeRecord", "UpdateStats", "compute_gae",
-    "product_spaces", "NETWORK_KINDS", "ActorCritic", "FlatActorCritic", "HeadIndexer",
-    "HeadLinear", "SeparateExperts", "SharedTrunk", "layer_init", "make_network",
-    "AutomatonPotential", "acceptance_distances",
+    "A2C",
+    "A2CConfig",
+    "Callback",
+    "EpisodeRecord",
+    "UpdateStats",
+    "compute_gae",
+    "product_spaces",
+    "NETWORK_KINDS",
+    "ActorCritic",
+    "FlatActorCritic",
+    "HeadIndexer",
+    "HeadLinear",
+    "SeparateExperts",
+    "SharedTrunk",
+    "layer_init",
+    "make_network",
+    "AutomatonPotential",
+    "acceptance_distances",
 ]

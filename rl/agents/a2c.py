@@ -40,10 +40,17 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from torch import nn
 
-from rl.agents.networks import ActorCritic
+from ldlf.rl.agents.networks import ActorCritic
 
-__all__ = ["A2C", "A2CConfig", "EpisodeRecord", "UpdateStats", "compute_gae", "product_spaces",
-           "Callback"]
+__all__ = [
+    "A2C",
+    "A2CConfig",
+    "EpisodeRecord",
+    "UpdateStats",
+    "compute_gae",
+    "product_spaces",
+    "Callback",
+]
 
 
 @dataclass(frozen=True)
@@ -81,13 +88,16 @@ class A2CConfig:
         if self.n_steps < 1:
             raise ValueError(f"expected n_steps >= 1, actually: {self.n_steps}")
         if not 0.0 <= self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
-            raise ValueError(f"expected gamma and gae_lambda in [0, 1], actually: "
-                             f"{self.gamma}, {self.gae_lambda}")
+            raise ValueError(
+                f"expected gamma and gae_lambda in [0, 1], actually: "
+                f"{self.gamma}, {self.gae_lambda}"
+            )
         if not self.learning_rate > 0:
             raise ValueError(f"expected learning_rate > 0, actually: {self.learning_rate}")
         if self.optimizer not in ("rmsprop", "adam"):
-            raise ValueError(f"expected optimizer 'rmsprop' or 'adam', actually: "
-                             f"{self.optimizer!r}")
+            raise ValueError(
+                f"expected optimizer 'rmsprop' or 'adam', actually: {self.optimizer!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -140,9 +150,16 @@ class UpdateStats:
 Callback = Callable[["A2C", UpdateStats], "bool | None"]
 
 
-def compute_gae(rewards: torch.Tensor, values: torch.Tensor, next_values: torch.Tensor,
-                terminated: torch.Tensor, dones: torch.Tensor, valid: torch.Tensor,
-                gamma: float, gae_lambda: float) -> tuple[torch.Tensor, torch.Tensor]:
+def compute_gae(
+    rewards: torch.Tensor,
+    values: torch.Tensor,
+    next_values: torch.Tensor,
+    terminated: torch.Tensor,
+    dones: torch.Tensor,
+    valid: torch.Tensor,
+    gamma: float,
+    gae_lambda: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
     """GAE(λ) advantages and value targets of a rollout, all tensors ``[T, N]``.
 
     ``δ_t = r_t + γ (1 - terminated_t) V'_t - V_t`` and
@@ -189,8 +206,8 @@ def product_spaces(space: spaces.Space[Any]) -> tuple[int, np.ndarray, np.ndarra
         ValueError: another kind of space.
 
     Example:
-        >>> from rl.envs import SapientinoCase, SapientinoLabeler
-        >>> import rl
+        >>> from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
+        >>> from ldlf import rl
         >>> base = SapientinoCase()
         >>> env = rl.TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler())
         >>> product_spaces(env.observation_space)[:2]
@@ -199,14 +216,15 @@ def product_spaces(space: spaces.Space[Any]) -> tuple[int, np.ndarray, np.ndarra
     if isinstance(space, spaces.Dict) and set(space.spaces) >= {"obs", "automata"}:
         box, auto = space["obs"], space["automata"]
         if not isinstance(auto, spaces.MultiDiscrete):
-            raise ValueError(f"expected the 'automata' space to be MultiDiscrete, actually: "
-                             f"{auto}")
+            raise ValueError(f"expected the 'automata' space to be MultiDiscrete, actually: {auto}")
         nvec = np.asarray(auto.nvec, dtype=np.int64).ravel()
     elif isinstance(space, spaces.Box):
         box, nvec = space, np.array([1], dtype=np.int64)
     else:
-        raise ValueError(f"expected a product space Dict(obs=Box, automata=MultiDiscrete) or "
-                         f"a Box, actually: {space}")
+        raise ValueError(
+            f"expected a product space Dict(obs=Box, automata=MultiDiscrete) or "
+            f"a Box, actually: {space}"
+        )
     if not isinstance(box, spaces.Box):
         raise ValueError(f"expected the 'obs' space to be a Box, actually: {box}")
     low = np.asarray(box.low, dtype=np.float64).ravel()
@@ -218,8 +236,10 @@ def _autoreset_mode(envs: VectorEnv) -> AutoresetMode:
     mode = envs.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
     mode = AutoresetMode(mode) if not isinstance(mode, AutoresetMode) else mode
     if mode == AutoresetMode.DISABLED:
-        raise ValueError("expected a vector env with autoreset (NEXT_STEP or SAME_STEP), "
-                         "actually: AutoresetMode.DISABLED")
+        raise ValueError(
+            "expected a vector env with autoreset (NEXT_STEP or SAME_STEP), "
+            "actually: AutoresetMode.DISABLED"
+        )
     return mode
 
 
@@ -246,8 +266,8 @@ class A2C:
 
     Example:
         >>> import gymnasium as gym, rl
-        >>> from rl.envs import SapientinoLabeler, order_formula
-        >>> from rl.agents import make_network
+        >>> from ldlf.rl.envs import SapientinoLabeler, order_formula
+        >>> from ldlf.rl.agents import make_network
         >>> def make():
         ...     base = gym.make("ldlf/SapientinoCase-v0")
         ...     return rl.TemporalGoalWrapper(base, [(order_formula(["red", "green"]), 1.0)],
@@ -259,9 +279,14 @@ class A2C:
         [8, 16]
     """
 
-    def __init__(self, envs: VectorEnv, network: ActorCritic,
-                 config: A2CConfig | None = None, seed: int = 0,
-                 potential: Callable[[torch.Tensor], torch.Tensor] | None = None) -> None:
+    def __init__(
+        self,
+        envs: VectorEnv,
+        network: ActorCritic,
+        config: A2CConfig | None = None,
+        seed: int = 0,
+        potential: Callable[[torch.Tensor], torch.Tensor] | None = None,
+    ) -> None:
         """Check the spaces, build the optimiser and reset the environments."""
         self.envs, self.network = envs, network
         self.potential = potential
@@ -272,21 +297,26 @@ class A2C:
         act = envs.single_action_space
         if not isinstance(act, spaces.Discrete):
             raise ValueError(f"expected a Discrete action space, actually: {act}")
-        if obs_dim != network.obs_dim or int(act.n) != network.num_actions or \
-                tuple(nvec.tolist()) != network.indexer.nvec:
-            raise ValueError(f"expected a network for obs_dim {obs_dim}, {int(act.n)} actions "
-                             f"and nvec {nvec.tolist()}, actually: obs_dim {network.obs_dim}, "
-                             f"{network.num_actions} actions, nvec {list(network.indexer.nvec)}")
+        if (
+            obs_dim != network.obs_dim
+            or int(act.n) != network.num_actions
+            or tuple(nvec.tolist()) != network.indexer.nvec
+        ):
+            raise ValueError(
+                f"expected a network for obs_dim {obs_dim}, {int(act.n)} actions "
+                f"and nvec {nvec.tolist()}, actually: obs_dim {network.obs_dim}, "
+                f"{network.num_actions} actions, nvec {list(network.indexer.nvec)}"
+            )
         self._product = isinstance(envs.single_observation_space, spaces.Dict)
         self.num_envs = int(envs.num_envs)
         c = self.config
         params = list(network.parameters())
         if c.optimizer == "adam":
             self.optimizer: torch.optim.Optimizer = torch.optim.Adam(
-                params, lr=c.learning_rate, eps=c.eps)
+                params, lr=c.learning_rate, eps=c.eps
+            )
         else:
-            self.optimizer = torch.optim.RMSprop(params, lr=c.learning_rate, alpha=0.99,
-                                                 eps=c.eps)
+            self.optimizer = torch.optim.RMSprop(params, lr=c.learning_rate, alpha=0.99, eps=c.eps)
         self.generator = torch.Generator().manual_seed(self.seed)
         #: environment steps so far (valid transitions, all sub-environments)
         self.global_step = 0
@@ -315,8 +345,10 @@ class A2C:
         finals = info["final_obs"]
         idx = [int(i) for i in np.flatnonzero(done)]
         if self._product:
-            batch: Any = {"obs": np.stack([finals[i]["obs"] for i in idx]),
-                          "automata": np.stack([finals[i]["automata"] for i in idx])}
+            batch: Any = {
+                "obs": np.stack([finals[i]["obs"] for i in idx]),
+                "automata": np.stack([finals[i]["automata"] for i in idx]),
+            }
         else:
             batch = np.stack([finals[i] for i in idx])
         x, q = self._tensors(batch)
@@ -324,8 +356,9 @@ class A2C:
             v = self.network.get_value(x, q)
         return dict(zip(idx, v.tolist(), strict=True))
 
-    def _shaping(self, obs: Any, info: dict[str, Any], term: np.ndarray, done: np.ndarray,
-                 same_step: bool) -> torch.Tensor:
+    def _shaping(
+        self, obs: Any, info: dict[str, Any], term: np.ndarray, done: np.ndarray, same_step: bool
+    ) -> torch.Tensor:
         """``γ Φ(q') (1 - terminated) - Φ(q)`` of this step (``self._auto`` is still ``q``)."""
         assert self.potential is not None
         if not self._product:
@@ -359,7 +392,8 @@ class A2C:
             obs_b[t], auto_b[t] = self._obs, self._auto
             with torch.no_grad():
                 action, _, _, value = self.network.get_action_and_value(
-                    self._obs, self._auto, generator=self.generator)
+                    self._obs, self._auto, generator=self.generator
+                )
             act_b[t], val_b[t] = action, value
             valid = ~self._reset_next
             valid_b[t] = torch.from_numpy(valid)
@@ -378,9 +412,16 @@ class A2C:
             final_info = info.get("final_info", {}) if same_step else info
             for i in np.flatnonzero(done):
                 i = int(i)
-                self.episodes.append(EpisodeRecord(
-                    self.global_step, i, float(self._ep_return[i]), int(self._ep_length[i]),
-                    _satisfied(final_info, i), bool(term[i])))
+                self.episodes.append(
+                    EpisodeRecord(
+                        self.global_step,
+                        i,
+                        float(self._ep_return[i]),
+                        int(self._ep_length[i]),
+                        _satisfied(final_info, i),
+                        bool(term[i]),
+                    )
+                )
                 self._ep_return[i], self._ep_length[i] = 0.0, 0
             finals.append(self._final_values(info, done) if same_step and done.any() else {})
             self._obs, self._auto = self._tensors(obs)
@@ -392,17 +433,35 @@ class A2C:
         for t, vals in enumerate(finals):
             for i, v in vals.items():
                 next_b[t, i] = v
-        return {"obs": obs_b, "automata": auto_b, "actions": act_b, "rewards": rew_b,
-                "values": val_b, "next_values": next_b, "terminated": term_b,
-                "dones": done_b, "valid": valid_b}
+        return {
+            "obs": obs_b,
+            "automata": auto_b,
+            "actions": act_b,
+            "rewards": rew_b,
+            "values": val_b,
+            "next_values": next_b,
+            "terminated": term_b,
+            "dones": done_b,
+            "valid": valid_b,
+        }
 
-    def update(self, rollout: dict[str, torch.Tensor], learning_rate: float | None = None,
-               ) -> dict[str, float]:
+    def update(
+        self,
+        rollout: dict[str, torch.Tensor],
+        learning_rate: float | None = None,
+    ) -> dict[str, float]:
         """One gradient step on a rollout of :meth:`collect`; returns the loss terms."""
         c = self.config
-        adv, returns = compute_gae(rollout["rewards"], rollout["values"],
-                                   rollout["next_values"], rollout["terminated"],
-                                   rollout["dones"], rollout["valid"], c.gamma, c.gae_lambda)
+        adv, returns = compute_gae(
+            rollout["rewards"],
+            rollout["values"],
+            rollout["next_values"],
+            rollout["terminated"],
+            rollout["dones"],
+            rollout["valid"],
+            c.gamma,
+            c.gae_lambda,
+        )
         valid = rollout["valid"].reshape(-1)
         obs = rollout["obs"].reshape(-1, self.network.obs_dim)[valid]
         auto = rollout["automata"].reshape(-1, rollout["automata"].shape[-1])[valid]
@@ -423,9 +482,14 @@ class A2C:
         max_norm = c.max_grad_norm if c.max_grad_norm > 0 else float("inf")
         grad_norm = nn.utils.clip_grad_norm_(self.network.parameters(), max_norm)
         self.optimizer.step()
-        return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item(),
-                "entropy": ent.item(), "loss": loss.item(), "grad_norm": float(grad_norm),
-                "learning_rate": lr}
+        return {
+            "policy_loss": policy_loss.item(),
+            "value_loss": value_loss.item(),
+            "entropy": ent.item(),
+            "loss": loss.item(),
+            "grad_norm": float(grad_norm),
+            "learning_rate": lr,
+        }
 
     def learn(self, total_steps: int, callback: Callback | None = None) -> list[UpdateStats]:
         """Train until :attr:`global_step` reaches ``total_steps`` (or the callback stops).
@@ -450,8 +514,9 @@ class A2C:
             rollout = self.collect()
             losses = self.update(rollout, learning_rate=lr)
             self.num_updates += 1
-            stats = UpdateStats(self.num_updates, self.global_step,
-                                episodes=tuple(self.episodes[first:]), **losses)
+            stats = UpdateStats(
+                self.num_updates, self.global_step, episodes=tuple(self.episodes[first:]), **losses
+            )
             out.append(stats)
             if callback is not None and callback(self, stats) is False:
                 break

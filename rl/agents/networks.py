@@ -37,8 +37,18 @@ import torch
 from torch import nn
 from torch.distributions import Categorical
 
-__all__ = ["ActorCritic", "SeparateExperts", "SharedTrunk", "FlatActorCritic", "HeadLinear",
-           "HeadIndexer", "layer_init", "make_network", "NETWORK_KINDS", "NetworkKind"]
+__all__ = [
+    "ActorCritic",
+    "SeparateExperts",
+    "SharedTrunk",
+    "FlatActorCritic",
+    "HeadLinear",
+    "HeadIndexer",
+    "layer_init",
+    "make_network",
+    "NETWORK_KINDS",
+    "NetworkKind",
+]
 
 NetworkKind = Literal["separate", "shared", "flat"]
 #: the accepted ``kind`` values of :func:`make_network`
@@ -83,8 +93,14 @@ class HeadLinear(nn.Module):
         torch.Size([5, 2])
     """
 
-    def __init__(self, in_features: int, out_features: int, num_heads: int,
-                 std: float = math.sqrt(2.0), all_heads_limit: int = 4096) -> None:
+    def __init__(
+        self,
+        in_features: int,
+        out_features: int,
+        num_heads: int,
+        std: float = math.sqrt(2.0),
+        all_heads_limit: int = 4096,
+    ) -> None:
         """Create the heads (see the class docstring)."""
         super().__init__()
         if num_heads < 1:
@@ -100,18 +116,22 @@ class HeadLinear(nn.Module):
         """``x``: ``[B, in]``; ``idx``: ``[B]`` head indices; returns ``[B, out]``."""
         k, o = self.num_heads, self.out_features
         if self.all_heads:
-            every = torch.addmm(self.bias.reshape(1, k * o), x,
-                                self.weight.reshape(k * o, self.in_features).T)
+            every = torch.addmm(
+                self.bias.reshape(1, k * o), x, self.weight.reshape(k * o, self.in_features).T
+            )
             pick = (idx.unsqueeze(1) * o + torch.arange(o, device=x.device)).long()
             return every.gather(1, pick)  # [B, out]
         w = self.weight.index_select(0, idx)  # [B, out, in]
-        return torch.baddbmm(self.bias.index_select(0, idx).unsqueeze(-1), w,
-                             x.unsqueeze(-1)).squeeze(-1)
+        return torch.baddbmm(
+            self.bias.index_select(0, idx).unsqueeze(-1), w, x.unsqueeze(-1)
+        ).squeeze(-1)
 
     def extra_repr(self) -> str:
         """Sizes, for ``print(module)``."""
-        return (f"in_features={self.in_features}, out_features={self.out_features}, "
-                f"num_heads={self.num_heads}")
+        return (
+            f"in_features={self.in_features}, out_features={self.out_features}, "
+            f"num_heads={self.num_heads}"
+        )
 
 
 class HeadIndexer(nn.Module):
@@ -130,8 +150,9 @@ class HeadIndexer(nn.Module):
         [[0.0, 1.0, 0.0]]
     """
 
-    def __init__(self, nvec: Sequence[int] | np.ndarray,
-                 head_goals: Sequence[int] | None = None) -> None:
+    def __init__(
+        self, nvec: Sequence[int] | np.ndarray, head_goals: Sequence[int] | None = None
+    ) -> None:
         """Precompute strides and offsets (see the class docstring)."""
         super().__init__()
         n = [int(x) for x in np.asarray(nvec).ravel()]
@@ -139,24 +160,24 @@ class HeadIndexer(nn.Module):
             raise ValueError(f"expected nvec with at least one positive size, actually: {n}")
         goals = list(range(len(n))) if head_goals is None else [int(g) for g in head_goals]
         if len(set(goals)) != len(goals) or any(not 0 <= g < len(n) for g in goals):
-            raise ValueError(f"expected distinct head_goals in 0..{len(n) - 1}, actually: "
-                             f"{list(head_goals or [])}")
+            raise ValueError(
+                f"expected distinct head_goals in 0..{len(n) - 1}, actually: "
+                f"{list(head_goals or [])}"
+            )
         rest = [g for g in range(len(n)) if g not in goals]
         self.nvec = tuple(n)
         self.head_goals, self.extra_goals = tuple(goals), tuple(rest)
         sizes = [n[g] for g in goals]
         self.num_heads = int(np.prod(sizes)) if sizes else 1
-        strides = [int(np.prod(sizes[i + 1:])) for i in range(len(sizes))]
+        strides = [int(np.prod(sizes[i + 1 :])) for i in range(len(sizes))]
         self.extra_dim = sum(n[g] for g in rest)
         offsets = np.concatenate(([0], np.cumsum([n[g] for g in rest])[:-1])).astype(np.int64)
-        self.register_buffer("_head_cols", torch.tensor(goals, dtype=torch.long),
-                             persistent=False)
-        self.register_buffer("_strides", torch.tensor(strides, dtype=torch.long),
-                             persistent=False)
-        self.register_buffer("_extra_cols", torch.tensor(rest, dtype=torch.long),
-                             persistent=False)
-        self.register_buffer("_offsets", torch.tensor(offsets[:len(rest)], dtype=torch.long),
-                             persistent=False)
+        self.register_buffer("_head_cols", torch.tensor(goals, dtype=torch.long), persistent=False)
+        self.register_buffer("_strides", torch.tensor(strides, dtype=torch.long), persistent=False)
+        self.register_buffer("_extra_cols", torch.tensor(rest, dtype=torch.long), persistent=False)
+        self.register_buffer(
+            "_offsets", torch.tensor(offsets[: len(rest)], dtype=torch.long), persistent=False
+        )
 
     def heads(self, automata: torch.Tensor) -> torch.Tensor:
         """The head index of each sample, ``[B]`` (row-major joint index of ``head_goals``)."""
@@ -176,8 +197,9 @@ class HeadIndexer(nn.Module):
     def one_hot(self, automata: torch.Tensor) -> torch.Tensor:
         """The one-hot states of *all* goals, ``[B, sum(nvec)]`` (as ``rl.one_hot_automata``)."""
         a = automata.long()
-        offsets = torch.tensor(np.concatenate(([0], np.cumsum(self.nvec)[:-1])),
-                               dtype=torch.long, device=a.device)
+        offsets = torch.tensor(
+            np.concatenate(([0], np.cumsum(self.nvec)[:-1])), dtype=torch.long, device=a.device
+        )
         out = torch.zeros(a.shape[0], sum(self.nvec), device=a.device)
         return out.scatter_(1, a + offsets, 1.0)
 
@@ -199,22 +221,32 @@ class ActorCritic(nn.Module):
 
     kind: str = ""
 
-    def __init__(self, obs_dim: int, num_actions: int, nvec: Sequence[int] | np.ndarray, *,
-                 obs_low: np.ndarray | None = None, obs_high: np.ndarray | None = None,
-                 head_goals: Sequence[int] | None = None) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        num_actions: int,
+        nvec: Sequence[int] | np.ndarray,
+        *,
+        obs_low: np.ndarray | None = None,
+        obs_high: np.ndarray | None = None,
+        head_goals: Sequence[int] | None = None,
+    ) -> None:
         """Set up the scaling and the head indexer."""
         super().__init__()
         if obs_dim < 1 or num_actions < 1:
-            raise ValueError(f"expected obs_dim >= 1 and num_actions >= 1, actually: "
-                             f"{obs_dim}, {num_actions}")
+            raise ValueError(
+                f"expected obs_dim >= 1 and num_actions >= 1, actually: {obs_dim}, {num_actions}"
+            )
         self.obs_dim, self.num_actions = int(obs_dim), int(num_actions)
         self.indexer = HeadIndexer(nvec, head_goals)
         low = np.full(obs_dim, -np.inf) if obs_low is None else np.asarray(obs_low, float)
         high = np.full(obs_dim, np.inf) if obs_high is None else np.asarray(obs_high, float)
         low, high = low.reshape(-1), high.reshape(-1)
         if low.shape != (obs_dim,) or high.shape != (obs_dim,):
-            raise ValueError(f"expected obs_low and obs_high of size {obs_dim}, actually: "
-                             f"{low.shape}, {high.shape}")
+            raise ValueError(
+                f"expected obs_low and obs_high of size {obs_dim}, actually: "
+                f"{low.shape}, {high.shape}"
+            )
         finite = np.isfinite(low) & np.isfinite(high) & (high > low)
         center = np.zeros(obs_dim)
         scale = np.ones(obs_dim)
@@ -232,8 +264,9 @@ class ActorCritic(nn.Module):
         """The observation scaled to ``[-1, 1]`` where its bounds are finite."""
         return (obs.float().reshape(obs.shape[0], -1) - self.obs_center) / self.obs_scale
 
-    def forward(self, obs: torch.Tensor,
-                automata: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(
+        self, obs: torch.Tensor, automata: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Policy logits ``[B, num_actions]`` and state values ``[B]``."""
         raise NotImplementedError
 
@@ -242,8 +275,11 @@ class ActorCritic(nn.Module):
         return self.forward(obs, automata)[1]
 
     def get_action_and_value(
-            self, obs: torch.Tensor, automata: torch.Tensor, action: torch.Tensor | None = None,
-            generator: torch.Generator | None = None,
+        self,
+        obs: torch.Tensor,
+        automata: torch.Tensor,
+        action: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         """Sample (or evaluate) actions: ``(action, log_prob, entropy, value)``, each ``[B]``.
 
@@ -275,7 +311,8 @@ class _HeadMLP(nn.Module):
         stds = [math.sqrt(2.0)] * (len(sizes) - 2) + [out_std]
         self.layers = nn.ModuleList(
             HeadLinear(a, b, num_heads, std=s)
-            for a, b, s in zip(sizes[:-1], sizes[1:], stds, strict=True))
+            for a, b, s in zip(sizes[:-1], sizes[1:], stds, strict=True)
+        )
 
     def forward(self, x: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
         for i, layer in enumerate(self.layers):
@@ -301,16 +338,24 @@ class SeparateExperts(ActorCritic):
 
     kind = "separate"
 
-    def __init__(self, obs_dim: int, num_actions: int, nvec: Sequence[int] | np.ndarray, *,
-                 hidden: Sequence[int] = (64, 64), **kwargs: object) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        num_actions: int,
+        nvec: Sequence[int] | np.ndarray,
+        *,
+        hidden: Sequence[int] = (64, 64),
+        **kwargs: object,
+    ) -> None:
         """Build the experts (see the class docstring)."""
         super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
         sizes = [obs_dim + self.indexer.extra_dim, *hidden]
         self.actor = _HeadMLP([*sizes, num_actions], self.num_heads, out_std=0.01)
         self.critic = _HeadMLP([*sizes, 1], self.num_heads, out_std=1.0)
 
-    def forward(self, obs: torch.Tensor,
-                automata: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(
+        self, obs: torch.Tensor, automata: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Run each sample through the experts of its head."""
         x = self.scale(obs)
         if self.indexer.extra_dim:
@@ -335,8 +380,15 @@ class SharedTrunk(ActorCritic):
 
     kind = "shared"
 
-    def __init__(self, obs_dim: int, num_actions: int, nvec: Sequence[int] | np.ndarray, *,
-                 hidden: Sequence[int] = (64, 64), **kwargs: object) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        num_actions: int,
+        nvec: Sequence[int] | np.ndarray,
+        *,
+        hidden: Sequence[int] = (64, 64),
+        **kwargs: object,
+    ) -> None:
         """Build the trunks and heads (see the class docstring)."""
         super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
         if not hidden:
@@ -346,8 +398,9 @@ class SharedTrunk(ActorCritic):
         self.actor_head = HeadLinear(sizes[-1], num_actions, self.num_heads, std=0.01)
         self.critic_head = HeadLinear(sizes[-1], 1, self.num_heads, std=1.0)
 
-    def forward(self, obs: torch.Tensor,
-                automata: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(
+        self, obs: torch.Tensor, automata: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Shared features, then the heads of each sample's automaton state."""
         x = self.scale(obs)
         if self.indexer.extra_dim:
@@ -372,31 +425,51 @@ class FlatActorCritic(ActorCritic):
 
     kind = "flat"
 
-    def __init__(self, obs_dim: int, num_actions: int, nvec: Sequence[int] | np.ndarray, *,
-                 hidden: Sequence[int] = (64, 64), **kwargs: object) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        num_actions: int,
+        nvec: Sequence[int] | np.ndarray,
+        *,
+        hidden: Sequence[int] = (64, 64),
+        **kwargs: object,
+    ) -> None:
         """Build the two MLPs (see the class docstring)."""
         kwargs.pop("head_goals", None)
         super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
         sizes = [obs_dim + sum(self.indexer.nvec), *hidden]
-        self.actor = nn.Sequential(_mlp(sizes), layer_init(nn.Linear(sizes[-1], num_actions),
-                                                           std=0.01))
+        self.actor = nn.Sequential(
+            _mlp(sizes), layer_init(nn.Linear(sizes[-1], num_actions), std=0.01)
+        )
         self.critic = nn.Sequential(_mlp(sizes), layer_init(nn.Linear(sizes[-1], 1), std=1.0))
 
-    def forward(self, obs: torch.Tensor,
-                automata: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(
+        self, obs: torch.Tensor, automata: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Both MLPs on the observation with the one-hot automaton states appended."""
         x = torch.cat([self.scale(obs), self.indexer.one_hot(automata)], dim=1)
         return self.actor(x), self.critic(x).squeeze(-1)
 
 
 _KINDS: dict[str, type[ActorCritic]] = {
-    "separate": SeparateExperts, "shared": SharedTrunk, "flat": FlatActorCritic}
+    "separate": SeparateExperts,
+    "shared": SharedTrunk,
+    "flat": FlatActorCritic,
+}
 
 
-def make_network(kind: str, obs_dim: int, num_actions: int, nvec: Sequence[int] | np.ndarray,
-                 *, hidden: Sequence[int] = (64, 64), obs_low: np.ndarray | None = None,
-                 obs_high: np.ndarray | None = None, head_goals: Sequence[int] | None = None,
-                 seed: int | None = None) -> ActorCritic:
+def make_network(
+    kind: str,
+    obs_dim: int,
+    num_actions: int,
+    nvec: Sequence[int] | np.ndarray,
+    *,
+    hidden: Sequence[int] = (64, 64),
+    obs_low: np.ndarray | None = None,
+    obs_high: np.ndarray | None = None,
+    head_goals: Sequence[int] | None = None,
+    seed: int | None = None,
+) -> ActorCritic:
     """Build a network of ``kind`` (``"separate"``, ``"shared"`` or ``"flat"``).
 
     Args:
@@ -423,8 +496,15 @@ def make_network(kind: str, obs_dim: int, num_actions: int, nvec: Sequence[int] 
         raise ValueError(f"expected positive hidden sizes, actually: {list(hidden)}")
 
     def build() -> ActorCritic:
-        return cls(obs_dim, num_actions, nvec, hidden=hidden, obs_low=obs_low,
-                   obs_high=obs_high, head_goals=head_goals)
+        return cls(
+            obs_dim,
+            num_actions,
+            nvec,
+            hidden=hidden,
+            obs_low=obs_low,
+            obs_high=obs_high,
+            head_goals=head_goals,
+        )
 
     if seed is None:
         return build()

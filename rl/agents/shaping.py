@@ -14,8 +14,8 @@ automaton at once (the automaton-distance shaping of Camacho et al., 2019).  The
 returns reported by the agent stay the environment's.
 
 Example:
-    >>> import automata
-    >>> from rl.envs import order_formula
+    >>> from ldlf import automata
+    >>> from ldlf.rl.envs import order_formula
     >>> phi = AutomatonPotential([automata.compile(order_formula(["red", "green"]))], [1.0])
     >>> phi.distances[0].tolist(), [round(x, 3) for x in phi.table[0].tolist()]
     ([2, 1, -1, 0], [0.333, 0.667, 0.0, 1.0])
@@ -29,7 +29,7 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-from automata import DFA
+from ldlf.automata import DFA
 
 __all__ = ["AutomatonPotential", "acceptance_distances"]
 
@@ -38,7 +38,7 @@ def acceptance_distances(dfa: DFA) -> np.ndarray:
     """Per state, the least number of letters to an accepting state (-1: unreachable).
 
     Example:
-        >>> import automata
+        >>> from ldlf import automata
         >>> acceptance_distances(automata.compile("F(a & X F b)")).tolist()
         [2, 1, 0]
     """
@@ -71,15 +71,16 @@ class AutomatonPotential:
     def __init__(self, dfas: Sequence[DFA], rewards: Sequence[float], scale: float = 1.0) -> None:
         """Compute the per-goal potential tables."""
         if len(dfas) != len(rewards) or not dfas:
-            raise ValueError(f"expected one reward per DFA, at least one DFA, actually: "
-                             f"{len(dfas)} DFAs and {len(rewards)} rewards")
+            raise ValueError(
+                f"expected one reward per DFA, at least one DFA, actually: "
+                f"{len(dfas)} DFAs and {len(rewards)} rewards"
+            )
         self.distances = [acceptance_distances(d) for d in dfas]
         self.table: list[torch.Tensor] = []
         for dist, r in zip(self.distances, rewards, strict=True):
             far = int(dist.max()) + 1 if (dist >= 0).any() else 1
             d = np.where(dist >= 0, dist, far).astype(np.float64)
-            self.table.append(torch.tensor(scale * float(r) * (1.0 - d / far),
-                                           dtype=torch.float32))
+            self.table.append(torch.tensor(scale * float(r) * (1.0 - d / far), dtype=torch.float32))
 
     def __call__(self, automata: torch.Tensor) -> torch.Tensor:
         """``Φ`` of each row of ``automata`` ``[B, m]``: a ``[B]`` float tensor."""

@@ -11,15 +11,23 @@ from __future__ import annotations
 
 import gymnasium
 
-from rl.envs.dynamics import ContinuousDynamics, DiscreteDynamics
-from rl.envs.maps import MapError, SapientinoMap, load_map, parse_map
-from rl.envs.sapientino import SapientinoCase, SapientinoLabeler, order_formula
-from rl.envs.vector import SapientinoVectorEnv
+from ldlf.rl.envs.dynamics import ContinuousDynamics, DiscreteDynamics
+from ldlf.rl.envs.maps import MapError, SapientinoMap, load_map, parse_map
+from ldlf.rl.envs.sapientino import SapientinoCase, SapientinoLabeler, order_formula
+from ldlf.rl.envs.vector import SapientinoVectorEnv
 
 __all__ = [
-    "SapientinoCase", "SapientinoVectorEnv", "SapientinoLabeler", "order_formula",
-    "SapientinoMap", "MapError", "load_map", "parse_map",
-    "DiscreteDynamics", "ContinuousDynamics", "ENV_ID",
+    "SapientinoCase",
+    "SapientinoVectorEnv",
+    "SapientinoLabeler",
+    "order_formula",
+    "SapientinoMap",
+    "MapError",
+    "load_map",
+    "parse_map",
+    "DiscreteDynamics",
+    "ContinuousDynamics",
+    "ENV_ID",
 ]
 
 #: the registered gymnasium id
@@ -28,7 +36,7 @@ ENV_ID = "ldlf/SapientinoCase-v0"
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
-        entry_point="rl.envs.sapientino:SapientinoCase",
-        vector_entry_point="rl.envs.vector:SapientinoVectorEnv",
+        entry_point="ldlf.rl.envs.sapientino:SapientinoCase",
+        vector_entry_point="ldlf.rl.envs.vector:SapientinoVectorEnv",
         max_episode_steps=400,
     )

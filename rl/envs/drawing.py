@@ -10,8 +10,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rl.envs.maps import EMPTY, WALL, SapientinoMap
-from rl.render import draw_segment, fill_disc, fill_rect
+from ldlf.rl.envs.maps import EMPTY, WALL, SapientinoMap
+from ldlf.rl.render import draw_segment, fill_disc, fill_rect
 
 __all__ = ["render_rgb", "render_ansi", "map_image"]
 
@@ -52,10 +52,17 @@ def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
     return img
 
 
-def render_rgb(grid_map: SapientinoMap, x: float, y: float, hx: float, hy: float,
-               cell_pixels: int = 24, trail: Sequence[tuple[float, float]] = (),
-               marks: Sequence[tuple[float, float]] = (),
-               background: np.ndarray | None = None) -> np.ndarray:
+def render_rgb(
+    grid_map: SapientinoMap,
+    x: float,
+    y: float,
+    hx: float,
+    hy: float,
+    cell_pixels: int = 24,
+    trail: Sequence[tuple[float, float]] = (),
+    marks: Sequence[tuple[float, float]] = (),
+    background: np.ndarray | None = None,
+) -> np.ndarray:
     """Draw the map with the robot at ``(x, y)`` heading along ``(hx, hy)`` (image frame).
 
     Args:

@@ -46,8 +46,10 @@ def _num_headings(turn_deg: float) -> int:
         raise ValueError(f"expected turn_deg > 0, actually: {turn_deg}")
     n = round(360.0 / turn_deg)
     if n < 4 or abs(n * turn_deg - 360.0) > 1e-9 or n % 4:
-        raise ValueError("expected turn_deg such that 360 / turn_deg is a multiple of 4 "
-                         f"(e.g. 90, 45, 30, 15), actually: {turn_deg}")
+        raise ValueError(
+            "expected turn_deg such that 360 / turn_deg is a multiple of 4 "
+            f"(e.g. 90, 45, 30, 15), actually: {turn_deg}"
+        )
     return n
 
 
@@ -87,7 +89,8 @@ class DiscreteDynamics(_Headings):
     num_actions: int = field(default=5, init=False)
     obs_dim: int = field(default=4, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "right", "forward", "noop", "beep"), init=False)
+        default=("left", "right", "forward", "noop", "beep"), init=False
+    )
     #: image-frame y displacement per unit of sin θ (+1: the paper's y-down angle)
     y_sign: float = field(default=1.0, init=False)
     beep_action: int = field(default=4, init=False)
@@ -97,7 +100,6 @@ class DiscreteDynamics(_Headings):
         _num_headings(self.turn_deg)
         if not (self.step > 0):
             raise ValueError(f"expected step > 0, actually: {self.step}")
-
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,8 @@ class ContinuousDynamics(_Headings):
     num_actions: int = field(default=6, init=False)
     obs_dim: int = field(default=7, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "forward", "right", "backward", "beep", "noop"), init=False)
+        default=("left", "forward", "right", "backward", "beep", "noop"), init=False
+    )
     y_sign: float = field(default=-1.0, init=False)
     beep_action: int = field(default=4, init=False)
 
@@ -129,13 +132,16 @@ class ContinuousDynamics(_Headings):
         if not (self.acceleration > 0):
             raise ValueError(f"expected acceleration > 0, actually: {self.acceleration}")
         if not (self.min_velocity <= 0 <= self.max_velocity):
-            raise ValueError("expected min_velocity <= 0 <= max_velocity, actually: "
-                             f"{self.min_velocity}, {self.max_velocity}")
+            raise ValueError(
+                "expected min_velocity <= 0 <= max_velocity, actually: "
+                f"{self.min_velocity}, {self.max_velocity}"
+            )
         if max(self.max_velocity, -self.min_velocity) > 1.0:
-            raise ValueError("expected speeds of at most 1 cell per step (walls could be "
-                             f"jumped over), actually: {self.min_velocity}, "
-                             f"{self.max_velocity}")
-
+            raise ValueError(
+                "expected speeds of at most 1 cell per step (walls could be "
+                f"jumped over), actually: {self.min_velocity}, "
+                f"{self.max_velocity}"
+            )
 
     def speed_levels(self) -> tuple[tuple[float, ...], int]:
         """The reachable speeds, ascending, and the index of speed 0.
@@ -179,5 +185,6 @@ def make_dynamics(dynamics: str | Dynamics) -> Dynamics:
         return DiscreteDynamics()
     if dynamics == "continuous":
         return ContinuousDynamics()
-    raise ValueError(f"expected dynamics 'discrete', 'continuous' or a dynamics object, "
-                     f"actually: {dynamics!r}")
+    raise ValueError(
+        f"expected dynamics 'discrete', 'continuous' or a dynamics object, actually: {dynamics!r}"
+    )

@@ -41,8 +41,14 @@ import numpy as np
 from ldlf.errors import SourceError
 
 __all__ = [
-    "MapError", "SapientinoMap", "parse_map", "load_map",
-    "EMPTY", "WALL", "HEADINGS", "DEFAULT_MAP_TEXT",
+    "MapError",
+    "SapientinoMap",
+    "parse_map",
+    "load_map",
+    "EMPTY",
+    "WALL",
+    "HEADINGS",
+    "DEFAULT_MAP_TEXT",
 ]
 
 #: cell code of an empty cell in :attr:`SapientinoMap.cells`
@@ -50,17 +56,30 @@ EMPTY = -1
 #: cell code of a wall; colours are coded by their legend index 0, 1, ...
 WALL = -2
 #: start characters and the heading they give, as a screen direction (dx, dy), y down
-HEADINGS: dict[str, tuple[int, int]] = {"S": (1, 0), ">": (1, 0), "v": (0, 1),
-                                        "<": (-1, 0), "^": (0, -1)}
+HEADINGS: dict[str, tuple[int, int]] = {
+    "S": (1, 0),
+    ">": (1, 0),
+    "v": (0, 1),
+    "<": (-1, 0),
+    "^": (0, -1),
+}
 _SEPARATOR = "---"
 _KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end"})
 _NAME = re.compile(r"[a-z_][a-z0-9_]*")
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 _PALETTE: dict[str, tuple[int, int, int]] = {
-    "red": (220, 40, 40), "green": (40, 170, 60), "blue": (40, 90, 220),
-    "yellow": (235, 200, 30), "purple": (140, 60, 190), "orange": (245, 140, 20),
-    "cyan": (30, 190, 200), "pink": (240, 120, 180), "brown": (140, 90, 40),
-    "grey": (128, 128, 128), "gray": (128, 128, 128), "black": (30, 30, 30),
+    "red": (220, 40, 40),
+    "green": (40, 170, 60),
+    "blue": (40, 90, 220),
+    "yellow": (235, 200, 30),
+    "purple": (140, 60, 190),
+    "orange": (245, 140, 20),
+    "cyan": (30, 190, 200),
+    "pink": (240, 120, 180),
+    "brown": (140, 90, 40),
+    "grey": (128, 128, 128),
+    "gray": (128, 128, 128),
+    "black": (30, 30, 30),
 }
 
 #: The built-in default map: the two-colour layout of ``examples/maps/two_colors.txt``.
@@ -130,8 +149,9 @@ class SapientinoMap:
         try:
             return self.colors.index(name)
         except ValueError:
-            raise ValueError(f"expected one of the map's colours {list(self.colors)}, "
-                             f"actually: {name!r}") from None
+            raise ValueError(
+                f"expected one of the map's colours {list(self.colors)}, actually: {name!r}"
+            ) from None
 
     def to_text(self) -> str:
         """The map in the file format (legend, separator, grid); parses back to an equal map."""
@@ -147,8 +167,9 @@ class SapientinoMap:
                 if (c, r) == self.start:
                     row.append(start_char)
                 else:
-                    row.append("#" if code == WALL else "." if code == EMPTY
-                               else self.letters[code])
+                    row.append(
+                        "#" if code == WALL else "." if code == EMPTY else self.letters[code]
+                    )
             lines.append("".join(row))
         return "\n".join(lines) + "\n"
 
@@ -167,34 +188,57 @@ def _default_rgb(name: str) -> tuple[int, int, int]:
     return (60 + h % 180, 60 + (h // 180) % 180, 60 + (h // 32400) % 180)
 
 
-def _parse_legend_line(line: str, line_no: int, filename: str | None,
-                       ) -> tuple[str, str, tuple[int, int, int]]:
+def _parse_legend_line(
+    line: str,
+    line_no: int,
+    filename: str | None,
+) -> tuple[str, str, tuple[int, int, int]]:
     """Parse ``<letter> = <name> [#rrggbb]`` (comment already removed)."""
     pos = len(line) - len(line.lstrip())
     letter = line[pos]
     if not ("a" <= letter <= "z") or letter == "v":
-        raise _err("expected a lower-case colour letter other than 'v' (the south-facing "
-                   f"start) in a legend line '<letter> = <name>', found {letter!r}",
-                   line_no, pos + 1, line, filename)
+        raise _err(
+            "expected a lower-case colour letter other than 'v' (the south-facing "
+            f"start) in a legend line '<letter> = <name>', found {letter!r}",
+            line_no,
+            pos + 1,
+            line,
+            filename,
+        )
     pos += 1
     rest = line[pos:]
     eq = len(rest) - len(rest.lstrip())
     if not rest[eq:].startswith("="):
         found = rest[eq] if eq < len(rest) else "end of line"
-        raise _err(f"expected '=' after the colour letter {letter!r}, found {found!r}",
-                   line_no, pos + eq + 1, line, filename)
+        raise _err(
+            f"expected '=' after the colour letter {letter!r}, found {found!r}",
+            line_no,
+            pos + eq + 1,
+            line,
+            filename,
+        )
     pos += eq + 1
     rest = line[pos:]
     pos += len(rest) - len(rest.lstrip())
     m = _NAME.match(line, pos)
     if m is None:
         found = repr(line[pos]) if pos < len(line) else "end of line"
-        raise _err(f"expected a colour name [a-z_][a-z0-9_]* after '=', found {found}",
-                   line_no, pos + 1, line, filename)
+        raise _err(
+            f"expected a colour name [a-z_][a-z0-9_]* after '=', found {found}",
+            line_no,
+            pos + 1,
+            line,
+            filename,
+        )
     name = m.group()
     if name in _KEYWORDS:
-        raise _err(f"expected a colour name that is not a formula keyword, found {name!r}",
-                   line_no, pos + 1, line, filename)
+        raise _err(
+            f"expected a colour name that is not a formula keyword, found {name!r}",
+            line_no,
+            pos + 1,
+            line,
+            filename,
+        )
     pos = m.end()
     tail = line[pos:]
     pos += len(tail) - len(tail.lstrip())
@@ -202,9 +246,14 @@ def _parse_legend_line(line: str, line_no: int, filename: str | None,
     if pos < len(line):
         h = _HEX.fullmatch(line[pos:].rstrip())
         if h is None:
-            raise _err(f"expected an optional display colour '#rrggbb' after the name "
-                       f"{name!r}, found {line[pos:].rstrip()!r}", line_no, pos + 1, line,
-                       filename)
+            raise _err(
+                f"expected an optional display colour '#rrggbb' after the name "
+                f"{name!r}, found {line[pos:].rstrip()!r}",
+                line_no,
+                pos + 1,
+                line,
+                filename,
+            )
         v = h.group()[1:]
         rgb = (int(v[0:2], 16), int(v[2:4], 16), int(v[4:6], 16))
     return letter, name, rgb
@@ -234,8 +283,14 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
     rgbs: list[tuple[int, int, int]] = []
     if not any(raw.strip() == _SEPARATOR for raw in lines):
         n = len(lines)
-        raise _err(f"expected a line '{_SEPARATOR}' separating the legend from the grid, "
-                   "found end of file", n + 1 if n else 1, 1, "", filename)
+        raise _err(
+            f"expected a line '{_SEPARATOR}' separating the legend from the grid, "
+            "found end of file",
+            n + 1 if n else 1,
+            1,
+            "",
+            filename,
+        )
     sep = 0
     for i, raw in enumerate(lines):
         line_no = i + 1
@@ -248,21 +303,32 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
         letter, name, rgb = _parse_legend_line(body, line_no, filename)
         col = body.index(letter) + 1
         if letter in letters:
-            raise _err(f"expected each colour letter once, found {letter!r} again "
-                       f"(first declared as {names[letters.index(letter)]!r})",
-                       line_no, col, raw, filename)
+            raise _err(
+                f"expected each colour letter once, found {letter!r} again "
+                f"(first declared as {names[letters.index(letter)]!r})",
+                line_no,
+                col,
+                raw,
+                filename,
+            )
         if name in names:
-            raise _err(f"expected each colour name once, found {name!r} again",
-                       line_no, body.index(name, col) + 1, raw, filename)
+            raise _err(
+                f"expected each colour name once, found {name!r} again",
+                line_no,
+                body.index(name, col) + 1,
+                raw,
+                filename,
+            )
         letters.append(letter)
         names.append(name)
         rgbs.append(rgb)
-    rows = lines[sep + 1:]
+    rows = lines[sep + 1 :]
     while rows and not rows[-1].strip():
         rows.pop()
     if not rows:
-        raise _err(f"expected grid rows after '{_SEPARATOR}', found end of file",
-                   sep + 2, 1, "", filename)
+        raise _err(
+            f"expected grid rows after '{_SEPARATOR}', found end of file", sep + 2, 1, "", filename
+        )
     width = len(rows[0])
     cells = np.full((len(rows), width), EMPTY, dtype=np.int8)
     start: tuple[int, int] | None = None
@@ -273,47 +339,90 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
         line_no = sep + 2 + r
         for c, ch in enumerate(row):
             if c >= width:
-                raise _err(f"expected every grid row to have width {width} (the width of "
-                           f"the first row), found a row of width {len(row)}",
-                           line_no, width + 1, row, filename)
+                raise _err(
+                    f"expected every grid row to have width {width} (the width of "
+                    f"the first row), found a row of width {len(row)}",
+                    line_no,
+                    width + 1,
+                    row,
+                    filename,
+                )
             if ch in ". ":
                 continue
             if ch == "#":
                 cells[r, c] = WALL
             elif ch in HEADINGS:
                 if start is not None:
-                    raise _err(f"expected exactly one start cell (S > v < ^), found a "
-                               f"second one (the first is at line {start_where[0]}, column "
-                               f"{start_where[1]})", line_no, c + 1, row, filename)
+                    raise _err(
+                        f"expected exactly one start cell (S > v < ^), found a "
+                        f"second one (the first is at line {start_where[0]}, column "
+                        f"{start_where[1]})",
+                        line_no,
+                        c + 1,
+                        row,
+                        filename,
+                    )
                 start, heading, start_where = (c, r), HEADINGS[ch], (line_no, c + 1)
             elif "a" <= ch <= "z":
                 if ch not in letters:
-                    raise _err(f"expected a colour letter declared in the legend "
-                               f"({''.join(letters) or 'none declared'}), found {ch!r}",
-                               line_no, c + 1, row, filename)
+                    raise _err(
+                        f"expected a colour letter declared in the legend "
+                        f"({''.join(letters) or 'none declared'}), found {ch!r}",
+                        line_no,
+                        c + 1,
+                        row,
+                        filename,
+                    )
                 cells[r, c] = letters.index(ch)
                 seen.add(letters.index(ch))
             else:
-                raise _err("expected a cell character: '#' wall, '.' or space empty, a "
-                           f"legend letter, or a start S > v < ^; found {ch!r}",
-                           line_no, c + 1, row, filename)
+                raise _err(
+                    "expected a cell character: '#' wall, '.' or space empty, a "
+                    f"legend letter, or a start S > v < ^; found {ch!r}",
+                    line_no,
+                    c + 1,
+                    row,
+                    filename,
+                )
         if len(row) < width:
             hint = " (use '.' for empty cells: editors strip trailing spaces)"
-            raise _err(f"expected every grid row to have width {width} (the width of the "
-                       f"first row), found a row of width {len(row)}{hint}",
-                       line_no, len(row) + 1, row, filename)
+            raise _err(
+                f"expected every grid row to have width {width} (the width of the "
+                f"first row), found a row of width {len(row)}{hint}",
+                line_no,
+                len(row) + 1,
+                row,
+                filename,
+            )
     if start is None:
-        raise _err("expected a start cell (S, >, v, < or ^) in the grid, found none",
-                   sep + 2, 1, rows[0], filename)
+        raise _err(
+            "expected a start cell (S, >, v, < or ^) in the grid, found none",
+            sep + 2,
+            1,
+            rows[0],
+            filename,
+        )
     missing = [i for i in range(len(names)) if i not in seen]
     if missing:
         i = missing[0]
-        raise _err(f"expected the colour {names[i]!r} (letter {letters[i]!r}) declared in "
-                   "the legend to appear in the grid, found no such cell",
-                   _legend_line(lines, letters[i]), 1, "", filename)
+        raise _err(
+            f"expected the colour {names[i]!r} (letter {letters[i]!r}) declared in "
+            "the legend to appear in the grid, found no such cell",
+            _legend_line(lines, letters[i]),
+            1,
+            "",
+            filename,
+        )
     cells.setflags(write=False)
-    return SapientinoMap(cells=cells, colors=tuple(names), letters=tuple(letters),
-                         rgb=tuple(rgbs), start=start, heading=heading, filename=filename)
+    return SapientinoMap(
+        cells=cells,
+        colors=tuple(names),
+        letters=tuple(letters),
+        rgb=tuple(rgbs),
+        start=start,
+        heading=heading,
+        filename=filename,
+    )
 
 
 def _legend_line(lines: list[str], letter: str) -> int:

@@ -26,9 +26,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rl.envs.drawing import map_image, render_ansi, render_rgb
-from rl.envs.dynamics import ContinuousDynamics, Dynamics, make_dynamics
-from rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
+from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
+from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics, make_dynamics
+from ldlf.rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
 
 __all__ = ["SapientinoCase", "SapientinoLabeler", "order_formula", "resolve_map"]
 
@@ -66,8 +66,9 @@ def order_formula(colors: Sequence[str]) -> str:
         raise ValueError("expected at least one colour, actually: none")
     for c in cols:
         if not isinstance(c, str) or not _ATOM.fullmatch(c) or c in _KEYWORDS:
-            raise ValueError(f"expected colour atoms [a-z_][a-z0-9_]* (not keywords), "
-                             f"actually: {c!r}")
+            raise ValueError(
+                f"expected colour atoms [a-z_][a-z0-9_]* (not keywords), actually: {c!r}"
+            )
     if len(set(cols)) != len(cols):
         raise ValueError(f"expected distinct colours, actually: {cols}")
     none = " & ".join(f"!{c}" for c in cols)
@@ -147,14 +148,21 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 8}
 
-    def __init__(self, map_file: str | Path | SapientinoMap | None = None,
-                 colors: Sequence[str] | None = None, *,
-                 dynamics: str | Dynamics = "discrete", render_mode: str | None = None,
-                 cell_pixels: int = 24) -> None:
+    def __init__(
+        self,
+        map_file: str | Path | SapientinoMap | None = None,
+        colors: Sequence[str] | None = None,
+        *,
+        dynamics: str | Dynamics = "discrete",
+        render_mode: str | None = None,
+        cell_pixels: int = 24,
+    ) -> None:
         """Build the environment (see the class docstring)."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"expected render_mode in {self.metadata['render_modes']} or "
-                             f"None, actually: {render_mode!r}")
+            raise ValueError(
+                f"expected render_mode in {self.metadata['render_modes']} or "
+                f"None, actually: {render_mode!r}"
+            )
         self.map = resolve_map(map_file)
         self.colors: tuple[str, ...] = _goal_colors(self.map, colors)
         self.dynamics: Dynamics = make_dynamics(dynamics)
@@ -165,7 +173,8 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         self._w, self._h = m.width, m.height
         self._blocked = [bool(v == WALL) for v in m.cells.ravel()]
         self._color_name: list[str | None] = [
-            None if v in (EMPTY, WALL) else m.colors[int(v)] for v in m.cells.ravel()]
+            None if v in (EMPTY, WALL) else m.colors[int(v)] for v in m.cells.ravel()
+        ]
         self._n = d.num_headings
         self._cos, self._sin = d.tables()
         self._k0 = d.heading_index(*m.heading)
@@ -181,12 +190,13 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             self._my = tuple(d.step * s for s in self._sin)
             low = [-0.5, -0.5, -1.0, -1.0]
             high = [self._w - 0.5, self._h - 0.5, 1.0, 1.0]
-        self.observation_space = spaces.Box(np.array(low, dtype=np.float32),
-                                            np.array(high, dtype=np.float32),
-                                            dtype=np.float32)
+        self.observation_space = spaces.Box(
+            np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
+        )
         self.action_space = spaces.Discrete(d.num_actions)
-        self._empty_cells = [(c, r) for r in range(self._h) for c in range(self._w)
-                             if m.cells[r, c] == EMPTY]
+        self._empty_cells = [
+            (c, r) for r in range(self._h) for c in range(self._w) if m.cells[r, c] == EMPTY
+        ]
         self._background: np.ndarray | None = None
         self._set_state(*m.start, self._k0)
 
@@ -225,12 +235,14 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         if self._continuous:
             v = self._levels[self._vi]
             c, s = self._cos[k], self._sin[k]
-            return np.array((self._x, self._y, c, s, v * c, v * s, 1.0 if self._beep else 0.0),
-                            dtype=np.float32)
+            return np.array(
+                (self._x, self._y, c, s, v * c, v * s, 1.0 if self._beep else 0.0), dtype=np.float32
+            )
         return np.array((self._x, self._y, self._cos[k], self._sin[k]), dtype=np.float32)
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Put the robot on its start cell (or a random one, see the class docstring)."""
         super().reset(seed=seed)
         if options and options.get("random_start"):
@@ -249,8 +261,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             return True
         return False
 
-    def step(self, action: np.int64 | int) -> tuple[np.ndarray, float, bool, bool,
-                                                      dict[str, Any]]:
+    def step(self, action: np.int64 | int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply ``action``; reward 0, never terminated or truncated (see module docs)."""
         a = int(action)
         beep = False
@@ -293,5 +304,6 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             return render_ansi(self.map, self._x, self._y, hx, hy)
         if self._background is None:
             self._background = map_image(self.map, self.cell_pixels)
-        return render_rgb(self.map, self._x, self._y, hx, hy, self.cell_pixels,
-                          background=self._background)
+        return render_rgb(
+            self.map, self._x, self._y, hx, hy, self.cell_pixels, background=self._background
+        )

@@ -24,10 +24,10 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from rl.envs.drawing import map_image, render_ansi, render_rgb
-from rl.envs.dynamics import ContinuousDynamics, Dynamics
-from rl.envs.maps import WALL, SapientinoMap
-from rl.envs.sapientino import SapientinoCase
+from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
+from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics
+from ldlf.rl.envs.maps import WALL, SapientinoMap
+from ldlf.rl.envs.sapientino import SapientinoCase
 
 __all__ = ["SapientinoVectorEnv"]
 
@@ -46,21 +46,33 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         cell_pixels: cell side in pixels for ``"rgb_array"``.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 8,
-                "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {
+        "render_modes": ["rgb_array", "ansi"],
+        "render_fps": 8,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
 
-    def __init__(self, num_envs: int = 1, map_file: str | Path | SapientinoMap | None = None,
-                 colors: list[str] | tuple[str, ...] | None = None, *,
-                 dynamics: str | Dynamics = "discrete", max_episode_steps: int | None = None,
-                 render_mode: str | None = None, cell_pixels: int = 24) -> None:
+    def __init__(
+        self,
+        num_envs: int = 1,
+        map_file: str | Path | SapientinoMap | None = None,
+        colors: list[str] | tuple[str, ...] | None = None,
+        *,
+        dynamics: str | Dynamics = "discrete",
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        cell_pixels: int = 24,
+    ) -> None:
         """Build the batch (see the class docstring)."""
         if int(num_envs) < 1:
             raise ValueError(f"expected num_envs >= 1, actually: {num_envs}")
         if max_episode_steps is not None and int(max_episode_steps) < 1:
-            raise ValueError(f"expected max_episode_steps >= 1 or None, actually: "
-                             f"{max_episode_steps}")
-        proto = SapientinoCase(map_file, colors, dynamics=dynamics, render_mode=render_mode,
-                               cell_pixels=cell_pixels)
+            raise ValueError(
+                f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps}"
+            )
+        proto = SapientinoCase(
+            map_file, colors, dynamics=dynamics, render_mode=render_mode, cell_pixels=cell_pixels
+        )
         self._proto = proto
         self.map: SapientinoMap = proto.map
         self.colors: tuple[str, ...] = proto.colors
@@ -127,12 +139,14 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         c, s = self._cos[self._k], self._sin[self._k]
         if self._continuous:
             v = self._levels[self._vi]
-            return np.stack((self._x, self._y, c, s, v * c, v * s, self._beep),
-                            axis=1).astype(np.float32)
+            return np.stack((self._x, self._y, c, s, v * c, v * s, self._beep), axis=1).astype(
+                np.float32
+            )
         return np.stack((self._x, self._y, c, s), axis=1).astype(np.float32)
 
-    def reset(self, *, seed: int | list[int] | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset all (or, with ``options["reset_mask"]``, some) sub-environments.
 
         Args:
@@ -156,29 +170,32 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         else:
             mask = np.asarray(mask, dtype=bool)
             if mask.shape != (self.num_envs,):
-                raise ValueError(f"expected reset_mask of shape ({self.num_envs},), "
-                                 f"actually: {mask.shape}")
+                raise ValueError(
+                    f"expected reset_mask of shape ({self.num_envs},), actually: {mask.shape}"
+                )
         self._reset_where(mask)
         return self._obs(), {"beep_color_index": np.full(self.num_envs, -1, dtype=np.int16)}
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                  np.ndarray, dict[str, Any]]:
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-environment; see the module docstring for autoreset."""
         a = np.asarray(actions)
         if a.shape != (self.num_envs,):
-            raise ValueError(f"expected actions of shape ({self.num_envs},), actually: "
-                             f"{a.shape}")
+            raise ValueError(f"expected actions of shape ({self.num_envs},), actually: {a.shape}")
         if a.size and (a.min() < 0 or a.max() >= self.single_action_space.n):
-            raise ValueError(f"expected actions in 0..{self.single_action_space.n - 1}, "
-                             f"actually: min {a.min()}, max {a.max()}")
+            raise ValueError(
+                f"expected actions in 0..{self.single_action_space.n - 1}, "
+                f"actually: min {a.min()}, max {a.max()}"
+            )
         k = self._k
         if self._continuous:
-            k += (a == 0)
-            k -= (a == 2)
+            k += a == 0
+            k -= a == 2
             k %= self._n
             vi = self._vi
-            vi += (a == 1)
-            vi -= (a == 3)
+            vi += a == 1
+            vi -= a == 3
             np.clip(vi, 0, len(self._levels) - 1, out=vi)
             v = self._levels[vi]
             moving = v != 0.0
@@ -199,8 +216,8 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self._continuous:
             self._vi[moving & ~free] = self._v0
         else:
-            k += (a == 0)
-            k -= (a == 1)
+            k += a == 0
+            k -= a == 1
             k %= self._n
         beep = a == 4
         self._beep = beep
@@ -234,6 +251,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             else:
                 if self._background is None:
                     self._background = map_image(self.map, self._proto.cell_pixels)
-                frames.append(render_rgb(self.map, x, y, hx, hy, self._proto.cell_pixels,
-                                         background=self._background))
+                frames.append(
+                    render_rgb(
+                        self.map, x, y, hx, hy, self._proto.cell_pixels, background=self._background
+                    )
+                )
         return tuple(frames)

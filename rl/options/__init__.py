@@ -13,19 +13,19 @@ Modules:
     grid, four_rooms, tabular_env, hallway: the four-rooms gridworld and hallway options.
 """
 
-from rl.options.actor_critic import ActorCritic
-from rl.options.evaluation import (
+from ldlf.rl.options.actor_critic import ActorCritic
+from ldlf.rl.options.evaluation import (
     evaluate_call_and_return,
     evaluate_pair_chain,
     evaluate_with_models,
 )
-from rl.options.execution import Execution, Transition, env_stepper, execute_option
-from rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
-from rl.options.grid import GridLayout, parse_grid_map
-from rl.options.hallway import hallway_options, shortest_path_policy
-from rl.options.interruption import evaluate_interruption
-from rl.options.intra_option import IntraOptionQLearning
-from rl.options.mdp import (
+from ldlf.rl.options.execution import Execution, Transition, env_stepper, execute_option
+from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
+from ldlf.rl.options.grid import GridLayout, parse_grid_map
+from ldlf.rl.options.hallway import hallway_options, shortest_path_policy
+from ldlf.rl.options.interruption import evaluate_interruption
+from ldlf.rl.options.intra_option import IntraOptionQLearning
+from ldlf.rl.options.mdp import (
     TabularMDP,
     evaluate_policy,
     greedy_policy,
@@ -33,15 +33,15 @@ from rl.options.mdp import (
     sweeps_to_tolerance,
     value_iteration,
 )
-from rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
-from rl.options.models import (
+from ldlf.rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
+from ldlf.rl.options.models import (
     OptionModels,
     exact_option_model,
     exact_option_models,
     option_values,
     smdp_value_iteration,
 )
-from rl.options.option import (
+from ldlf.rl.options.option import (
     Option,
     OptionBase,
     SemiMarkovOption,
@@ -50,15 +50,19 @@ from rl.options.option import (
     primitive_option,
     primitive_options,
 )
-from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic
-from rl.options.option_critic_exact import (
+from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic
+from ldlf.rl.options.option_critic_exact import (
     exact_option_critic,
     intra_option_policy_gradient,
     termination_gradient,
 )
-from rl.options.smdp_q import SMDPQLearning
-from rl.options.subgoal import SubgoalOptionLearner, exact_subgoal_values, subgoal_policy_values
-from rl.options.tabular_env import TabularEnv
+from ldlf.rl.options.smdp_q import SMDPQLearning
+from ldlf.rl.options.subgoal import (
+    SubgoalOptionLearner,
+    exact_subgoal_values,
+    subgoal_policy_values,
+)
+from ldlf.rl.options.tabular_env import TabularEnv
 
 __all__ = [
     "ActorCritic",

@@ -13,7 +13,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from rl.options.option_critic import LearningEpisode, softmax
+from ldlf.rl.options.option_critic import LearningEpisode, softmax
 
 __all__ = ["ActorCritic"]
 
@@ -46,8 +46,11 @@ class ActorCritic:
     ) -> None:
         if not 0.0 <= gamma <= 1.0:
             raise ValueError(f"expected gamma in [0, 1], actually: {gamma}")
-        for name, value in (("critic_lr", critic_lr), ("policy_lr", policy_lr),
-                            ("temperature", temperature)):
+        for name, value in (
+            ("critic_lr", critic_lr),
+            ("policy_lr", policy_lr),
+            ("temperature", temperature),
+        ):
             if not value > 0:
                 raise ValueError(f"expected a positive {name}, actually: {value}")
         self.gamma, self.critic_lr, self.policy_lr = float(gamma), critic_lr, policy_lr
@@ -87,7 +90,11 @@ class ActorCritic:
         return float(error)
 
     def run_episode(
-        self, env: gym.Env, *, seed: int | None = None, max_steps: int = 100_000,
+        self,
+        env: gym.Env,
+        *,
+        seed: int | None = None,
+        max_steps: int = 100_000,
         learn: bool = True,
     ) -> LearningEpisode:
         """Plays one episode, learning online (``durations`` holds the episode length)."""

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rl.options.mdp import TabularMDP
-from rl.options.models import OptionModels, exact_option_models
-from rl.options.option import Option
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.models import OptionModels, exact_option_models
+from ldlf.rl.options.option import Option
 
 __all__ = [
     "PairValues",

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
-from rl.options.option import Activation, OptionBase
+from ldlf.rl.options.option import Activation, OptionBase
 
 __all__ = ["Stepper", "Transition", "Execution", "env_stepper", "execute_option"]
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from rl.options.grid import MOVES, Cell, GridLayout, parse_grid_map
-from rl.options.mdp import TabularMDP
-from rl.options.tabular_env import TabularEnv
+from ldlf.rl.options.grid import MOVES, Cell, GridLayout, parse_grid_map
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.tabular_env import TabularEnv
 
 __all__ = ["FOUR_ROOMS_MAP", "FourRoomsEnv", "grid_transition_model", "register_four_rooms"]
 
@@ -50,9 +50,7 @@ def grid_transition_model(layout: GridLayout, success_probability: float) -> np.
         The ``(S, 4, S)`` array.
     """
     if not 0.0 <= success_probability <= 1.0:
-        raise ValueError(
-            f"expected success_probability in [0, 1], actually: {success_probability}"
-        )
+        raise ValueError(f"expected success_probability in [0, 1], actually: {success_probability}")
     n_actions = len(MOVES)
     slip = (1.0 - success_probability) / (n_actions - 1)
     table = layout.neighbour_table()
@@ -142,16 +140,17 @@ class FourRoomsEnv(TabularEnv):
         if gamma is None or gamma == self.mdp.gamma:
             return self.mdp
         return TabularMDP(
-            self.mdp.transitions, self.mdp.rewards, gamma, self.mdp.terminal,
+            self.mdp.transitions,
+            self.mdp.rewards,
+            gamma,
+            self.mdp.terminal,
             self.mdp.transition_rewards,
         )
 
     def cell_of(self, state: int) -> Cell:
         """Grid cell of a state index."""
         if not 0 <= int(state) < self.layout.n_states:
-            raise ValueError(
-                f"expected a state in [0, {self.layout.n_states}), actually: {state}"
-            )
+            raise ValueError(f"expected a state in [0, {self.layout.n_states}), actually: {state}")
         return self.layout.cells[int(state)]
 
 

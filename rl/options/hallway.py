@@ -13,8 +13,8 @@ from collections import deque
 
 import numpy as np
 
-from rl.options.grid import GridLayout
-from rl.options.option import Option
+from ldlf.rl.options.grid import GridLayout
+from ldlf.rl.options.option import Option
 
 __all__ = ["shortest_path_policy", "hallway_options"]
 
@@ -94,9 +94,7 @@ def hallway_options(layout: GridLayout, *, include_entry_hallways: bool = True) 
             beta[list(room)] = 0.0
             policy = shortest_path_policy(layout, target, start)
             cell = layout.cells[target]
-            options.append(
-                Option(initiation, policy, beta, name=f"room{i}->({cell[0]},{cell[1]})")
-            )
+            options.append(Option(initiation, policy, beta, name=f"room{i}->({cell[0]},{cell[1]})"))
     if not options:
         raise ValueError("expected a map with rooms joined by hallways, actually: no hallways")
     return options

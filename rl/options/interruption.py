@@ -13,10 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rl.options.evaluation import check_option_policy, evaluate_pair_chain, evaluate_with_models
-from rl.options.mdp import TabularMDP
-from rl.options.models import exact_option_models, markov_option_arrays, option_values
-from rl.options.option import Option
+from ldlf.rl.options.evaluation import (
+    check_option_policy,
+    evaluate_pair_chain,
+    evaluate_with_models,
+)
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.models import exact_option_models, markov_option_arrays, option_values
+from ldlf.rl.options.option import Option
 
 __all__ = ["InterruptionResult", "interruption_mask", "evaluate_interruption"]
 

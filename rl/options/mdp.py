@@ -261,8 +261,9 @@ def greedy_policy(q: np.ndarray, available: np.ndarray | None = None) -> np.ndar
     return out
 
 
-def sweeps_to_tolerance(history: np.ndarray, target: np.ndarray, tolerance: float,
-                        states: np.ndarray | None = None) -> int | None:
+def sweeps_to_tolerance(
+    history: np.ndarray, target: np.ndarray, tolerance: float, states: np.ndarray | None = None
+) -> int | None:
     """First sweep at which the values are within ``tolerance`` of ``target``.
 
     Args:

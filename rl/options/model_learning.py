@@ -18,12 +18,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rl.options.execution import Execution
-from rl.options.intra_option import consistent_options
-from rl.options.mdp import TabularMDP
-from rl.options.models import OptionModels, markov_option_arrays
-from rl.options.option import Option, OptionBase
-from rl.options.schedules import VisitStepSize
+from ldlf.rl.options.execution import Execution
+from ldlf.rl.options.intra_option import consistent_options
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.models import OptionModels, markov_option_arrays
+from ldlf.rl.options.option import Option, OptionBase
+from ldlf.rl.options.schedules import VisitStepSize
 
 __all__ = ["SMDPModelLearner", "IntraOptionModelLearner"]
 

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rl.options.mdp import SweepResult, TabularMDP, iterate_backups
-from rl.options.option import Option
+from ldlf.rl.options.mdp import SweepResult, TabularMDP, iterate_backups
+from ldlf.rl.options.option import Option
 
 __all__ = [
     "OptionModels",

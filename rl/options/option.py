@@ -199,9 +199,7 @@ def primitive_option(action: int, n_actions: int, *, name: str | None = None) ->
     probs = np.zeros(n_actions)
     probs[action] = 1.0
     probs.setflags(write=False)
-    return Option(
-        lambda s: True, lambda s: probs, lambda s: 1.0, name=name or f"a{action}"
-    )
+    return Option(lambda s: True, lambda s: probs, lambda s: 1.0, name=name or f"a{action}")
 
 
 def primitive_options(n_actions: int) -> list[Option]:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from rl.options.smdp_q import epsilon_greedy
+from ldlf.rl.options.smdp_q import epsilon_greedy
 
 __all__ = ["OptionCriticConfig", "LearningEpisode", "TabularOptionCritic", "softmax", "sigmoid"]
 
@@ -173,7 +173,12 @@ class TabularOptionCritic:
         return len(probs) - 1
 
     def update(
-        self, state: int, option: int, action: int, reward: float, next_state: int,
+        self,
+        state: int,
+        option: int,
+        action: int,
+        reward: float,
+        next_state: int,
         terminated: bool,
     ) -> float:
         """Critic, intra-option policy and termination updates for one transition.
@@ -199,14 +204,20 @@ class TabularOptionCritic:
         self.theta[s, o] += cfg.policy_lr * advantage * grad
         if not terminated:
             term_adv = (
-                self.q_omega[s2, o] - float(self.q_omega[s2].max())
-                + cfg.termination_regulariser + cfg.deliberation_cost
+                self.q_omega[s2, o]
+                - float(self.q_omega[s2].max())
+                + cfg.termination_regulariser
+                + cfg.deliberation_cost
             )
             self.nu[s2, o] -= cfg.termination_lr * beta2 * (1.0 - beta2) * term_adv
         return float(error)
 
     def run_episode(
-        self, env: gym.Env, *, seed: int | None = None, max_steps: int = 100_000,
+        self,
+        env: gym.Env,
+        *,
+        seed: int | None = None,
+        max_steps: int = 100_000,
         learn: bool = True,
     ) -> LearningEpisode:
         """Plays one episode, learning online.

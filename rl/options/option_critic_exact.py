@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rl.options.evaluation import evaluate_pair_chain
-from rl.options.mdp import TabularMDP
-from rl.options.option_critic import sigmoid, softmax
+from ldlf.rl.options.evaluation import evaluate_pair_chain
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.option_critic import sigmoid, softmax
 
 __all__ = [
     "ExactOptionCritic",
@@ -103,8 +103,9 @@ def _switch_kernel(beta: np.ndarray, mu: np.ndarray) -> np.ndarray:
 def _occupancy(k: np.ndarray, gamma: float, start: tuple[int, int]) -> np.ndarray:
     """Discounted occupancy ``[S, O]`` of the (state, option) chain ``k[s, o, s', o']``."""
     n, o = k.shape[:2]
-    return np.linalg.solve((np.eye(n * o) - gamma * k.reshape(n * o, n * o)).T,
-                           np.eye(n * o)[start[0] * o + start[1]]).reshape(n, o)
+    return np.linalg.solve(
+        (np.eye(n * o) - gamma * k.reshape(n * o, n * o)).T, np.eye(n * o)[start[0] * o + start[1]]
+    ).reshape(n, o)
 
 
 def intra_option_policy_gradient(

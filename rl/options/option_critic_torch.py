@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from rl.options.option_critic import LearningEpisode
+from ldlf.rl.options.option_critic import LearningEpisode
 
 __all__ = [
     "OptionCriticOutput",
@@ -63,8 +63,11 @@ class OptionCriticNetwork(nn.Module):
         temperature: float = 1.0,
     ) -> None:
         super().__init__()
-        for name, value in (("n_inputs", n_inputs), ("n_actions", n_actions),
-                            ("n_options", n_options)):
+        for name, value in (
+            ("n_inputs", n_inputs),
+            ("n_actions", n_actions),
+            ("n_options", n_options),
+        ):
             if value < 1:
                 raise ValueError(f"expected a positive {name}, actually: {value}")
         if temperature <= 0:
@@ -85,9 +88,7 @@ class OptionCriticNetwork(nn.Module):
         """Evaluates the heads on a batch of features ``[B, n_inputs]``."""
         h = self.trunk(features)
         logits = self.policy_head(h).view(-1, self.n_options, self.n_actions) / self.temperature
-        return OptionCriticOutput(
-            self.q_head(h), torch.sigmoid(self.termination_head(h)), logits
-        )
+        return OptionCriticOutput(self.q_head(h), torch.sigmoid(self.termination_head(h)), logits)
 
 
 @dataclass(frozen=True)
@@ -217,11 +218,19 @@ class TorchOptionCritic:
 
     def _sample(self, logits: torch.Tensor) -> int:
         probs = torch.softmax(logits, dim=-1).detach().numpy().astype(float)
-        return int(min(np.searchsorted(np.cumsum(probs), self.rng.random() * probs.sum(),
-                                       side="right"), probs.size - 1))
+        return int(
+            min(
+                np.searchsorted(np.cumsum(probs), self.rng.random() * probs.sum(), side="right"),
+                probs.size - 1,
+            )
+        )
 
     def run_episode(
-        self, env: gym.Env, *, seed: int | None = None, max_steps: int = 100_000,
+        self,
+        env: gym.Env,
+        *,
+        seed: int | None = None,
+        max_steps: int = 100_000,
         learn: bool = True,
     ) -> LearningEpisode:
         """Plays one episode, updating after every step."""
@@ -240,9 +249,16 @@ class TorchOptionCritic:
             following = OptionCriticOutput(both.q[1:], both.beta[1:], both.logits[1:])
             if learn:
                 losses = option_critic_losses(
-                    current, following, option, action, float(reward), bool(terminated),
-                    gamma=self.gamma, termination_regulariser=self.xi,
-                    deliberation_cost=self.eta, entropy_coef=self.entropy_coef,
+                    current,
+                    following,
+                    option,
+                    action,
+                    float(reward),
+                    bool(terminated),
+                    gamma=self.gamma,
+                    termination_regulariser=self.xi,
+                    deliberation_cost=self.eta,
+                    entropy_coef=self.entropy_coef,
                 )
                 self.optimizer.zero_grad()
                 losses.total.backward()

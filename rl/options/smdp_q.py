@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from rl.options.execution import Execution, env_stepper, execute_option
-from rl.options.option import OptionBase
-from rl.options.schedules import VisitStepSize
+from ldlf.rl.options.execution import Execution, env_stepper, execute_option
+from ldlf.rl.options.option import OptionBase
+from ldlf.rl.options.schedules import VisitStepSize
 
 __all__ = ["EpisodeSummary", "SMDPQLearning", "epsilon_greedy"]
 
@@ -145,8 +145,12 @@ class SMDPQLearning:
         if execution.truncated and not execution.terminated:
             return 0.0
         return self.update(
-            execution.start_state, option, execution.reward, execution.duration,
-            execution.next_state, execution.terminated,
+            execution.start_state,
+            option,
+            execution.reward,
+            execution.duration,
+            execution.next_state,
+            execution.terminated,
         )
 
     def run_episode(
@@ -170,7 +174,11 @@ class SMDPQLearning:
         while steps < max_steps:
             o = self.select(int(state))
             run = execute_option(
-                self.options[o], int(state), step, self.rng, gamma=self.gamma,
+                self.options[o],
+                int(state),
+                step,
+                self.rng,
+                gamma=self.gamma,
                 max_steps=max_steps - steps,
             )
             self.learn_from(o, run)

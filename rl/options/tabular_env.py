@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rl.options.mdp import TabularMDP
+from ldlf.rl.options.mdp import TabularMDP
 
 __all__ = ["TabularEnv"]
 

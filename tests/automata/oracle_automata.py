@@ -23,16 +23,28 @@ import itertools
 import random
 from collections.abc import Iterator, Sequence
 
-from automata import DFA
+from ldlf.automata import DFA
 from ldlf.formula import Formula
 from ldlf.semantics import holds_at
 
 Letter = frozenset[str]
 Word = tuple[Letter, ...]
 
-__all__ = ["Letter", "Word", "letters", "words", "truth_table", "dfa_table", "mismatches",
-           "moore_partition", "bfs_numbering", "residual_classes", "shortest_accepted_brute",
-           "ResidualDFA", "residual_dfa"]
+__all__ = [
+    "Letter",
+    "Word",
+    "letters",
+    "words",
+    "truth_table",
+    "dfa_table",
+    "mismatches",
+    "moore_partition",
+    "bfs_numbering",
+    "residual_classes",
+    "shortest_accepted_brute",
+    "ResidualDFA",
+    "residual_dfa",
+]
 
 
 def letters(atoms: Sequence[str]) -> list[Letter]:
@@ -76,8 +88,9 @@ def dfa_table(dfa: DFA, atoms: Sequence[str], max_len: int) -> dict[Word, bool]:
     return out
 
 
-def mismatches(dfa: DFA, f: Formula, atoms: Sequence[str], max_len: int,
-               limit: int = 5) -> list[tuple[list[set[str]], bool, bool]]:
+def mismatches(
+    dfa: DFA, f: Formula, atoms: Sequence[str], max_len: int, limit: int = 5
+) -> list[tuple[list[set[str]], bool, bool]]:
     """Traces where the automaton and the reference semantics disagree:
     ``(trace, automaton says, semantics says)``, shortest first."""
     want = truth_table(f, atoms, max_len)
@@ -159,8 +172,9 @@ class ResidualDFA:
         access: a shortest trace reaching each state; suffixes: the test suffixes.
     """
 
-    def __init__(self, f: Formula, atoms: Sequence[str], suffixes: Sequence[Word],
-                 max_states: int = 5_000) -> None:
+    def __init__(
+        self, f: Formula, atoms: Sequence[str], suffixes: Sequence[Word], max_states: int = 5_000
+    ) -> None:
         from ldlf.semantics import evaluate
 
         self.atoms = tuple(sorted(atoms))
@@ -212,8 +226,16 @@ class ResidualDFA:
         return self.delta[q][self._index[frozenset(letter) & frozenset(self.atoms)]]
 
 
-def residual_dfa(f: Formula, atoms: Sequence[str], check_len: int, *, samples: int = 0,
-                 sample_len: int = 0, seed: int = 0, max_rounds: int = 30) -> ResidualDFA:
+def residual_dfa(
+    f: Formula,
+    atoms: Sequence[str],
+    check_len: int,
+    *,
+    samples: int = 0,
+    sample_len: int = 0,
+    seed: int = 0,
+    max_rounds: int = 30,
+) -> ResidualDFA:
     """The residual automaton of ``f`` (see :class:`ResidualDFA`), from the semantics alone.
 
     The test suffixes start as the traces of length 0 and 1; whenever the automaton

@@ -5,7 +5,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from automata.bdd import MTBDD
+from ldlf.automata.bdd import MTBDD
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True, database=None)
 

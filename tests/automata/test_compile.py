@@ -22,9 +22,8 @@ from oracle_automata import bfs_numbering, letters, mismatches, moore_partition
 from strategies import formulas
 from strategies_automata import rich_formulas
 
-import automata
-from automata import DFA
-from ldlf import FACTORY, AutomatonError, ParseError, parse, to_ldlf, to_nnf
+from ldlf import FACTORY, AutomatonError, ParseError, automata, parse, to_ldlf, to_nnf
+from ldlf.automata import DFA
 from ldlf.formula import Formula
 
 AB = ("a", "b")
@@ -33,8 +32,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 # deterministic, no deadline (compiling can be slow on a loaded machine), modest sizes so
 # that the whole tests/automata run stays well under a minute and a half
-FAST = settings(max_examples=60, deadline=None, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FAST = settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 FEW = settings(FAST, max_examples=12)
 
 
@@ -143,8 +147,10 @@ def test_rich_translations_same_automaton(f: Formula) -> None:
 
 
 @FAST
-@given(st.lists(rich_formulas(AB, max_leaves=5), min_size=2, max_size=4),
-       st.sampled_from(["and", "or", "nested"]))
+@given(
+    st.lists(rich_formulas(AB, max_leaves=5), min_size=2, max_size=4),
+    st.sampled_from(["and", "or", "nested"]),
+)
 def test_construction_strategies_agree(parts: list[Formula], shape: str) -> None:
     """The compositional route (products of the operands' minimal DFAs) and the monolithic
     one (one subset construction) give the same canonical automaton."""
@@ -176,14 +182,58 @@ def test_compositional_state_limit() -> None:
 
 # hand-picked formulas that exercise each operator, the constants and the empty trace
 HANDPICKED = [
-    "a", "!a", "true", "false", "tt", "ff", "last", "end", "!end", "!last",
-    "X a", "WX a", "X[!] a", "F a", "G a", "a U b", "a R b", "a W b", "a M b",
-    "F(a & X b)", "G(a -> F b)", "G(a -> X b)", "a U (b R !a)", "X X last", "WX WX ff",
-    "F last", "G F a", "F G a", "G(a <-> X b)", "(a U b) U a", "!(a U b)",
-    "<a>tt", "<a>ff", "[a]ff", "[a]tt", "<true>end", "<true*>last", "[true*]<a>tt",
-    "<(a + b)*; a & b>tt", "<(a; b)*>end", "[(a; b)*]F a", "<a?; b>tt", "<(a?; true)*>(b & !end)",
-    "<(a & !b)?; true>end", "[true*](<a>tt -> <true*; b>tt)", "<(a*)*>end", "<(a?)*>tt",
-    "<(tt?)*; b>tt", "[(ff?)*]a", "<(a + b?)*; true>end", "<a; true; b>end", "<true*; a; true>end",
+    "a",
+    "!a",
+    "true",
+    "false",
+    "tt",
+    "ff",
+    "last",
+    "end",
+    "!end",
+    "!last",
+    "X a",
+    "WX a",
+    "X[!] a",
+    "F a",
+    "G a",
+    "a U b",
+    "a R b",
+    "a W b",
+    "a M b",
+    "F(a & X b)",
+    "G(a -> F b)",
+    "G(a -> X b)",
+    "a U (b R !a)",
+    "X X last",
+    "WX WX ff",
+    "F last",
+    "G F a",
+    "F G a",
+    "G(a <-> X b)",
+    "(a U b) U a",
+    "!(a U b)",
+    "<a>tt",
+    "<a>ff",
+    "[a]ff",
+    "[a]tt",
+    "<true>end",
+    "<true*>last",
+    "[true*]<a>tt",
+    "<(a + b)*; a & b>tt",
+    "<(a; b)*>end",
+    "[(a; b)*]F a",
+    "<a?; b>tt",
+    "<(a?; true)*>(b & !end)",
+    "<(a & !b)?; true>end",
+    "[true*](<a>tt -> <true*; b>tt)",
+    "<(a*)*>end",
+    "<(a?)*>tt",
+    "<(tt?)*; b>tt",
+    "[(ff?)*]a",
+    "<(a + b?)*; true>end",
+    "<a; true; b>end",
+    "<true*; a; true>end",
 ]
 
 
@@ -223,8 +273,9 @@ def test_to_nnf_same_automaton(f: Formula) -> None:
 
 
 @FEW
-@given(formulas(kind="mixed", atoms=AB, max_leaves=6), formulas(kind="mixed", atoms=AB,
-                                                               max_leaves=6))
+@given(
+    formulas(kind="mixed", atoms=AB, max_leaves=6), formulas(kind="mixed", atoms=AB, max_leaves=6)
+)
 def test_boolean_connectives_are_products(f: Formula, g: Formula) -> None:
     cf, cg = automata.compile(f), automata.compile(g)
     conj = automata.compile(FACTORY.and_(f, g))
@@ -236,12 +287,41 @@ def test_boolean_connectives_are_products(f: Formula, g: Formula) -> None:
         assert disj == cf.union(cg)
 
 
-TAUTOLOGIES = ["tt", "a | !a", "G a -> G a", "F a | G !a", "end | !end", "last | !last",
-               "X a | WX !a", "(a U b) | !(a U b)", "<true*>end", "[a]tt", "G(a | !a)",
-               "a -> a", "WX tt", "G tt", "!ff", "[true*](a -> a)", "true | end"]
-CONTRADICTIONS = ["ff", "false", "a & !a", "F a & G !a", "X ff", "F ff", "<a>ff",
-                  "end & !end", "last & end", "(a U b) & !(a U b)", "!tt", "X a & X !a & X tt",
-                  "F(last & X tt)", "<ff?>tt"]
+TAUTOLOGIES = [
+    "tt",
+    "a | !a",
+    "G a -> G a",
+    "F a | G !a",
+    "end | !end",
+    "last | !last",
+    "X a | WX !a",
+    "(a U b) | !(a U b)",
+    "<true*>end",
+    "[a]tt",
+    "G(a | !a)",
+    "a -> a",
+    "WX tt",
+    "G tt",
+    "!ff",
+    "[true*](a -> a)",
+    "true | end",
+]
+CONTRADICTIONS = [
+    "ff",
+    "false",
+    "a & !a",
+    "F a & G !a",
+    "X ff",
+    "F ff",
+    "<a>ff",
+    "end & !end",
+    "last & end",
+    "(a U b) & !(a U b)",
+    "!tt",
+    "X a & X !a & X tt",
+    "F(last & X tt)",
+    "<ff?>tt",
+]
 
 
 @pytest.mark.parametrize("text", TAUTOLOGIES)
@@ -348,6 +428,7 @@ STABLE = "G(req -> F grant) & (a U (b R !c)) & <(x + y)*; z>tt"
 def test_numbering_is_independent_of_hash_seed(seed: str) -> None:
     code = f"import automata; print(automata.compile({STABLE!r}).to_json(), end='')"
     env = {"PYTHONHASHSEED": seed, "PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env=env, cwd=ROOT, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, check=True
+    ).stdout
     assert out == automata.compile(STABLE).to_json()

@@ -9,14 +9,18 @@ from hypothesis import strategies as st
 from oracle_automata import letters
 from strategies_automata import rich_formulas
 
-import automata
-from automata import DFA
-from ldlf import AutomatonError
+from ldlf import AutomatonError, automata
+from ldlf.automata import DFA
 from ldlf.formula import Formula
 
 AB = ("a", "b")
-SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 def two_state(accepting: frozenset[int] = frozenset({1})) -> DFA:
@@ -32,21 +36,28 @@ def test_hand_built_automaton() -> None:
     assert dfa == automata.compile("F a")
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"roots": ()}, "at least one state"),
-    ({"atoms": ("b", "a")}, "sorted, distinct atoms"),
-    ({"atoms": ("a", "a")}, "sorted, distinct atoms"),
-    ({"initial": 2}, "initial state in 0..1"),
-    ({"accepting": frozenset({5})}, "accepting states in 0..1"),
-    ({"nodes": ((3, -1, -2),)}, "atom index in row 0"),
-    ({"nodes": ((0, 0, -2),)}, "earlier rows or states"),
-    ({"nodes": ((0, -1, -9),)}, "earlier rows or states"),
-    ({"roots": (1, -2)}, "diagram entry"),
-    ({"roots": (0, -7)}, "diagram entry"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"roots": ()}, "at least one state"),
+        ({"atoms": ("b", "a")}, "sorted, distinct atoms"),
+        ({"atoms": ("a", "a")}, "sorted, distinct atoms"),
+        ({"initial": 2}, "initial state in 0..1"),
+        ({"accepting": frozenset({5})}, "accepting states in 0..1"),
+        ({"nodes": ((3, -1, -2),)}, "atom index in row 0"),
+        ({"nodes": ((0, 0, -2),)}, "earlier rows or states"),
+        ({"nodes": ((0, -1, -9),)}, "earlier rows or states"),
+        ({"roots": (1, -2)}, "diagram entry"),
+        ({"roots": (0, -7)}, "diagram entry"),
+    ],
+)
 def test_construction_is_validated(kwargs: dict[str, object], message: str) -> None:
-    base: dict[str, object] = {"atoms": ("a",), "nodes": ((0, -1, -2),), "roots": (0, -2),
-                               "accepting": frozenset({1})}
+    base: dict[str, object] = {
+        "atoms": ("a",),
+        "nodes": ((0, -1, -2),),
+        "roots": (0, -2),
+        "accepting": frozenset({1}),
+    }
     base.update(kwargs)
     with pytest.raises(AutomatonError, match=message):
         DFA(**base)  # type: ignore[arg-type]
@@ -114,10 +125,12 @@ def test_structure_agrees_with_step(f: Formula) -> None:
         for t in targets:
             x = dfa.example_letter(q, t)
             assert dfa.step(q, x) == t
-    assert dfa.num_transitions == sum(len({dfa.step(q, x) for x in alphabet})
-                                      for q in dfa.states)
-    assert dfa.sinks == frozenset(q for q in dfa.states if q not in dfa.accepting
-                                  and all(dfa.step(q, x) == q for x in alphabet))
+    assert dfa.num_transitions == sum(len({dfa.step(q, x) for x in alphabet}) for q in dfa.states)
+    assert dfa.sinks == frozenset(
+        q
+        for q in dfa.states
+        if q not in dfa.accepting and all(dfa.step(q, x) == q for x in alphabet)
+    )
 
 
 def test_example_letter_without_edge() -> None:

@@ -9,9 +9,8 @@ import shutil
 import pytest
 from oracle_automata import letters
 
-import automata
-from automata.export import render, to_dot, to_json
-from ldlf import AutomatonError, evaluate, parse
+from ldlf import AutomatonError, automata, evaluate, parse
+from ldlf.automata.export import render, to_dot, to_json
 
 EDGE = re.compile(r'^\s*(\d+) -> (\d+) \[label="((?:[^"\\]|\\.)*)"\];$')
 NODE = re.compile(r"^\s*(\d+) \[shape=(circle|doublecircle)\];$")
@@ -42,7 +41,8 @@ def test_dot_shape() -> None:
     assert {q for q, shape in nodes.items() if shape == "doublecircle"} == set(dfa.accepting)
     edges = dot_edges(dot)
     assert sorted((q, t, g) for q, t, g in edges) == sorted(
-        (q, t, g) for q in dfa.states for g, t in dfa.transitions(q))
+        (q, t, g) for q in dfa.states for g, t in dfa.transitions(q)
+    )
     assert (0, 0, "a & !b") in edges
 
 
@@ -100,8 +100,13 @@ def test_json_round_trip_means_the_automaton() -> None:
 
 def test_json_of_one_state() -> None:
     data = json.loads(automata.compile("tt").to_json())
-    assert data == {"atoms": [], "initial": 0, "accepting": [0], "num_states": 1,
-                    "transitions": [{"source": 0, "guard": "true", "target": 0}]}
+    assert data == {
+        "atoms": [],
+        "initial": 0,
+        "accepting": [0],
+        "num_states": 1,
+        "transitions": [{"source": 0, "guard": "true", "target": 0}],
+    }
 
 
 # --- render ---------------------------------------------------------------------------------

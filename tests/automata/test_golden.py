@@ -16,10 +16,9 @@ from pathlib import Path
 import pytest
 from oracle_automata import ResidualDFA, letters, mismatches, residual_dfa
 
-import automata
-from automata import DFA
-from ldlf import load_spec, parse
+from ldlf import automata, load_spec, parse
 from ldlf.atoms import atoms as atoms_of
+from ldlf.automata import DFA
 from ldlf.formula import Formula
 
 GOLDEN = Path(__file__).resolve().parents[2] / "examples" / "golden"
@@ -36,14 +35,27 @@ def read_golden(path: Path) -> list[tuple[int, str, int]]:
     return out
 
 
-ENTRIES = [(f"{p.stem}:{lineno}", text, n)
-           for p in sorted(GOLDEN.glob("*.txt")) for lineno, text, n in read_golden(p)]
+ENTRIES = [
+    (f"{p.stem}:{lineno}", text, n)
+    for p in sorted(GOLDEN.glob("*.txt"))
+    for lineno, text, n in read_golden(p)
+]
 
 
 def test_golden_lists_exist() -> None:
     families = {e[0].split(":")[0] for e in ENTRIES}
-    assert {"e_pattern", "f_chain", "ldlf_seq", "u_right", "u_left", "nth_last", "x_chain",
-            "s_pattern", "gf_and", "misc"} <= families
+    assert {
+        "e_pattern",
+        "f_chain",
+        "ldlf_seq",
+        "u_right",
+        "u_left",
+        "nth_last",
+        "x_chain",
+        "s_pattern",
+        "gf_and",
+        "misc",
+    } <= families
     assert len(ENTRIES) >= 150
 
 
@@ -86,26 +98,45 @@ def _brute_cases() -> list[tuple[str, str, int, int]]:
 BRUTE = _brute_cases()
 
 
-@pytest.mark.parametrize(("where", "text", "expected", "check_len"), BRUTE,
-                         ids=[c[0] for c in BRUTE])
-def test_expected_size_from_the_semantics(where: str, text: str, expected: int,
-                                          check_len: int) -> None:
+@pytest.mark.parametrize(
+    ("where", "text", "expected", "check_len"), BRUTE, ids=[c[0] for c in BRUTE]
+)
+def test_expected_size_from_the_semantics(
+    where: str, text: str, expected: int, check_len: int
+) -> None:
     f = parse(text)
     residual = residual_dfa(f, sorted(atoms_of(f)), check_len, samples=200, sample_len=10)
-    assert residual.num_states == expected, f"{where}: the semantics has " \
+    assert residual.num_states == expected, (
+        f"{where}: the semantics has "
         f"{residual.num_states} residuals, the golden list says {expected}"
+    )
     assert same_language(automata.compile(f), residual), where
 
 
 def test_brute_force_covers_every_family() -> None:
     assert {c[0].split(":")[0] for c in BRUTE} >= {
-        "e_pattern", "s_pattern", "gf_and", "c1_pattern", "c2_pattern", "f_chain",
-        "ldlf_seq", "x_chain", "nth_last", "ldlf_nth_last", "u_right", "u_left", "misc"}
+        "e_pattern",
+        "s_pattern",
+        "gf_and",
+        "c1_pattern",
+        "c2_pattern",
+        "f_chain",
+        "ldlf_seq",
+        "x_chain",
+        "nth_last",
+        "ldlf_nth_last",
+        "u_right",
+        "u_left",
+        "misc",
+    }
 
 
 # --- the example spec files ------------------------------------------------------------------
-SPECS = [(f"{p.name}:{s.name}", s.formula) for p in sorted((GOLDEN.parent).glob("*.ltlf"))
-         for s in load_spec(p)]
+SPECS = [
+    (f"{p.name}:{s.name}", s.formula)
+    for p in sorted((GOLDEN.parent).glob("*.ltlf"))
+    for s in load_spec(p)
+]
 
 
 @pytest.mark.parametrize(("where", "f"), SPECS, ids=[s[0] for s in SPECS])

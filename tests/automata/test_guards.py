@@ -12,14 +12,18 @@ from hypothesis import HealthCheck, given, settings
 from oracle_automata import letters
 from strategies_automata import rich_formulas
 
-import automata
-from automata import DFA
-from automata.guards import cube_letter, guard_text, merge_cubes
-from ldlf import evaluate, parse
+from ldlf import automata, evaluate, parse
+from ldlf.automata import DFA
+from ldlf.automata.guards import cube_letter, guard_text, merge_cubes
 from ldlf.formula import Formula
 
-SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 def guard_holds(guard: str, letter: frozenset[str]) -> bool:
@@ -58,13 +62,16 @@ def check_prime(dfa: DFA) -> None:
     for q in dfa.states:
         for g, t in dfa.transitions(q):
             for cube in cubes_of(g):
+
                 def sat(c: dict[str, bool], x: frozenset[str]) -> bool:
                     return all((a in x) == v for a, v in c.items())
+
                 assert all(dfa.step(q, x) == t for x in alphabet if sat(cube, x)), g
                 for lit in cube:
                     smaller = {a: v for a, v in cube.items() if a != lit}
                     assert any(dfa.step(q, x) != t for x in alphabet if sat(smaller, x)), (
-                        f"state {q}: literal {lit} of {g!r} is redundant")
+                        f"state {q}: literal {lit} of {g!r} is redundant"
+                    )
 
 
 @SETTINGS
@@ -75,11 +82,21 @@ def test_guards_mean_their_letters(f: Formula) -> None:
     check_prime(dfa)
 
 
-@pytest.mark.parametrize("text", [
-    "F a", "a U b", "G(a -> X b)", "F(a & b & c) | G(!a | !b)", "(a <-> b) U c",
-    "<(a & !b + b & !a)*; c>tt", "X(a | b | c | d)", "G((a & b) | (c & d))",
-    '"red cell" U "done!"', "F(p0 & F(p1 & F(p2 & F p3)))",
-])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "F a",
+        "a U b",
+        "G(a -> X b)",
+        "F(a & b & c) | G(!a | !b)",
+        "(a <-> b) U c",
+        "<(a & !b + b & !a)*; c>tt",
+        "X(a | b | c | d)",
+        "G((a & b) | (c & d))",
+        '"red cell" U "done!"',
+        "F(p0 & F(p1 & F(p2 & F p3)))",
+    ],
+)
 def test_guards_of_examples(text: str) -> None:
     dfa = automata.compile(text)
     check_guards(dfa)
@@ -99,10 +116,16 @@ def test_quoted_atoms_in_guards() -> None:
     check_guards(dfa)
 
 
-@pytest.mark.parametrize("text", [
-    '"true" U "X"', '"a\\nb" & X "c\\"d"', '"G" -> F "last"', '"back\\\\slash" U "tab\\there"',
-    '"é ü" U "日本"',
-])
+@pytest.mark.parametrize(
+    "text",
+    [
+        '"true" U "X"',
+        '"a\\nb" & X "c\\"d"',
+        '"G" -> F "last"',
+        '"back\\\\slash" U "tab\\there"',
+        '"é ü" U "日本"',
+    ],
+)
 def test_guards_with_awkward_atom_names(text: str) -> None:
     dfa = automata.compile(text)
     assert any(not a.isidentifier() or a in ("true", "G", "X", "last") for a in dfa.atoms)
@@ -122,8 +145,9 @@ def test_merge_cubes() -> None:
     a, na, b, nb = (0, True), (0, False), (1, True), (1, False)
     assert merge_cubes([frozenset({a, b}), frozenset({a, nb})]) == [frozenset({a})]
     assert merge_cubes([frozenset({a}), frozenset({a, b})]) == [frozenset({a})]
-    assert merge_cubes([frozenset({a, b}), frozenset({na, b}), frozenset({a, nb}),
-                        frozenset({na, nb})]) == [frozenset()]
+    assert merge_cubes(
+        [frozenset({a, b}), frozenset({na, b}), frozenset({a, nb}), frozenset({na, nb})]
+    ) == [frozenset()]
     assert merge_cubes([]) == []
 
 

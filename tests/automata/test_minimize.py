@@ -16,9 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from oracle_automata import bfs_numbering, letters
 
-from automata import DFA
-from automata.bdd import MTBDD
-from automata.minimize import canonical_dfa, minimize
+from ldlf.automata import DFA
+from ldlf.automata.bdd import MTBDD
+from ldlf.automata.minimize import canonical_dfa, minimize
 
 ATOMS = ("a", "b")
 ALPHABET = letters(ATOMS)  # masks: {} = 0, {b} = 2, {a} = 1, {a, b} = 3
@@ -41,8 +41,9 @@ class Explicit:
 @st.composite
 def explicit_dfas(draw: st.DrawFn, max_states: int = 7) -> Explicit:
     n = draw(st.integers(1, max_states))
-    delta = tuple(tuple(draw(st.lists(st.integers(0, n - 1), min_size=4, max_size=4)))
-                  for _ in range(n))
+    delta = tuple(
+        tuple(draw(st.lists(st.integers(0, n - 1), min_size=4, max_size=4))) for _ in range(n)
+    )
     accepting = tuple(draw(st.lists(st.booleans(), min_size=n, max_size=n)))
     return Explicit(delta, accepting, draw(st.integers(0, n - 1)))
 
@@ -69,8 +70,10 @@ def reachable_moore_classes(e: Explicit) -> int:
     count = len(set(block.values()))
     while True:
         sigs: dict[tuple[int, ...], int] = {}
-        block = {q: sigs.setdefault((block[q], *(block[t] for t in e.delta[q])), len(sigs))
-                 for q in reach}
+        block = {
+            q: sigs.setdefault((block[q], *(block[t] for t in e.delta[q])), len(sigs))
+            for q in reach
+        }
         if len(sigs) == count:
             return count
         count = len(sigs)
@@ -112,14 +115,16 @@ def test_minimize_does_not_depend_on_the_numbering(e: Explicit, rnd: object) -> 
     renamed = Explicit(
         delta=tuple(tuple(inv[t] for t in e.delta[old]) for old in perm),
         accepting=tuple(e.accepting[old] for old in perm),
-        initial=inv[e.initial])
+        initial=inv[e.initial],
+    )
     assert to_symbolic(renamed) == to_symbolic(e)
 
 
 def test_unreachable_states_are_dropped() -> None:
     # state 1 is unreachable and distinguishable; state 2 duplicates state 0
-    e = Explicit(delta=((2, 2, 2, 2), (1, 1, 1, 1), (0, 0, 0, 0)),
-                 accepting=(True, False, True), initial=0)
+    e = Explicit(
+        delta=((2, 2, 2, 2), (1, 1, 1, 1), (0, 0, 0, 0)), accepting=(True, False, True), initial=0
+    )
     d = to_symbolic(e)
     assert d.num_states == 1 and d.accepting == frozenset({0})
 

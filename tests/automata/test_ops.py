@@ -18,15 +18,19 @@ from oracle_automata import (
 )
 from strategies_automata import rich_formulas
 
-import automata
-from automata.ops import product, product_all, shortest_accepted
-from ldlf import FACTORY, evaluate, parse
+from ldlf import FACTORY, automata, evaluate, parse
+from ldlf.automata.ops import product, product_all, shortest_accepted
 from ldlf.formula import Formula
 
 AB = ("a", "b")
 ABC = ("a", "b", "c")
-SETTINGS = settings(max_examples=30, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=30,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 # --- products against the semantics ------------------------------------------------------------
@@ -73,8 +77,18 @@ def test_product_identities() -> None:
 
 
 # --- emptiness and witnesses -------------------------------------------------------------------
-UNSAT = ["ff", "a & !a", "F a & G !a", "X last & X X tt", "G(a) & F(!a)", "(a U b) & G !b",
-         "<(a; b)*; a>end & G !a", "[true*]ff & X tt", "F(a & X ff)", "last & X tt"]
+UNSAT = [
+    "ff",
+    "a & !a",
+    "F a & G !a",
+    "X last & X X tt",
+    "G(a) & F(!a)",
+    "(a U b) & G !b",
+    "<(a; b)*; a>end & G !a",
+    "[true*]ff & X tt",
+    "F(a & X ff)",
+    "last & X tt",
+]
 
 
 @pytest.mark.parametrize("text", UNSAT)
@@ -94,7 +108,8 @@ def test_witness_is_accepted_and_shortest(f: Formula) -> None:
     if w is None:
         assert brute is None
         assert dfa.accepting == frozenset() or all(
-            q not in dfa.accepting for q in range(dfa.num_states))
+            q not in dfa.accepting for q in range(dfa.num_states)
+        )
         return
     assert dfa.accepts(w)
     assert evaluate(f, w)  # the semantics agrees that it is a model
@@ -124,14 +139,29 @@ def test_witness_needs_a_long_trace() -> None:
 
 # --- equivalence and counterexamples -----------------------------------------------------------
 EQUIVALENT = [
-    ("F F a", "F a"), ("G a", "!F !a"), ("a U b", "<((a)?; true)*>(b & !end)"),
-    ("X a", "<true>(a & !end)"), ("WX a", "!X !a"), ("a R b", "!(!a U !b)"),
-    ("a W b", "(a U b) | G a"), ("a M b", "b U (a & b)"), ("G G a", "G a"),
-    ("F(a | b)", "F a | F b"), ("G(a & b)", "G a & G b"), ("last", "!X tt & !end"),
-    ("end", "!<true>tt"), ("<(a + b)*>end", "G(a | b)"), ("<true*; a>tt", "F a"),
-    ("[true*](a | end)", "G a"), ("<a; b>tt", "a & X b"), ("X[!] a", "X a"),
-    ("F last", "!end"), ("<(a?; true)*>end", "G a"), ("a -> b", "!a | b"),
-    ("a <-> b", "(a & b) | (!a & !b)"), ("G F a", "end | F(last & a)"),
+    ("F F a", "F a"),
+    ("G a", "!F !a"),
+    ("a U b", "<((a)?; true)*>(b & !end)"),
+    ("X a", "<true>(a & !end)"),
+    ("WX a", "!X !a"),
+    ("a R b", "!(!a U !b)"),
+    ("a W b", "(a U b) | G a"),
+    ("a M b", "b U (a & b)"),
+    ("G G a", "G a"),
+    ("F(a | b)", "F a | F b"),
+    ("G(a & b)", "G a & G b"),
+    ("last", "!X tt & !end"),
+    ("end", "!<true>tt"),
+    ("<(a + b)*>end", "G(a | b)"),
+    ("<true*; a>tt", "F a"),
+    ("[true*](a | end)", "G a"),
+    ("<a; b>tt", "a & X b"),
+    ("X[!] a", "X a"),
+    ("F last", "!end"),
+    ("<(a?; true)*>end", "G a"),
+    ("a -> b", "!a | b"),
+    ("a <-> b", "(a & b) | (!a & !b)"),
+    ("G F a", "end | F(last & a)"),
 ]
 
 
@@ -145,9 +175,17 @@ def test_equivalent_formulas(left: str, right: str) -> None:
 
 
 NOT_EQUIVALENT = [
-    ("F a", "G a"), ("X a", "WX a"), ("a U b", "a W b"), ("a", "!(!a)|end"), ("last", "end"),
-    ("G F a", "F G a"), ("F(a & X b)", "F(a & WX b)"), ("a", "b"), ("tt", "true"),
-    ("<a*>end", "<a*>tt"), ("F a", "F a & F b"),
+    ("F a", "G a"),
+    ("X a", "WX a"),
+    ("a U b", "a W b"),
+    ("a", "!(!a)|end"),
+    ("last", "end"),
+    ("G F a", "F G a"),
+    ("F(a & X b)", "F(a & WX b)"),
+    ("a", "b"),
+    ("tt", "true"),
+    ("<a*>end", "<a*>tt"),
+    ("F a", "F a & F b"),
 ]
 
 

@@ -50,7 +50,10 @@ def test_check_reports_every_error(bad: Path, capsys: pytest.CaptureFixture[str]
     captured = capsys.readouterr()
     assert captured.out == ""
     assert [(f, ln, col) for f, ln, col, _ in _located_lines(captured.err)] == [
-        (str(bad), 2, 7), (str(bad), 3, 10), (str(bad), 4, 1)]
+        (str(bad), 2, 7),
+        (str(bad), 3, 10),
+        (str(bad), 4, 1),
+    ]
     # below each error: the offending line and a caret under the column
     lines = captured.err.splitlines()
     i = lines.index(f"{bad}:3:10: expected a reward (a number such as 1.0 or -0.5), found 'nan'")
@@ -58,8 +61,9 @@ def test_check_reports_every_error(bad: Path, capsys: pytest.CaptureFixture[str]
     assert lines[i + 2] == "    " + " " * 9 + "^"
 
 
-def test_check_several_files(good: Path, bad: Path, tmp_path: Path,
-                             capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_several_files(
+    good: Path, bad: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     missing = tmp_path / "missing.ltlf"
     assert main(["check", str(good), str(bad), str(missing)]) == 1
     captured = capsys.readouterr()
@@ -77,8 +81,9 @@ def test_check_quiet(good: Path, bad: Path, capsys: pytest.CaptureFixture[str]) 
     assert all(LOCATED.match(line) for line in captured.err.splitlines())
 
 
-def test_check_one_formula_and_empty_file(tmp_path: Path,
-                                          capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_one_formula_and_empty_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     one, empty = tmp_path / "one.ltlf", tmp_path / "empty.ltlf"
     one.write_text("F a\n")
     empty.write_text("# nothing yet\n")
@@ -86,8 +91,9 @@ def test_check_one_formula_and_empty_file(tmp_path: Path,
     assert capsys.readouterr().out == f"{one}: 1 formula OK\n{empty}: 0 formulas OK\n"
 
 
-def test_check_unreadable_and_binary_files(tmp_path: Path,
-                                           capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_unreadable_and_binary_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     binary = tmp_path / "binary.ltlf"
     binary.write_bytes(b"\xff\xfe\x00garbage")
     assert main(["check", str(binary), str(tmp_path)]) == 1
@@ -117,32 +123,46 @@ def test_examples_check(examples_dir: Path, capsys: pytest.CaptureFixture[str]) 
 
 
 def test_python_dash_m(good: Path, bad: Path, repo_root: Path) -> None:
-    env = {**os.environ,
-           "PYTHONPATH": str(repo_root) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(repo_root) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+    }
 
     def run(*args: str) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([sys.executable, "-m", "ldlf", *args], capture_output=True,
-                              text=True, cwd=repo_root, env=env, timeout=60)
+        return subprocess.run(
+            [sys.executable, "-m", "ldlf", *args],
+            capture_output=True,
+            text=True,
+            cwd=repo_root,
+            env=env,
+            timeout=60,
+        )
 
     ok = run("check", str(good))
     assert (ok.returncode, ok.stdout) == (0, f"{good}: 2 formulas OK\n")
     failed = run("check", str(bad))
     assert failed.returncode == 1
-    assert _located_lines(failed.stderr)[0] == (str(bad), 2, 7,
-                                                "expected a formula, found end of input")
+    assert _located_lines(failed.stderr)[0] == (
+        str(bad),
+        2,
+        7,
+        "expected a formula, found end of input",
+    )
     assert "Traceback" not in failed.stderr
     usage = run("check")
     assert usage.returncode == 2 and "usage:" in usage.stderr
 
 
-def test_check_standard_input(monkeypatch: pytest.MonkeyPatch,
-                              capsys: pytest.CaptureFixture[str]) -> None:
+def test_check_standard_input(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     import io
 
     monkeypatch.setattr(sys, "stdin", io.StringIO("a: F x\nb: G (\n"))
     assert main(["check", "-"]) == 1
     assert _located_lines(capsys.readouterr().err) == [
-        ("<stdin>", 2, 7, "expected a formula, found end of input")]
+        ("<stdin>", 2, 7, "expected a formula, found end of input")
+    ]
     monkeypatch.setattr(sys, "stdin", io.StringIO("F x\n"))
     assert main(["check", "-"]) == 0
     assert capsys.readouterr().out == "<stdin>: 1 formula OK\n"

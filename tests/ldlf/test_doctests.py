@@ -7,8 +7,17 @@ import importlib
 
 import pytest
 
-MODULES = ["ldlf", "ldlf.semantics", "ldlf.spec", "ldlf.cli", "ldlf.reader", "ldlf.printer",
-           "ldlf.nnf", "ldlf.translate", "ldlf.atoms"]
+MODULES = [
+    "ldlf",
+    "ldlf.semantics",
+    "ldlf.spec",
+    "ldlf.cli",
+    "ldlf.reader",
+    "ldlf.printer",
+    "ldlf.nnf",
+    "ldlf.translate",
+    "ldlf.atoms",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

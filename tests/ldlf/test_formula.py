@@ -32,8 +32,10 @@ def test_families() -> None:
     assert not isinstance(M.patom("a"), F.Formula)
 
 
-@pytest.mark.parametrize("node", [M.atom("a"), M.and_(a, b), M.until(a, b), M.tt(),
-                                  M.patom("a"), M.rstar(M.rprop(M.ptrue()))])
+@pytest.mark.parametrize(
+    "node",
+    [M.atom("a"), M.and_(a, b), M.until(a, b), M.tt(), M.patom("a"), M.rstar(M.rprop(M.ptrue()))],
+)
 def test_nodes_are_immutable(node: F.Node) -> None:
     with pytest.raises(AttributeError, match="immutable"):
         node.args = ()  # type: ignore[misc]
@@ -103,15 +105,18 @@ def test_equality_is_identity_and_order_is_total(f: F.Formula, g: F.Formula) -> 
 
 
 def test_pickling_letters_and_regexes() -> None:
-    for node in [M.patom("a"), M.pnot(M.patom("b")), M.rstar(M.rprop(M.ptrue())),
-                 M.rseq(M.rtest(a), M.rprop(M.patom("b")))]:
+    for node in [
+        M.patom("a"),
+        M.pnot(M.patom("b")),
+        M.rstar(M.rprop(M.ptrue())),
+        M.rseq(M.rtest(a), M.rprop(M.patom("b"))),
+    ]:
         assert pickle.loads(pickle.dumps(node)) is node
 
 
 def test_atoms() -> None:
     from ldlf import atoms
 
-    assert atoms(parse("G(req -> F grant) & <a; (b & X c)?>tt")) == {"req", "grant", "a", "b",
-                                                                     "c"}
+    assert atoms(parse("G(req -> F grant) & <a; (b & X c)?>tt")) == {"req", "grant", "a", "b", "c"}
     assert atoms(parse("tt & <true*>end")) == frozenset()
     assert atoms(parse('"red cell" U done')) == {"red cell", "done"}

@@ -64,25 +64,28 @@ def test_nnf_of_negation_is_the_complement(f: F.Formula, t: list[frozenset[str]]
     assert evaluate(to_nnf(FACTORY.not_(f)), t) is not evaluate(f, t)
 
 
-@pytest.mark.parametrize(("text", "expected"), [
-    ("!(a U b)", "!a R !b"),
-    ("!(a R b)", "!a U !b"),
-    ("!X a", "WX !a"),
-    ("!WX a", "X !a"),
-    ("!F a", "G !a"),
-    ("!G a", "F !a"),
-    ("!(a W b)", "!a M !b"),
-    ("!(a M b)", "!a W !b"),
-    ("!<a>b", "[a]!b"),
-    ("![a*]tt", "ff"),
-    ("!(a -> b)", "a & !b"),
-    ("!!a", "a"),
-    ("!tt", "ff"),
-    ("!end", "true"),
-    ("!true", "end"),
-    ("<(!a)?; b>tt", "<(!a)?; b>tt"),
-    ("<(!X a)?>tt", "<(WX !a)?>tt"),
-    ("<!a>tt", "<!a>tt"),  # letters keep their Boolean negation
-])
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("!(a U b)", "!a R !b"),
+        ("!(a R b)", "!a U !b"),
+        ("!X a", "WX !a"),
+        ("!WX a", "X !a"),
+        ("!F a", "G !a"),
+        ("!G a", "F !a"),
+        ("!(a W b)", "!a M !b"),
+        ("!(a M b)", "!a W !b"),
+        ("!<a>b", "[a]!b"),
+        ("![a*]tt", "ff"),
+        ("!(a -> b)", "a & !b"),
+        ("!!a", "a"),
+        ("!tt", "ff"),
+        ("!end", "true"),
+        ("!true", "end"),
+        ("<(!a)?; b>tt", "<(!a)?; b>tt"),
+        ("<(!X a)?>tt", "<(WX !a)?>tt"),
+        ("<!a>tt", "<!a>tt"),  # letters keep their Boolean negation
+    ],
+)
 def test_nnf_examples(text: str, expected: str) -> None:
     assert to_nnf(parse(text)) is parse(expected)

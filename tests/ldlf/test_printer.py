@@ -33,33 +33,45 @@ def test_round_trip_with_names_that_need_quotes(f: F.Formula) -> None:
     assert parse(to_str(f)) is f, to_str(f)
 
 
-@pytest.mark.parametrize(("text", "printed"), [
-    ("F(a & X F b)", "F (a & X F b)"),
-    ("G(req -> F grant)", "G (req -> F grant)"),
-    ("a U (b R !c)", "a U b R !c"),
-    ("(a U b) U c", "(a U b) U c"),
-    ("(a -> b) -> c", "(a -> b) -> c"),
-    ("a <-> (b <-> c)", "a <-> (b <-> c)"),
-    ("!(a & b)", "!(a & b)"),
-    ("(!a) U b", "!a U b"),
-    ("<(a + b)*; c>tt", "<(a + b)* ; c>tt"),
-    ("<(a; b)*>tt", "<(a ; b)*>tt"),
-    ("<(a & !b)?; true>end", "<(a & !b)? ; true>end"),
-    ("X[!] a", "X a"),
-    ('"red cell" U done', '"red cell" U done'),
-    ("<(F a)?>tt", "<(F a)?>tt"),
-    ("<(!a)*>tt", "<(!a)*>tt"),
-    ("[true*](<red>tt -> <true*; green>tt)", "[true*](<red>tt -> <true* ; green>tt)"),
-])
+@pytest.mark.parametrize(
+    ("text", "printed"),
+    [
+        ("F(a & X F b)", "F (a & X F b)"),
+        ("G(req -> F grant)", "G (req -> F grant)"),
+        ("a U (b R !c)", "a U b R !c"),
+        ("(a U b) U c", "(a U b) U c"),
+        ("(a -> b) -> c", "(a -> b) -> c"),
+        ("a <-> (b <-> c)", "a <-> (b <-> c)"),
+        ("!(a & b)", "!(a & b)"),
+        ("(!a) U b", "!a U b"),
+        ("<(a + b)*; c>tt", "<(a + b)* ; c>tt"),
+        ("<(a; b)*>tt", "<(a ; b)*>tt"),
+        ("<(a & !b)?; true>end", "<(a & !b)? ; true>end"),
+        ("X[!] a", "X a"),
+        ('"red cell" U done', '"red cell" U done'),
+        ("<(F a)?>tt", "<(F a)?>tt"),
+        ("<(!a)*>tt", "<(!a)*>tt"),
+        ("[true*](<red>tt -> <true*; green>tt)", "[true*](<red>tt -> <true* ; green>tt)"),
+    ],
+)
 def test_printed_text(text: str, printed: str) -> None:
     assert to_str(parse(text)) == printed
     assert parse(printed) is parse(text)
 
 
-@pytest.mark.parametrize(("name", "text"), [
-    ("a", "a"), ("red_1", "red_1"), ("red cell", '"red cell"'), ("true", '"true"'),
-    ("Red", '"Red"'), ('q"x', '"q\\"x"'), ("b\\s", '"b\\\\s"'), ("9lives", '"9lives"'),
-])
+@pytest.mark.parametrize(
+    ("name", "text"),
+    [
+        ("a", "a"),
+        ("red_1", "red_1"),
+        ("red cell", '"red cell"'),
+        ("true", '"true"'),
+        ("Red", '"Red"'),
+        ('q"x', '"q\\"x"'),
+        ("b\\s", '"b\\\\s"'),
+        ("9lives", '"9lives"'),
+    ],
+)
 def test_atom_text(name: str, text: str) -> None:
     assert atom_text(name) == text
     assert parse(text) is FACTORY.atom(name)

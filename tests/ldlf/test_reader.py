@@ -9,9 +9,16 @@ from ldlf import formula as F
 from ldlf.formula import FACTORY
 from ldlf.reader import parse_entry
 
-DESIGN_EXAMPLES = ["F(a & X F b)", "G(req -> F grant)", "a U (b R !c)", "<(a + b)*; c>tt",
-                   "[true*](<red>tt -> <true*; green>tt)", "<(a & !b)?; true>end", "X[!] a",
-                   '"red cell" U done']
+DESIGN_EXAMPLES = [
+    "F(a & X F b)",
+    "G(req -> F grant)",
+    "a U (b R !c)",
+    "<(a + b)*; c>tt",
+    "[true*](<red>tt -> <true*; green>tt)",
+    "<(a & !b)?; true>end",
+    "X[!] a",
+    '"red cell" U done',
+]
 
 a, b, c = FACTORY.atom("a"), FACTORY.atom("b"), FACTORY.atom("c")
 pa, pb, pc = FACTORY.patom("a"), FACTORY.patom("b"), FACTORY.patom("c")
@@ -27,42 +34,79 @@ def test_design_examples_build_the_expected_nodes() -> None:
     true_step = m.rprop(m.ptrue())
     assert parse("F(a & X F b)") is m.eventually(m.and_(a, m.next(m.eventually(b))))
     assert parse("G(req -> F grant)") is m.always(
-        m.implies(m.atom("req"), m.eventually(m.atom("grant"))))
+        m.implies(m.atom("req"), m.eventually(m.atom("grant")))
+    )
     assert parse("a U (b R !c)") is m.until(a, m.release(b, m.not_(c)))
     assert parse("<(a + b)*; c>tt") is m.diamond(
-        m.rseq(m.rstar(m.runion(m.rprop(pa), m.rprop(pb))), m.rprop(pc)), m.tt())
+        m.rseq(m.rstar(m.runion(m.rprop(pa), m.rprop(pb))), m.rprop(pc)), m.tt()
+    )
     assert parse("[true*](<red>tt -> <true*; green>tt)") is m.box(
         m.rstar(true_step),
-        m.implies(m.diamond(m.rprop(m.patom("red")), m.tt()),
-                  m.diamond(m.rseq(m.rstar(true_step), m.rprop(m.patom("green"))), m.tt())))
+        m.implies(
+            m.diamond(m.rprop(m.patom("red")), m.tt()),
+            m.diamond(m.rseq(m.rstar(true_step), m.rprop(m.patom("green"))), m.tt()),
+        ),
+    )
     assert parse("<(a & !b)?; true>end") is m.diamond(
-        m.rseq(m.rtest(m.and_(a, m.not_(b))), true_step), m.end())
+        m.rseq(m.rtest(m.and_(a, m.not_(b))), true_step), m.end()
+    )
     assert parse("X[!] a") is m.next(a)
     assert parse('"red cell" U done') is m.until(m.atom("red cell"), m.atom("done"))
 
 
 # (text, the same with explicit parentheses)
 PRECEDENCE = [
-    ("!a U b", "(!a) U b"), ("a U b & c", "(a U b) & c"), ("a & b U c", "a & (b U c)"),
-    ("a & b | c", "(a & b) | c"), ("a | b & c", "a | (b & c)"),
-    ("a -> b -> c", "a -> (b -> c)"), ("a <-> b -> c", "a <-> (b -> c)"),
-    ("a | b -> c", "(a | b) -> c"), ("a -> b | c", "a -> (b | c)"),
+    ("!a U b", "(!a) U b"),
+    ("a U b & c", "(a U b) & c"),
+    ("a & b U c", "a & (b U c)"),
+    ("a & b | c", "(a & b) | c"),
+    ("a | b & c", "a | (b & c)"),
+    ("a -> b -> c", "a -> (b -> c)"),
+    ("a <-> b -> c", "a <-> (b -> c)"),
+    ("a | b -> c", "(a | b) -> c"),
+    ("a -> b | c", "a -> (b | c)"),
     ("a <-> b <-> c", "(a <-> b) <-> c"),
-    ("a U b U c", "a U (b U c)"), ("a U b R c", "a U (b R c)"), ("a W b M c", "a W (b M c)"),
-    ("X a U b", "(X a) U b"), ("WX a R b", "(WX a) R b"), ("F a & G b", "(F a) & (G b)"),
-    ("F G a", "F (G a)"), ("G !a", "G (!a)"), ("!G a", "!(G a)"), ("!a & b", "(!a) & b"),
-    ("X a -> b", "(X a) -> b"), ("<a>b U c", "(<a>b) U c"), ("[a]b & c", "([a]b) & c"),
-    ("<a>tt & b", "(<a>tt) & b"), ("<a; b + c>tt", "<(a; b) + c>tt"),
-    ("<a + b; c>tt", "<a + (b; c)>tt"), ("<a; b*>tt", "<a; (b*)>tt"),
-    ("<a*; b?>tt", "<(a*); (b?)>tt"), ("<a & b; c>tt", "<(a & b); c>tt"),
-    ("<a?*>tt", "<(a?)*>tt"), ("G(a)", "G a"), ("G!a", "G !a"),
+    ("a U b U c", "a U (b U c)"),
+    ("a U b R c", "a U (b R c)"),
+    ("a W b M c", "a W (b M c)"),
+    ("X a U b", "(X a) U b"),
+    ("WX a R b", "(WX a) R b"),
+    ("F a & G b", "(F a) & (G b)"),
+    ("F G a", "F (G a)"),
+    ("G !a", "G (!a)"),
+    ("!G a", "!(G a)"),
+    ("!a & b", "(!a) & b"),
+    ("X a -> b", "(X a) -> b"),
+    ("<a>b U c", "(<a>b) U c"),
+    ("[a]b & c", "([a]b) & c"),
+    ("<a>tt & b", "(<a>tt) & b"),
+    ("<a; b + c>tt", "<(a; b) + c>tt"),
+    ("<a + b; c>tt", "<a + (b; c)>tt"),
+    ("<a; b*>tt", "<a; (b*)>tt"),
+    ("<a*; b?>tt", "<(a*); (b?)>tt"),
+    ("<a & b; c>tt", "<(a & b); c>tt"),
+    ("<a?*>tt", "<(a?)*>tt"),
+    ("G(a)", "G a"),
+    ("G!a", "G !a"),
 ]
 
 # spelling variants: the same node
-SYNONYMS = [("~a", "!a"), ("a && b", "a & b"), ("a || b", "a | b"), ("a => b", "a -> b"),
-            ("a <=> b", "a <-> b"), ("X[!] a", "X a"), ("GF a", "G F a"), ("FG a", "F G a"),
-            ("XX a", "X X a"), ("a # comment\n & b", "a & b"),
-            ("  a\t&\n\nb  ", "a & b"), ("b & a", "a & b"), ("a | a", "a"), ("!!a", "a")]
+SYNONYMS = [
+    ("~a", "!a"),
+    ("a && b", "a & b"),
+    ("a || b", "a | b"),
+    ("a => b", "a -> b"),
+    ("a <=> b", "a <-> b"),
+    ("X[!] a", "X a"),
+    ("GF a", "G F a"),
+    ("FG a", "F G a"),
+    ("XX a", "X X a"),
+    ("a # comment\n & b", "a & b"),
+    ("  a\t&\n\nb  ", "a & b"),
+    ("b & a", "a & b"),
+    ("a | a", "a"),
+    ("!!a", "a"),
+]
 
 
 @pytest.mark.parametrize(("text", "explicit"), PRECEDENCE + SYNONYMS)
@@ -70,14 +114,24 @@ def test_precedence_and_synonyms(text: str, explicit: str) -> None:
     assert parse(text) is parse(explicit)
 
 
-@pytest.mark.parametrize(("text", "expected"), [
-    ("trueish", FACTORY.atom("trueish")), ("ends", FACTORY.atom("ends")),
-    ("last_one", FACTORY.atom("last_one")), ("_x9", FACTORY.atom("_x9")),
-    ('"true"', FACTORY.atom("true")), ('"a\\"b"', FACTORY.atom('a"b')),
-    ('"X"', FACTORY.atom("X")), ("true", FACTORY.prop_true()), ("false", FACTORY.prop_false()),
-    ("tt", FACTORY.tt()), ("ff", FACTORY.ff()), ("last", FACTORY.last()),
-    ("end", FACTORY.end()),
-])
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("trueish", FACTORY.atom("trueish")),
+        ("ends", FACTORY.atom("ends")),
+        ("last_one", FACTORY.atom("last_one")),
+        ("_x9", FACTORY.atom("_x9")),
+        ('"true"', FACTORY.atom("true")),
+        ('"a\\"b"', FACTORY.atom('a"b')),
+        ('"X"', FACTORY.atom("X")),
+        ("true", FACTORY.prop_true()),
+        ("false", FACTORY.prop_false()),
+        ("tt", FACTORY.tt()),
+        ("ff", FACTORY.ff()),
+        ("last", FACTORY.last()),
+        ("end", FACTORY.end()),
+    ],
+)
 def test_atoms_and_constants(text: str, expected: F.Formula) -> None:
     assert parse(text) is expected
 
@@ -85,8 +139,7 @@ def test_atoms_and_constants(text: str, expected: F.Formula) -> None:
 def test_level_of_regex_steps() -> None:
     # a propositional formula inside <> is one step; a temporal one must be a test
     f = parse("<a & !b>tt")
-    assert isinstance(f, F.Diamond) and f.regex is FACTORY.rprop(FACTORY.pand(
-        pa, FACTORY.pnot(pb)))
+    assert isinstance(f, F.Diamond) and f.regex is FACTORY.rprop(FACTORY.pand(pa, FACTORY.pnot(pb)))
     g = parse("<(F a)?>tt")
     assert isinstance(g, F.Diamond) and g.regex is FACTORY.rtest(FACTORY.eventually(a))
 
@@ -130,8 +183,7 @@ MALFORMED = [
     ("x &\n  y &\n    G(z -> )", 3, 12, "expected a formula, found ')'"),
     ("a & b\n# comment\n  | | c", 3, 5, "expected a formula, found '|'"),
     ("a U\n\n  )", 3, 3, "expected a formula, found ')'"),
-    ("<(a + b)*; c>tt\n & [true*](<red>tt -> <true*; green)tt)", 2, 36,
-     "expected '>', found ')'"),
+    ("<(a + b)*; c>tt\n & [true*](<red>tt -> <true*; green)tt)", 2, 36, "expected '>', found ')'"),
 ]
 
 
@@ -161,8 +213,11 @@ def test_error_rendering_and_filename() -> None:
     err = info.value
     assert err.filename == "goals.ltlf"
     assert err.located() == "goals.ltlf:2:4: expected a formula, found ')'"
-    assert str(err).splitlines() == ["goals.ltlf:2:4: expected a formula, found ')'",
-                                     "      F)", "       ^"]
+    assert str(err).splitlines() == [
+        "goals.ltlf:2:4: expected a formula, found ')'",
+        "      F)",
+        "       ^",
+    ]
     with pytest.raises(ParseError) as info:
         parse("a &")
     assert info.value.located().startswith("<string>:1:4: ")
@@ -173,12 +228,20 @@ def test_non_text_is_a_type_error() -> None:
         parse(b"a")  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize(("text", "name", "formula", "reward"), [
-    ("rgb:   F(red & F(green & F blue))      @ 1.0", "rgb", "F(red & F(green & F blue))", "1.0"),
-    ("safe:  G !lava @ -1.0", "safe", "G !lava", "-1.0"),
-    ("G !lava", None, "G !lava", None),
-    ("x-1: a @ +2e-3 # comment", "x-1", "a", "+2e-3"),
-])
+@pytest.mark.parametrize(
+    ("text", "name", "formula", "reward"),
+    [
+        (
+            "rgb:   F(red & F(green & F blue))      @ 1.0",
+            "rgb",
+            "F(red & F(green & F blue))",
+            "1.0",
+        ),
+        ("safe:  G !lava @ -1.0", "safe", "G !lava", "-1.0"),
+        ("G !lava", None, "G !lava", None),
+        ("x-1: a @ +2e-3 # comment", "x-1", "a", "+2e-3"),
+    ],
+)
 def test_parse_entry(text: str, name: str | None, formula: str, reward: str | None) -> None:
     entry = parse_entry(text)
     assert (entry.name, entry.formula, entry.reward) == (name, parse(formula), reward)

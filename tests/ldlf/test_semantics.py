@@ -24,73 +24,170 @@ A, B, C, AB, E = {"a"}, {"b"}, {"c"}, {"a", "b"}, set()
 # (formula, trace, expected) -- every operator, the empty trace first
 TRUTH_TABLE = [
     # constants and atoms on the empty trace (DESIGN.md: "Consequences")
-    ("a", [], False), ("true", [], False), ("false", [], False), ("tt", [], True),
-    ("ff", [], False), ("last", [], False), ("end", [], True),
-    ("!a", [], True), ("!true", [], True), ("!tt", [], False),
-    ("a & b", [], False), ("a | tt", [], True), ("a -> b", [], True), ("a <-> b", [], True),
-    ("X a", [], False), ("X tt", [], False), ("WX a", [], True), ("WX ff", [], True),
-    ("F a", [], False), ("F tt", [], False), ("G a", [], True), ("G ff", [], True),
-    ("a U b", [], False), ("tt U tt", [], False), ("a R b", [], True), ("ff R ff", [], True),
-    ("a W b", [], True), ("a M b", [], False),
-    ("<a>tt", [], False), ("<true>tt", [], False), ("[a]ff", [], True),
-    ("<true*>tt", [], True), ("<true*>end", [], True), ("[true*]ff", [], False),
-    ("<tt?>tt", [], True), ("<a?>tt", [], False), ("<(a?)*>tt", [], True),
+    ("a", [], False),
+    ("true", [], False),
+    ("false", [], False),
+    ("tt", [], True),
+    ("ff", [], False),
+    ("last", [], False),
+    ("end", [], True),
+    ("!a", [], True),
+    ("!true", [], True),
+    ("!tt", [], False),
+    ("a & b", [], False),
+    ("a | tt", [], True),
+    ("a -> b", [], True),
+    ("a <-> b", [], True),
+    ("X a", [], False),
+    ("X tt", [], False),
+    ("WX a", [], True),
+    ("WX ff", [], True),
+    ("F a", [], False),
+    ("F tt", [], False),
+    ("G a", [], True),
+    ("G ff", [], True),
+    ("a U b", [], False),
+    ("tt U tt", [], False),
+    ("a R b", [], True),
+    ("ff R ff", [], True),
+    ("a W b", [], True),
+    ("a M b", [], False),
+    ("<a>tt", [], False),
+    ("<true>tt", [], False),
+    ("[a]ff", [], True),
+    ("<true*>tt", [], True),
+    ("<true*>end", [], True),
+    ("[true*]ff", [], False),
+    ("<tt?>tt", [], True),
+    ("<a?>tt", [], False),
+    ("<(a?)*>tt", [], True),
     # one letter
-    ("a", [A], True), ("b", [A], False), ("true", [E], True), ("false", [AB], False),
-    ("last", [A], True), ("end", [A], False), ("!a", [A], False), ("!b", [A], True),
-    ("X a", [A], False), ("X tt", [A], False), ("WX ff", [A], True), ("WX a", [A], True),
-    ("F a", [A], True), ("G a", [A], True), ("G b", [A], False),
-    ("a U b", [A], False), ("b U a", [A], True), ("a R b", [A], False),
-    ("a R b", [B], True), ("a W b", [A], True), ("a M b", [AB], True), ("a M b", [A], False),
-    ("a -> b", [A], False), ("a -> b", [AB], True), ("a <-> b", [A], False),
-    ("a <-> b", [E], True), ("a & b", [AB], True), ("a | b", [E], False),
+    ("a", [A], True),
+    ("b", [A], False),
+    ("true", [E], True),
+    ("false", [AB], False),
+    ("last", [A], True),
+    ("end", [A], False),
+    ("!a", [A], False),
+    ("!b", [A], True),
+    ("X a", [A], False),
+    ("X tt", [A], False),
+    ("WX ff", [A], True),
+    ("WX a", [A], True),
+    ("F a", [A], True),
+    ("G a", [A], True),
+    ("G b", [A], False),
+    ("a U b", [A], False),
+    ("b U a", [A], True),
+    ("a R b", [A], False),
+    ("a R b", [B], True),
+    ("a W b", [A], True),
+    ("a M b", [AB], True),
+    ("a M b", [A], False),
+    ("a -> b", [A], False),
+    ("a -> b", [AB], True),
+    ("a <-> b", [A], False),
+    ("a <-> b", [E], True),
+    ("a & b", [AB], True),
+    ("a | b", [E], False),
     # two and more letters
-    ("X b", [A, B], True), ("X a", [A, B], False), ("X X a", [A, A], False),
-    ("WX X a", [A, A], False), ("X WX ff", [A, B], True), ("WX b", [A, B], True),
-    ("WX a", [A, B], False), ("X last", [A, B], True), ("last", [A, B], False),
-    ("X end", [A, B], False), ("F last", [A, B], True), ("F end", [A, B], False),
-    ("G !end", [A, B], True), ("G F b", [A, B], True), ("F G a", [A, B], False),
-    ("G (a | b)", [A, B, AB], True), ("G a", [A, B, AB], False), ("F (a & b)", [A, AB], True),
-    ("a U b", [A, B], True), ("a U b", [A, E, B], False), ("a U c", [A, B], False),
-    ("b U a", [A, B], True), ("a U b", [A, A, A], False),
-    ("a R b", [A, B], False), ("b R a", [A, B], False), ("b R (a | b)", [A, B], True),
-    ("a R b", [B, AB, A], True), ("a R b", [B, B, B], True), ("a R b", [B, E, A], False),
-    ("a W c", [A, B], False), ("a W b", [A, B], True), ("(a | b) W c", [A, B], True),
-    ("a W b", [A, A, A], True), ("a W b", [A, E, B], False),
-    ("a M b", [A, B], False), ("b M a", [A, AB], True), ("b M a", [A, E, AB], False),
+    ("X b", [A, B], True),
+    ("X a", [A, B], False),
+    ("X X a", [A, A], False),
+    ("WX X a", [A, A], False),
+    ("X WX ff", [A, B], True),
+    ("WX b", [A, B], True),
+    ("WX a", [A, B], False),
+    ("X last", [A, B], True),
+    ("last", [A, B], False),
+    ("X end", [A, B], False),
+    ("F last", [A, B], True),
+    ("F end", [A, B], False),
+    ("G !end", [A, B], True),
+    ("G F b", [A, B], True),
+    ("F G a", [A, B], False),
+    ("G (a | b)", [A, B, AB], True),
+    ("G a", [A, B, AB], False),
+    ("F (a & b)", [A, AB], True),
+    ("a U b", [A, B], True),
+    ("a U b", [A, E, B], False),
+    ("a U c", [A, B], False),
+    ("b U a", [A, B], True),
+    ("a U b", [A, A, A], False),
+    ("a R b", [A, B], False),
+    ("b R a", [A, B], False),
+    ("b R (a | b)", [A, B], True),
+    ("a R b", [B, AB, A], True),
+    ("a R b", [B, B, B], True),
+    ("a R b", [B, E, A], False),
+    ("a W c", [A, B], False),
+    ("a W b", [A, B], True),
+    ("(a | b) W c", [A, B], True),
+    ("a W b", [A, A, A], True),
+    ("a W b", [A, E, B], False),
+    ("a M b", [A, B], False),
+    ("b M a", [A, AB], True),
+    ("b M a", [A, E, AB], False),
     ("b M a", [B, AB], False),
 ]
 
 # hand-checked LDLf cases
 LDLF_CASES = [
-    ("<true>tt", [A], True), ("<true>end", [A], True), ("<true>end", [A, B], False),
-    ("[true]ff", [A], False), ("[true]ff", [], True),
-    ("<a; b>tt", [A, B], True), ("<a; b>tt", [B, A], False), ("<a; b>tt", [A], False),
-    ("<a; b>end", [A, B], True), ("<a; b>end", [A, B, A], False),
-    ("<a*; b>tt", [A, A, B], True), ("<a*; b>tt", [A, E, B], False), ("<a*; b>tt", [B], True),
-    ("<(a + b)*; c>tt", [A, B, C], True), ("<(a + b)*; c>tt", [A, C], True),
-    ("<(a + b)*; c>tt", [C], True), ("<(a + b)*; c>tt", [E, C], False),
+    ("<true>tt", [A], True),
+    ("<true>end", [A], True),
+    ("<true>end", [A, B], False),
+    ("[true]ff", [A], False),
+    ("[true]ff", [], True),
+    ("<a; b>tt", [A, B], True),
+    ("<a; b>tt", [B, A], False),
+    ("<a; b>tt", [A], False),
+    ("<a; b>end", [A, B], True),
+    ("<a; b>end", [A, B, A], False),
+    ("<a*; b>tt", [A, A, B], True),
+    ("<a*; b>tt", [A, E, B], False),
+    ("<a*; b>tt", [B], True),
+    ("<(a + b)*; c>tt", [A, B, C], True),
+    ("<(a + b)*; c>tt", [A, C], True),
+    ("<(a + b)*; c>tt", [C], True),
+    ("<(a + b)*; c>tt", [E, C], False),
     ("[true*](<red>tt -> <true*; green>tt)", [{"red"}, {"green"}], True),
     ("[true*](<red>tt -> <true*; green>tt)", [{"red"}], False),
     ("[true*](<red>tt -> <true*; green>tt)", [{"green"}, {"red"}], False),
     ("[true*](<red>tt -> <true*; green>tt)", [{"red", "green"}], True),
     ("[true*](<red>tt -> <true*; green>tt)", [], True),
-    ("<(a & !b)?; true>end", [A], True), ("<(a & !b)?; true>end", [AB], False),
+    ("<(a & !b)?; true>end", [A], True),
+    ("<(a & !b)?; true>end", [AB], False),
     ("<(a & !b)?; true>end", [A, A], False),
-    ("<a?; b?>tt", [AB], True), ("<a?; b?>tt", [A], False), ("<a?; b?>tt", [A, B], False),
-    ("<(a?; true)*>(b & !end)", [A, A, B], True), ("<(a?; true)*>(b & !end)", [A, E, B], False),
-    ("<true*>(a & last)", [E, A], True), ("<true*>(a & last)", [A, E], False),
-    ("[a*]b", [B], True), ("[a*]b", [A, B], False), ("[a*]b", [AB, AB, B], True),
-    ("[a*](b | end)", [A, A], False), ("[a*](b | end)", [AB, A, B], False),
-    ("[b; a]ff", [B, A], False), ("[b; a]ff", [B, B], True),
-    ("<(a; b)*>end", [A, B, A, B], True), ("<(a; b)*>end", [A, B, A], False),
-    ("<(a; b)*>end", [], True), ("[(a; b)*]!end", [A, B], False),
-    ("<((a; b) + (b; a))*>end", [A, B, B, A], True), ("<(a + b; c)*>end", [A, B, C, A], True),
-    ("<(a + b; c)*>end", [B, A], False), ("<true; true; true>tt", [E, E, E], True),
-    ("<true; true; true>tt", [E, E], False), ("<(F b)?; a>tt", [A, B], True),
-    ("<(F b)?; a>tt", [A, A], False), ("<true*>(X end)", [A], False),
-    ("<a>(<b>tt & <b; c>tt)", [A, B, C], True), ("[true*]<true*>a", [A, B], False),
-    ("X[!] a", [E, A], True), ('"red cell" U done', [{"red cell"}, {"done"}], True),
+    ("<a?; b?>tt", [AB], True),
+    ("<a?; b?>tt", [A], False),
+    ("<a?; b?>tt", [A, B], False),
+    ("<(a?; true)*>(b & !end)", [A, A, B], True),
+    ("<(a?; true)*>(b & !end)", [A, E, B], False),
+    ("<true*>(a & last)", [E, A], True),
+    ("<true*>(a & last)", [A, E], False),
+    ("[a*]b", [B], True),
+    ("[a*]b", [A, B], False),
+    ("[a*]b", [AB, AB, B], True),
+    ("[a*](b | end)", [A, A], False),
+    ("[a*](b | end)", [AB, A, B], False),
+    ("[b; a]ff", [B, A], False),
+    ("[b; a]ff", [B, B], True),
+    ("<(a; b)*>end", [A, B, A, B], True),
+    ("<(a; b)*>end", [A, B, A], False),
+    ("<(a; b)*>end", [], True),
+    ("[(a; b)*]!end", [A, B], False),
+    ("<((a; b) + (b; a))*>end", [A, B, B, A], True),
+    ("<(a + b; c)*>end", [A, B, C, A], True),
+    ("<(a + b; c)*>end", [B, A], False),
+    ("<true; true; true>tt", [E, E, E], True),
+    ("<true; true; true>tt", [E, E], False),
+    ("<(F b)?; a>tt", [A, B], True),
+    ("<(F b)?; a>tt", [A, A], False),
+    ("<true*>(X end)", [A], False),
+    ("<a>(<b>tt & <b; c>tt)", [A, B, C], True),
+    ("[true*]<true*>a", [A, B], False),
+    ("X[!] a", [E, A], True),
+    ('"red cell" U done', [{"red cell"}, {"done"}], True),
 ]
 
 
@@ -154,8 +251,10 @@ def test_non_formula_is_a_type_error() -> None:
 
 
 def test_long_trace_is_fast() -> None:
-    f = parse("G(a -> F b) & (a U (b R !c)) & <(a + b)*; c>tt & [true*](<a>tt -> <true*; b>tt)"
-              " & X WX F last")
+    f = parse(
+        "G(a -> F b) & (a U (b R !c)) & <(a + b)*; c>tt & [true*](<a>tt -> <true*; b>tt)"
+        " & X WX F last"
+    )
     trace = [set("ab"[i % 2]) for i in range(198)] + [B, C]  # a b a b ... a b b c
     start = time.perf_counter()
     assert evaluate(f, trace) is True
@@ -174,8 +273,7 @@ def _same(f: object, g: object, t: list[frozenset[str]]) -> None:
 
 
 @SMALL
-@given(formulas("mixed", AB2, max_leaves=4), formulas("mixed", AB2, max_leaves=4),
-       traces(AB2))
+@given(formulas("mixed", AB2, max_leaves=4), formulas("mixed", AB2, max_leaves=4), traces(AB2))
 def test_ltlf_unfoldings(phi, psi, t) -> None:  # type: ignore[no-untyped-def]
     f, n, x = FACTORY, FACTORY.not_, FACTORY.next
     not_end = n(f.end())
@@ -196,9 +294,12 @@ def test_ltlf_unfoldings(phi, psi, t) -> None:  # type: ignore[no-untyped-def]
 
 
 @SMALL
-@given(regexes(formulas("mixed", AB2, max_leaves=2), AB2),
-       regexes(formulas("mixed", AB2, max_leaves=2), AB2),
-       formulas("mixed", AB2, max_leaves=3), traces(AB2))
+@given(
+    regexes(formulas("mixed", AB2, max_leaves=2), AB2),
+    regexes(formulas("mixed", AB2, max_leaves=2), AB2),
+    formulas("mixed", AB2, max_leaves=3),
+    traces(AB2),
+)
 def test_regex_laws(r1, r2, phi, t) -> None:  # type: ignore[no-untyped-def]
     f = FACTORY
     dia = f.diamond
@@ -306,11 +407,15 @@ def _sat(f: F.Formula, t: list[frozenset[str]], i: int) -> bool:
         case F.Always():
             return all(_sat(f.arg, t, j) for j in range(i, n))
         case F.Until():
-            return any(_sat(f.right, t, j) and all(_sat(f.left, t, k) for k in range(i, j))
-                       for j in range(i, n))
+            return any(
+                _sat(f.right, t, j) and all(_sat(f.left, t, k) for k in range(i, j))
+                for j in range(i, n)
+            )
         case F.Release():
-            return all(_sat(f.right, t, j) or any(_sat(f.left, t, k) for k in range(i, j))
-                       for j in range(i, n))
+            return all(
+                _sat(f.right, t, j) or any(_sat(f.left, t, k) for k in range(i, j))
+                for j in range(i, n)
+            )
         case F.WeakUntil():
             return _sat(FACTORY.until(f.left, f.right), t, i) or _sat(FACTORY.always(f.left), t, i)
         case F.StrongRelease():
@@ -320,8 +425,6 @@ def _sat(f: F.Formula, t: list[frozenset[str]], i: int) -> bool:
         case F.Box():
             return all(_sat(f.arg, t, j) for j in _reach(f.regex, t, i))
     raise AssertionError(f)
-
-
 
 
 @settings(max_examples=200)

@@ -38,10 +38,19 @@ def test_defaults_comments_and_blank_lines() -> None:
     assert parse_spec("") == [] and parse_spec("# nothing\n\n") == []
 
 
-@pytest.mark.parametrize(("reward", "value"), [
-    ("1", 1.0), ("-1.0", -1.0), ("+2.5", 2.5), (".5", 0.5), ("3.", 3.0), ("1e3", 1000.0),
-    ("-2E-2", -0.02), ("0", 0.0),
-])
+@pytest.mark.parametrize(
+    ("reward", "value"),
+    [
+        ("1", 1.0),
+        ("-1.0", -1.0),
+        ("+2.5", 2.5),
+        (".5", 0.5),
+        ("3.", 3.0),
+        ("1e3", 1000.0),
+        ("-2E-2", -0.02),
+        ("0", 0.0),
+    ],
+)
 def test_reward_numbers(reward: str, value: float) -> None:
     (spec,) = parse_spec(f"g: F a @ {reward}")
     assert spec.reward == value and isinstance(spec.reward, float)
@@ -58,19 +67,22 @@ def test_crlf_and_byte_order_mark(tmp_path: Path) -> None:
     assert [(s.name, s.reward, s.line) for s in load_spec(p)] == [("a", 2.0, 1), ("b", 1.0, 2)]
 
 
-@pytest.mark.parametrize(("line", "column", "found"), [
-    ("g: F a @ nan", 10, "'nan'"),
-    ("g: F a @ inf", 10, "'inf'"),
-    ("g: F a @ -inf", 10, "'-inf'"),
-    ("g: F a @ abc", 10, "'abc'"),
-    ("g: F a @   1_000", 12, "'1_000'"),
-    ("g: F a @ 0x10", 10, "'0x10'"),
-    ("g: F a @ --1", 10, "'--1'"),
-    ("g: F a @ 1 @ 2", 10, "'1 @ 2'"),
-    ("g: F a @ 1e999", 10, "'1e999'"),
-    ("g: F a @", 9, "the end of the line"),
-    ("g: F a @   # no reward", 9, "the end of the line"),
-])
+@pytest.mark.parametrize(
+    ("line", "column", "found"),
+    [
+        ("g: F a @ nan", 10, "'nan'"),
+        ("g: F a @ inf", 10, "'inf'"),
+        ("g: F a @ -inf", 10, "'-inf'"),
+        ("g: F a @ abc", 10, "'abc'"),
+        ("g: F a @   1_000", 12, "'1_000'"),
+        ("g: F a @ 0x10", 10, "'0x10'"),
+        ("g: F a @ --1", 10, "'--1'"),
+        ("g: F a @ 1 @ 2", 10, "'1 @ 2'"),
+        ("g: F a @ 1e999", 10, "'1e999'"),
+        ("g: F a @", 9, "the end of the line"),
+        ("g: F a @   # no reward", 9, "the end of the line"),
+    ],
+)
 def test_bad_rewards(line: str, column: int, found: str) -> None:
     text = f"ok: tt\n\n{line}\n"
     (err,) = check_spec(text, "r.ltlf")
@@ -86,8 +98,7 @@ def test_bad_rewards(line: str, column: int, found: str) -> None:
 def test_duplicate_names() -> None:
     text = "a: F x\nb: G y\n  a: X z @ 2\nline5: tt\ntt\n"
     errors = check_spec(text, "d.ltlf")
-    assert [(type(e), e.line, e.column) for e in errors] == [(SpecError, 3, 3),
-                                                               (SpecError, 5, 1)]
+    assert [(type(e), e.line, e.column) for e in errors] == [(SpecError, 3, 3), (SpecError, 5, 1)]
     assert "'a'" in errors[0].message and "line 1" in errors[0].message
     assert "'line5'" in errors[1].message and "line 4" in errors[1].message
     assert errors[0].located().startswith("d.ltlf:3:3: expected a unique name")
@@ -110,18 +121,24 @@ def test_unfinished_formula_before_the_reward_points_at_the_at_sign() -> None:
 
 
 def test_all_errors_are_collected_in_file_order() -> None:
-    text = "\n".join([
-        "a: F x @ 1",      # 1 ok
-        "b: G (y @ 2",     # 2 parse error at the '@'
-        "c: X z @ nope",   # 3 bad reward
-        "a: tt",           # 4 duplicate of line 1
-        "d: F @ x",        # 5 parse error and bad reward
-        "e: <F a>tt",      # 6 level error
-    ])
+    text = "\n".join(
+        [
+            "a: F x @ 1",  # 1 ok
+            "b: G (y @ 2",  # 2 parse error at the '@'
+            "c: X z @ nope",  # 3 bad reward
+            "a: tt",  # 4 duplicate of line 1
+            "d: F @ x",  # 5 parse error and bad reward
+            "e: <F a>tt",  # 6 level error
+        ]
+    )
     errors = check_spec(text, "all.ltlf")
     assert [(type(e).__name__, e.line, e.column) for e in errors] == [
-        ("ParseError", 2, 9), ("SpecError", 3, 10), ("SpecError", 4, 1),
-        ("ParseError", 5, 6), ("SpecError", 5, 8), ("ParseError", 6, 5),
+        ("ParseError", 2, 9),
+        ("SpecError", 3, 10),
+        ("SpecError", 4, 1),
+        ("ParseError", 5, 6),
+        ("SpecError", 5, 8),
+        ("ParseError", 6, 5),
     ]
     with pytest.raises(ParseError) as info:
         parse_spec(text)
@@ -133,8 +150,10 @@ def test_load_spec_raises_the_first_error(tmp_path: Path) -> None:
     p.write_text("ok: F a\nx: F a @ nan\ny: G(\n")
     with pytest.raises(SpecError) as info:
         load_spec(p)
-    assert info.value.located() == f"{p}:2:10: expected a reward (a number such as 1.0 or " \
-                                   "-0.5), found 'nan'"
+    assert (
+        info.value.located() == f"{p}:2:10: expected a reward (a number such as 1.0 or "
+        "-0.5), found 'nan'"
+    )
 
 
 def test_unreadable_files(tmp_path: Path) -> None:
@@ -191,12 +210,18 @@ def test_sapientino_example_is_the_design_one() -> None:
 
 # the patterns mean what their names say
 PATTERN_CASES = [
-    ("existence", [set(), {"goal"}], True), ("existence", [set()], False),
-    ("absence", [], True), ("absence", [set(), {"lava"}], False),
-    ("at_most_once", [{"goal"}, set(), {"goal"}], False), ("at_most_once", [{"goal"}], True),
-    ("ends_in_goal", [{"goal"}, set()], False), ("ends_in_goal", [set(), {"goal"}], True),
-    ("response", [{"req"}, {"grant"}, {"req"}], False), ("response", [{"req", "grant"}], True),
-    ("precedence", [{"grant"}, {"req"}], False), ("precedence", [{"req"}, {"grant"}], True),
+    ("existence", [set(), {"goal"}], True),
+    ("existence", [set()], False),
+    ("absence", [], True),
+    ("absence", [set(), {"lava"}], False),
+    ("at_most_once", [{"goal"}, set(), {"goal"}], False),
+    ("at_most_once", [{"goal"}], True),
+    ("ends_in_goal", [{"goal"}, set()], False),
+    ("ends_in_goal", [set(), {"goal"}], True),
+    ("response", [{"req"}, {"grant"}, {"req"}], False),
+    ("response", [{"req", "grant"}], True),
+    ("precedence", [{"grant"}, {"req"}], False),
+    ("precedence", [{"req"}, {"grant"}], True),
     ("precedence", [set(), set()], True),
     ("chain_response", [{"req"}, {"grant"}, {"ack"}], False),
     ("chain_response", [{"req"}, {"ack"}, {"grant"}], True),
@@ -204,7 +229,8 @@ PATTERN_CASES = [
     ("bounded_response", [{"req"}, set(), set(), {"grant"}], False),
     ("sequence", [{"red"}, {"blue"}, {"green"}, {"blue"}], True),
     ("sequence", [{"green"}, {"red"}, {"blue"}], False),
-    ("even_length", [set(), set()], True), ("even_length", [set()] * 3, False),
+    ("even_length", [set(), set()], True),
+    ("even_length", [set()] * 3, False),
     ("even_length", [], True),
     ("even_positions", [{"beacon"}, set(), {"beacon"}], True),
     ("even_positions", [{"beacon"}, set(), set()], False),
@@ -218,18 +244,32 @@ def test_patterns_mean_their_names(name: str, trace: list[set[str]], expected: b
     assert evaluate(specs[name].formula, trace) is expected
 
 
-@pytest.mark.parametrize(("line", "name", "formula"), [
-    ("end: F goal", "end", "F goal"), ("last : G a", "last", "G a"), ("tt: X a", "tt", "X a"),
-    ("F: G a", "F", "G a"), ("  Goal-2:a", "Goal-2", "a"), ("X:X x", "X", "X x"),
-])
+@pytest.mark.parametrize(
+    ("line", "name", "formula"),
+    [
+        ("end: F goal", "end", "F goal"),
+        ("last : G a", "last", "G a"),
+        ("tt: X a", "tt", "X a"),
+        ("F: G a", "F", "G a"),
+        ("  Goal-2:a", "Goal-2", "a"),
+        ("X:X x", "X", "X x"),
+    ],
+)
 def test_any_identifier_names_a_goal(line: str, name: str, formula: str) -> None:
     (spec,) = parse_spec(line)
     assert (spec.name, spec.formula) == (name, parse(formula))
 
 
-@pytest.mark.parametrize(("line", "column"), [
-    ("a : b : c", 7), ("a::b", 3), (":a", 1), ("x:", 3), ("<a>tt: x", 6),
-])
+@pytest.mark.parametrize(
+    ("line", "column"),
+    [
+        ("a : b : c", 7),
+        ("a::b", 3),
+        (":a", 1),
+        ("x:", 3),
+        ("<a>tt: x", 6),
+    ],
+)
 def test_malformed_names(line: str, column: int) -> None:
     (err,) = check_spec(line)
     assert isinstance(err, ParseError) and (err.line, err.column) == (1, column)

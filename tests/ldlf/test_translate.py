@@ -16,9 +16,20 @@ PROPERTY = settings(max_examples=100)
 # what core LDLf may contain at the logical level (letters and regexes are free)
 CORE = (F.TT, F.FF, F.Not, F.And, F.Or, F.Diamond, F.Box)
 
-DESIGN_EXAMPLES = ["F(a & X F b)", "G(a -> F b)", "a U (b R !a)", "<(a + b)*; a>tt",
-                   "[true*](<a>tt -> <true*; b>tt)", "<(a & !b)?; true>end", "X[!] a",
-                   "a W b", "a M b", "WX last", "G F a -> F G b", "(a <-> X b) U end"]
+DESIGN_EXAMPLES = [
+    "F(a & X F b)",
+    "G(a -> F b)",
+    "a U (b R !a)",
+    "<(a + b)*; a>tt",
+    "[true*](<a>tt -> <true*; b>tt)",
+    "<(a & !b)?; true>end",
+    "X[!] a",
+    "a W b",
+    "a M b",
+    "WX last",
+    "G F a -> F G b",
+    "(a <-> X b) U end",
+]
 
 
 def _is_core(f: F.Formula) -> bool:
@@ -61,18 +72,21 @@ def test_design_examples_on_every_short_trace(text: str) -> None:
         assert evaluate(g, t) == evaluate(f, t), (text, t)
 
 
-@pytest.mark.parametrize(("text", "expected"), [
-    ("a", "<a>tt"),
-    ("true", "<true>tt"),
-    ("false", "ff"),
-    ("end", "[true]ff"),
-    ("last", "<true>[true]ff"),
-    ("X a", "<true>(<a>tt & <true>tt)"),
-    ("WX a", "[true](<a>tt | [true]ff)"),
-    ("F a", "<true*>(<a>tt & <true>tt)"),
-    ("G a", "[true*](<a>tt | [true]ff)"),
-    ("a U b", "<((<a>tt)?; true)*>(<b>tt & <true>tt)"),
-    ("<a; b>tt", "<a; b>tt"),
-])
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("a", "<a>tt"),
+        ("true", "<true>tt"),
+        ("false", "ff"),
+        ("end", "[true]ff"),
+        ("last", "<true>[true]ff"),
+        ("X a", "<true>(<a>tt & <true>tt)"),
+        ("WX a", "[true](<a>tt | [true]ff)"),
+        ("F a", "<true*>(<a>tt & <true>tt)"),
+        ("G a", "[true*](<a>tt | [true]ff)"),
+        ("a U b", "<((<a>tt)?; true)*>(<b>tt & <true>tt)"),
+        ("<a; b>tt", "<a; b>tt"),
+    ],
+)
 def test_translation_examples(text: str, expected: str) -> None:
     assert to_ldlf(parse(text)) is parse(expected)

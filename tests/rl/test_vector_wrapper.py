@@ -11,9 +11,9 @@ from gymnasium.vector import SyncVectorEnv
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rl import IndexLabeler, LabelError, TemporalGoalWrapper, VectorTemporalGoalWrapper
-from rl.envs import SapientinoCase, SapientinoLabeler, SapientinoVectorEnv, order_formula
-from rl.envs.maps import parse_map
+from ldlf.rl import IndexLabeler, LabelError, TemporalGoalWrapper, VectorTemporalGoalWrapper
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, SapientinoVectorEnv, order_formula
+from ldlf.rl.envs.maps import parse_map
 
 DENSE = parse_map("r = red\ng = green\n---\nrgr\ng>g\nrgr\n", filename="<dense>")
 RG = order_formula(["red", "green"])
@@ -33,8 +33,9 @@ def pair(n: int, goals: list, limit: int | None, **kw: object):  # type: ignore[
 
     sync = SyncVectorEnv([single] * n)
     batch = SapientinoVectorEnv(n, DENSE, max_episode_steps=limit)
-    vec = VectorTemporalGoalWrapper(batch, goals, IndexLabeler("beep_color_index",
-                                                                batch.map_colors), **kw)
+    vec = VectorTemporalGoalWrapper(
+        batch, goals, IndexLabeler("beep_color_index", batch.map_colors), **kw
+    )
     return sync, vec
 
 
@@ -50,12 +51,16 @@ def assert_same(a: tuple, b: tuple) -> None:
 
 
 @settings(max_examples=25)
-@given(st.sampled_from(GOAL_SETS), st.sampled_from([None, 7]),
-       st.sampled_from(["accepting", "enter"]),
-       st.sampled_from(["sink_or_accept", "trap", "sink", "never"]),
-       st.lists(st.lists(st.integers(0, 4), min_size=3, max_size=3), min_size=1, max_size=40))
-def test_batched_equals_sync_of_single_wrappers(goals, limit, reward_on, terminate_on,
-                                                actions) -> None:  # type: ignore[no-untyped-def]
+@given(
+    st.sampled_from(GOAL_SETS),
+    st.sampled_from([None, 7]),
+    st.sampled_from(["accepting", "enter"]),
+    st.sampled_from(["sink_or_accept", "trap", "sink", "never"]),
+    st.lists(st.lists(st.integers(0, 4), min_size=3, max_size=3), min_size=1, max_size=40),
+)
+def test_batched_equals_sync_of_single_wrappers(
+    goals, limit, reward_on, terminate_on, actions
+) -> None:  # type: ignore[no-untyped-def]
     sync, vec = pair(3, goals, limit, reward_on=reward_on, terminate_on=terminate_on)
     assert vec.single_observation_space == sync.single_observation_space
     ra, rb = sync.reset(seed=0), vec.reset(seed=0)
@@ -81,8 +86,13 @@ def test_a_long_random_run_with_both_autoresets() -> None:
 
 
 def test_the_joint_table_grows() -> None:
-    goals = [(RG, 1.0), ("G(red -> X F green)", 1.0), ("F green", 1.0),
-             ("!F(green & X green)", -1.0), ("<true*; red; green>tt", 0.5)]
+    goals = [
+        (RG, 1.0),
+        ("G(red -> X F green)", 1.0),
+        ("F green", 1.0),
+        ("!F(green & X green)", -1.0),
+        ("<true*; red; green>tt", 0.5),
+    ]
     sync, vec = pair(8, goals, 30, reward_on="enter", terminate_on="never")
     sync.reset(seed=0)
     vec.reset(seed=0)
@@ -95,8 +105,9 @@ def test_the_joint_table_grows() -> None:
 
 def test_partial_reset_and_views() -> None:
     batch = SapientinoVectorEnv(3, DENSE)
-    vec = VectorTemporalGoalWrapper(batch, [(RG, 1.0), ("F green", 1.0)],
-                                    IndexLabeler("beep_color_index", batch.map_colors))
+    vec = VectorTemporalGoalWrapper(
+        batch, [(RG, 1.0), ("F green", 1.0)], IndexLabeler("beep_color_index", batch.map_colors)
+    )
     vec.reset(seed=0)
     vec.step(np.array([4, 3, 4]))  # envs 0 and 2 beep on the (empty) start cell
     vec.step(np.array([2, 2, 3]))  # envs 0 and 1 move east onto green
@@ -114,8 +125,11 @@ def test_partial_reset_and_views() -> None:
 def test_validation() -> None:
     batch = SapientinoVectorEnv(2, DENSE)
     lab = IndexLabeler("beep_color_index", batch.map_colors)
-    with pytest.raises(ValueError, match=r"expected reward_on in \('accepting', 'enter'\), "
-                                         r"actually: 'x'"):
+    with pytest.raises(
+        ValueError,
+        match=r"expected reward_on in \('accepting', 'enter'\), "
+        r"actually: 'x'",
+    ):
         VectorTemporalGoalWrapper(batch, [(RG, 1.0)], lab, reward_on="x")
     with pytest.raises(ValueError, match="expected terminate_on in"):
         VectorTemporalGoalWrapper(batch, [(RG, 1.0)], lab, terminate_on="x")
@@ -154,11 +168,17 @@ def test_matrix_labelers_strict_and_bad_output() -> None:
         obs, *_ = vec.step(np.array(a))
     obs, *_ = vec.step(np.array([4, 4]))  # env 0 beeps on red, env 1 on the start cell
     assert obs["automata"].tolist() == [[1], [0]]
-    with pytest.raises(LabelError, match=r"expected labels among the goals' atoms, "
-                                         r"actually: 'lava' \(strict_labels=True\)"):
+    with pytest.raises(
+        LabelError,
+        match=r"expected labels among the goals' atoms, "
+        r"actually: 'lava' \(strict_labels=True\)",
+    ):
         VectorTemporalGoalWrapper(batch, [(RG, 1.0)], _Matrix(), strict_labels=True).reset()
-    with pytest.raises(LabelError, match=r"expected the labeler to return a bool array of "
-                                         r"shape \(2, 3\), actually: int64"):
+    with pytest.raises(
+        LabelError,
+        match=r"expected the labeler to return a bool array of "
+        r"shape \(2, 3\), actually: int64",
+    ):
         VectorTemporalGoalWrapper(batch, [(RG, 1.0)], _Matrix(bad=True)).reset()
 
 

@@ -17,11 +17,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
 
-import automata
 import ldlf
-import rl
-from rl import DFACache, FunctionLabeler, LabelError, TemporalGoalWrapper
-from rl.envs import SapientinoCase, SapientinoLabeler, order_formula
+from ldlf import automata, rl
+from ldlf.rl import DFACache, FunctionLabeler, LabelError, TemporalGoalWrapper
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, order_formula
 
 ROOT = Path(__file__).resolve().parents[2]
 TWO = ROOT / "examples/maps/two_colors.txt"
@@ -74,8 +73,9 @@ def test_check_env_with_order_and_safety_goals() -> None:
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*different from the unwrapped.*")
         check_env(env, skip_render_check=True)
-    rendered = TemporalGoalWrapper(SapientinoCase(TWO, render_mode="rgb_array"), [(RG, 1.0)],
-                                   SapientinoLabeler())
+    rendered = TemporalGoalWrapper(
+        SapientinoCase(TWO, render_mode="rgb_array"), [(RG, 1.0)], SapientinoLabeler()
+    )
     rendered.reset(seed=0)
     frame = rendered.render()
     assert isinstance(frame, np.ndarray) and frame.dtype == np.uint8 and frame.ndim == 3
@@ -156,14 +156,17 @@ def test_goal_info_false_keeps_observation_and_reward() -> None:
 
 def test_reward_on_accepting_vs_enter() -> None:
     goals = [("F red", 1.0), ("G !green", 0.25)]
-    for mode, expect in [("accepting", [0.25] * 6 + [1.25, 1.25]),
-                         ("enter", [0.0] * 6 + [1.0, 0.0])]:
+    for mode, expect in [
+        ("accepting", [0.25] * 6 + [1.25, 1.25]),
+        ("enter", [0.0] * 6 + [1.0, 0.0]),
+    ]:
         env = make(goals, reward_on=mode, terminate_on="never")
         env.reset(seed=0)
         rewards, _, infos = run(env, [*TO_RED, BEEP, NOOP])
         assert rewards == expect, mode
-        assert infos[-1]["goal_rewards"].tolist() == ([1.0, 0.25] if mode == "accepting"
-                                                      else [0.0, 0.0])
+        assert infos[-1]["goal_rewards"].tolist() == (
+            [1.0, 0.25] if mode == "accepting" else [0.0, 0.0]
+        )
 
 
 class _StepReward(gym.Wrapper):
@@ -199,8 +202,9 @@ def test_base_reward_termination_and_truncation_pass_through() -> None:
 # -- labels ----------------------------------------------------------------------------------
 def test_labeler_reset_called_on_every_reset() -> None:
     calls: list[str] = []
-    lab = FunctionLabeler(lambda o, i: calls.append("label") or set(),
-                          reset=lambda: calls.append("reset"))
+    lab = FunctionLabeler(
+        lambda o, i: calls.append("label") or set(), reset=lambda: calls.append("reset")
+    )
     env = TemporalGoalWrapper(SapientinoCase(TWO), [("F red", 1.0)], lab)
     env.reset(seed=0)
     env.step(NOOP)
@@ -209,21 +213,27 @@ def test_labeler_reset_called_on_every_reset() -> None:
 
 
 def test_label_of_the_reset_observation_is_read() -> None:
-    env = TemporalGoalWrapper(SapientinoCase(TWO), [("red", 1.0), ("X red", 1.0)],
-                              lambda o, i: {"red"} if i["beep_color"] is None else set())
+    env = TemporalGoalWrapper(
+        SapientinoCase(TWO),
+        [("red", 1.0), ("X red", 1.0)],
+        lambda o, i: {"red"} if i["beep_color"] is None else set(),
+    )
     obs, info = env.reset(seed=0)
     assert info["satisfied"].tolist() == [True, False]  # "red" holds at s0
     _, r, term, _, info = env.step(BEEP)  # beep on an empty cell: beep_color None
     assert info["satisfied"].tolist() == [True, True] and r == 2.0 and term
 
 
-@pytest.mark.parametrize("bad, expected", [
-    (None, "expected the labeler to return a set of atom names (str), actually: NoneType"),
-    ("red", "expected the labeler to return a set of atom names (str), actually: str 'red'"),
-    (3, "expected the labeler to return a set of atom names (str), actually: int 3"),
-    ({"red", 3}, "expected the labeler to return atom names (str), actually: 3"),
-    ([b"red"], "expected the labeler to return atom names (str), actually: b'red'"),
-])
+@pytest.mark.parametrize(
+    "bad, expected",
+    [
+        (None, "expected the labeler to return a set of atom names (str), actually: NoneType"),
+        ("red", "expected the labeler to return a set of atom names (str), actually: str 'red'"),
+        (3, "expected the labeler to return a set of atom names (str), actually: int 3"),
+        ({"red", 3}, "expected the labeler to return atom names (str), actually: 3"),
+        ([b"red"], "expected the labeler to return atom names (str), actually: b'red'"),
+    ],
+)
 def test_bad_labeler_output(bad: object, expected: str) -> None:
     env = TemporalGoalWrapper(SapientinoCase(TWO), [("F red", 1.0)], lambda o, i: bad)
     with pytest.raises(LabelError, match="expected") as e:
@@ -238,40 +248,65 @@ def test_unknown_atoms_ignored_or_strict() -> None:
     env.reset(seed=0)
     assert env.step(NOOP)[1] == 1.0
     assert env.label_mask(("red", "lava")) == 1 and env.label_mask(frozenset()) == 0
-    strict = TemporalGoalWrapper(SapientinoCase(TWO), [("F red", 1.0)], lab,
-                                 strict_labels=True)
-    with pytest.raises(LabelError, match=r"expected labels among the goals' atoms \['red'\], "
-                                         r"actually: 'lava' \(strict_labels=True\)"):
+    strict = TemporalGoalWrapper(SapientinoCase(TWO), [("F red", 1.0)], lab, strict_labels=True)
+    with pytest.raises(
+        LabelError,
+        match=r"expected labels among the goals' atoms \['red'\], "
+        r"actually: 'lava' \(strict_labels=True\)",
+    ):
         strict.reset(seed=0)
 
 
 # -- constructor validation ------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs, exc, message", [
-    ({"reward_on": "always"}, ValueError,
-     r"expected reward_on in \('accepting', 'enter'\), actually: 'always'"),
-    ({"terminate_on": "accept"}, ValueError,
-     r"expected terminate_on in \('sink_or_accept', 'trap', 'sink', 'never'\), "
-     r"actually: 'accept'"),
-    ({"goals": []}, ValueError, "expected at least one goal, actually: an empty goal list"),
-    ({"goals": [("F a",)]}, TypeError,
-     r"expected goal 0 as a RewardSpec or a \(formula, reward\) pair, actually: tuple"),
-    ({"goals": ["F a"]}, TypeError, "expected goal 0 as a RewardSpec or a .*actually: str"),
-    ({"goals": [("F a", "1")]}, TypeError,
-     "expected a numeric reward for goal 0, actually: '1'"),
-    ({"goals": [("F a", float("inf"))]}, ValueError,
-     "expected a finite reward for goal 0, actually: inf"),
-    ({"goals": [(3, 1.0)]}, TypeError,
-     "expected a formula as text or an ldlf Formula, actually: int 3"),
-    ({"goals": 3}, TypeError, "expected goals as a spec-file path or a list"),
-    ({"labeler": "red"}, TypeError,
-     r"expected a labeler callable as labeler\(obs, info\), actually: str"),
-    ({"dfa_cache": {}}, TypeError, "expected dfa_cache as a DFACache or None, actually: dict"),
-])
+@pytest.mark.parametrize(
+    "kwargs, exc, message",
+    [
+        (
+            {"reward_on": "always"},
+            ValueError,
+            r"expected reward_on in \('accepting', 'enter'\), actually: 'always'",
+        ),
+        (
+            {"terminate_on": "accept"},
+            ValueError,
+            r"expected terminate_on in \('sink_or_accept', 'trap', 'sink', 'never'\), "
+            r"actually: 'accept'",
+        ),
+        ({"goals": []}, ValueError, "expected at least one goal, actually: an empty goal list"),
+        (
+            {"goals": [("F a",)]},
+            TypeError,
+            r"expected goal 0 as a RewardSpec or a \(formula, reward\) pair, actually: tuple",
+        ),
+        ({"goals": ["F a"]}, TypeError, "expected goal 0 as a RewardSpec or a .*actually: str"),
+        (
+            {"goals": [("F a", "1")]},
+            TypeError,
+            "expected a numeric reward for goal 0, actually: '1'",
+        ),
+        (
+            {"goals": [("F a", float("inf"))]},
+            ValueError,
+            "expected a finite reward for goal 0, actually: inf",
+        ),
+        (
+            {"goals": [(3, 1.0)]},
+            TypeError,
+            "expected a formula as text or an ldlf Formula, actually: int 3",
+        ),
+        ({"goals": 3}, TypeError, "expected goals as a spec-file path or a list"),
+        (
+            {"labeler": "red"},
+            TypeError,
+            r"expected a labeler callable as labeler\(obs, info\), actually: str",
+        ),
+        ({"dfa_cache": {}}, TypeError, "expected dfa_cache as a DFACache or None, actually: dict"),
+    ],
+)
 def test_constructor_validation(kwargs: dict, exc: type, message: str) -> None:
     args = {"goals": [(RG, 1.0)], "labeler": SapientinoLabeler(), **kwargs}
     with pytest.raises(exc, match=message):
-        TemporalGoalWrapper(SapientinoCase(TWO), args.pop("goals"), args.pop("labeler"),
-                            **args)
+        TemporalGoalWrapper(SapientinoCase(TWO), args.pop("goals"), args.pop("labeler"), **args)
 
 
 def test_duplicate_names_and_parse_errors() -> None:
@@ -326,8 +361,9 @@ def test_one_hot_and_joint_index() -> None:
 
 # -- vector envs and pickling ----------------------------------------------------------------
 def _make_wrapped() -> TemporalGoalWrapper:
-    return TemporalGoalWrapper(SapientinoCase(TWO), [(RG, 1.0), ("G !red", 0.5)],
-                               SapientinoLabeler())
+    return TemporalGoalWrapper(
+        SapientinoCase(TWO), [(RG, 1.0), ("G !red", 0.5)], SapientinoLabeler()
+    )
 
 
 @pytest.mark.parametrize("vector_cls", [SyncVectorEnv, AsyncVectorEnv])
@@ -363,8 +399,8 @@ def test_pickle_round_trip_keeps_the_state() -> None:
 _PROBE = """
 import json, sys
 sys.path.insert(0, {root!r})
-from rl import TemporalGoalWrapper
-from rl.envs import SapientinoCase, SapientinoLabeler
+from ldlf.rl import TemporalGoalWrapper
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
 env = TemporalGoalWrapper(SapientinoCase({map!r}), {goals!r}, SapientinoLabeler(),
                           terminate_on="never")
 obs, _ = env.reset(seed=0)
@@ -383,14 +419,20 @@ def test_numbering_is_stable_across_processes() -> None:
     outs = []
     for seed in ("0", "12345"):
         env = {**os.environ, "PYTHONHASHSEED": seed}
-        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             env=env, timeout=120, check=True)
+        res = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+            check=True,
+        )
         outs.append(json.loads(res.stdout))
-    here = TemporalGoalWrapper(SapientinoCase(TWO), goals, SapientinoLabeler(),
-                               terminate_on="never", dfa_cache=DFACache())
+    here = TemporalGoalWrapper(
+        SapientinoCase(TWO), goals, SapientinoLabeler(), terminate_on="never", dfa_cache=DFACache()
+    )
     obs, _ = here.reset(seed=0)
-    states = [obs["automata"].tolist()] + [here.step(a)[0]["automata"].tolist()
-                                           for a in actions]
+    states = [obs["automata"].tolist()] + [here.step(a)[0]["automata"].tolist() for a in actions]
     assert outs[0] == outs[1]
     assert outs[0]["states"] == states and outs[0]["space"] == str(here.observation_space)
     assert len({tuple(s) for s in states}) >= 3  # the probe visits several joint states
@@ -398,7 +440,12 @@ def test_numbering_is_stable_across_processes() -> None:
 
 def test_example_script_runs() -> None:
     script = ROOT / "examples/sapientino/wrapped_episode.py"
-    res = subprocess.run([sys.executable, str(script), "--episodes", "3"], capture_output=True,
-                         text=True, timeout=120, check=True)
+    res = subprocess.run(
+        [sys.executable, str(script), "--episodes", "3"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
     assert "terminated=True after 16 steps, return 2.00" in res.stdout
     assert "3 random episodes" in res.stdout

@@ -25,38 +25,53 @@ from strategies import formulas
 
 import ldlf
 from ldlf.atoms import atoms as formula_atoms
-from rl import DFACache, FunctionLabeler, TemporalGoalWrapper, UnionLabeler
-from rl.envs import SapientinoCase, SapientinoLabeler, order_formula, parse_map
+from ldlf.rl import DFACache, FunctionLabeler, TemporalGoalWrapper, UnionLabeler
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, order_formula, parse_map
 
 DENSE = parse_map("r = red\ng = green\n---\nrgr\ng>g\nrgr\n", filename="<dense>")
 ATOMS = ("down", "green", "red")
-POOL = [order_formula(["red", "green"]), "G !red", "F green", "G(red -> X F green)",
-        "red U green", "<true*; red; green>tt", "F(down & red)", "!F(green & X green)",
-        "WX down", "last", "[true*](red -> <true>end)"]
+POOL = [
+    order_formula(["red", "green"]),
+    "G !red",
+    "F green",
+    "G(red -> X F green)",
+    "red U green",
+    "<true*; red; green>tt",
+    "F(down & red)",
+    "!F(green & X green)",
+    "WX down",
+    "last",
+    "[true*](red -> <true>end)",
+]
 CACHE = DFACache()  # shared by the examples: compile each formula once
 
 
 def labeler() -> UnionLabeler:
     """Beep colours, and ``down`` while the robot faces down (two-atom letters happen)."""
-    return UnionLabeler(SapientinoLabeler(),
-                        FunctionLabeler(lambda obs, info: {"down"} if obs[3] > 0.5 else set()))
+    return UnionLabeler(
+        SapientinoLabeler(), FunctionLabeler(lambda obs, info: {"down"} if obs[3] > 0.5 else set())
+    )
 
 
 def small(f: ldlf.Formula) -> bool:
     return CACHE.dfa(f).num_states <= 5
 
 
-goal_formulas = st.one_of(st.sampled_from(POOL).map(ldlf.parse),
-                          formulas(kind="mixed", atoms=ATOMS, max_leaves=4).filter(small))
-goal_lists = st.lists(st.tuples(goal_formulas, st.sampled_from([1.0, -0.5, 2.0])),
-                      min_size=1, max_size=3)
+goal_formulas = st.one_of(
+    st.sampled_from(POOL).map(ldlf.parse),
+    formulas(kind="mixed", atoms=ATOMS, max_leaves=4).filter(small),
+)
+goal_lists = st.lists(
+    st.tuples(goal_formulas, st.sampled_from([1.0, -0.5, 2.0])), min_size=1, max_size=3
+)
 action_lists = st.lists(st.integers(0, 4), min_size=10, max_size=30)
 
 
 def letters_over(names: frozenset[str]) -> list[set[str]]:
     names_list = sorted(names)
-    return [set(c) for k in range(len(names_list) + 1)
-            for c in itertools.combinations(names_list, k)]
+    return [
+        set(c) for k in range(len(names_list) + 1) for c in itertools.combinations(names_list, k)
+    ]
 
 
 def lost(f: ldlf.Formula, trace: list[set[str]], bound: int) -> bool:
@@ -81,8 +96,9 @@ def settled(f: ldlf.Formula, trace: list[set[str]], bound: int) -> bool:
     return True
 
 
-def expected_end(rule: str, fs: list[ldlf.Formula], sat: list[bool], trace: list[set[str]],
-                 bounds: list[int]) -> bool:
+def expected_end(
+    rule: str, fs: list[ldlf.Formula], sat: list[bool], trace: list[set[str]], bounds: list[int]
+) -> bool:
     """The termination rule decided by the reference semantics alone."""
     if rule == "never":
         return False
@@ -93,10 +109,17 @@ def expected_end(rule: str, fs: list[ldlf.Formula], sat: list[bool], trace: list
     return all(s or lost(f, trace, n) for f, s, n in zip(fs, sat, bounds, strict=True))
 
 
-def check_episode(goals: list[tuple[ldlf.Formula, float]], actions: list[int],
-                  reward_on: str, terminate_on: str) -> None:
-    env = TemporalGoalWrapper(SapientinoCase(DENSE), goals, labeler(), reward_on=reward_on,
-                              terminate_on=terminate_on, dfa_cache=CACHE)
+def check_episode(
+    goals: list[tuple[ldlf.Formula, float]], actions: list[int], reward_on: str, terminate_on: str
+) -> None:
+    env = TemporalGoalWrapper(
+        SapientinoCase(DENSE),
+        goals,
+        labeler(),
+        reward_on=reward_on,
+        terminate_on=terminate_on,
+        dfa_cache=CACHE,
+    )
     lab = labeler()
     obs, info = env.reset(seed=0)
     trace = [lab(obs["obs"], info)]
@@ -108,8 +131,11 @@ def check_episode(goals: list[tuple[ldlf.Formula, float]], actions: list[int],
         trace.append(lab(obs["obs"], info))
         sat = [ldlf.evaluate(f, trace) for f in fs]
         assert info["satisfied"].tolist() == sat
-        paying = sat if reward_on == "accepting" else [s and not b for s, b in
-                                                       zip(sat, before, strict=True)]
+        paying = (
+            sat
+            if reward_on == "accepting"
+            else [s and not b for s, b in zip(sat, before, strict=True)]
+        )
         per_goal = [r if p else 0.0 for (_, r), p in zip(goals, paying, strict=True)]
         assert info["goal_rewards"].tolist() == per_goal
         assert reward == pytest.approx(sum(per_goal))

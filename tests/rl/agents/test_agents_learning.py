@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from rl.agents import A2C, UpdateStats
-from rl.train import Args, train
+from ldlf.rl.agents import A2C, UpdateStats
+from ldlf.rl.train import Args, train
 
 ROOT = Path(__file__).resolve().parents[3]
 STEPS, LEVEL, WINDOW = 1_500_000, 0.9, 100
@@ -33,9 +33,17 @@ def test_shared_heads_learn_the_two_colour_order() -> None:
                 best.update(rate=rate, step=stats.step)
         return best["rate"] < LEVEL
 
-    res = train(Args(map=str(ROOT / "examples/maps/two_colors.txt"), network="shared",
-                     total_steps=STEPS, seed=0), stop_when_learned)
+    res = train(
+        Args(
+            map=str(ROOT / "examples/maps/two_colors.txt"),
+            network="shared",
+            total_steps=STEPS,
+            seed=0,
+        ),
+        stop_when_learned,
+    )
     assert best["rate"] >= LEVEL, (
         f"success rate over {WINDOW} episodes peaked at {best['rate']:.2f} (step "
-        f"{best['step']}) within {res.steps} steps")
+        f"{best['step']}) within {res.steps} steps"
+    )
     assert res.steps <= STEPS + 128 * 8

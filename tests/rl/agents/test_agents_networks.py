@@ -1,4 +1,4 @@
-"""rl.agents.networks: shapes, head selection by automaton state, gradients, init, indexing."""
+"""ldlf.rl.agents.networks: shapes, head selection by automaton state, gradients, init, indexing."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from rl import joint_index, one_hot_automata
-from rl.agents import (
+from ldlf.rl import joint_index, one_hot_automata
+from ldlf.rl.agents import (
     FlatActorCritic,
     HeadIndexer,
     HeadLinear,
@@ -23,8 +23,11 @@ NVEC = [4]
 KINDS = ["separate", "shared", "flat"]
 
 
-def _batch(n: int = 12, nvec: list[int] | None = None, seed: int = 0,
-           ) -> tuple[torch.Tensor, torch.Tensor]:
+def _batch(
+    n: int = 12,
+    nvec: list[int] | None = None,
+    seed: int = 0,
+) -> tuple[torch.Tensor, torch.Tensor]:
     g = torch.Generator().manual_seed(seed)
     nvec = NVEC if nvec is None else nvec
     obs = torch.rand(n, 4, generator=g) * 2 - 1
@@ -51,8 +54,9 @@ def test_shapes_and_sampling(kind: str) -> None:
 
 
 def _head_params(net: torch.nn.Module) -> list[torch.nn.Parameter]:
-    return [m.weight for m in net.modules() if isinstance(m, HeadLinear)] + \
-        [m.bias for m in net.modules() if isinstance(m, HeadLinear)]
+    return [m.weight for m in net.modules() if isinstance(m, HeadLinear)] + [
+        m.bias for m in net.modules() if isinstance(m, HeadLinear)
+    ]
 
 
 @pytest.mark.parametrize("kind", ["separate", "shared"])
@@ -128,6 +132,7 @@ def test_shared_trunk_gets_gradient_heads_only_selected() -> None:
 def test_parameter_counts_shared_is_lighter() -> None:
     def count(kind: str) -> int:
         return sum(p.numel() for p in make_network(kind, 4, 5, NVEC, seed=0).parameters())
+
     assert count("shared") < count("separate")
     assert count("separate") == 4 * count("flat") - 4 * 2 * 64 * 4  # flat has 4 extra inputs
 
@@ -147,28 +152,38 @@ def test_head_indexer_matches_the_wrapper_helpers() -> None:
     ix = HeadIndexer(nvec)
     assert ix.num_heads == 24
     assert ix.heads(torch.from_numpy(q)).tolist() == joint_index(q, nvec).tolist()
-    np.testing.assert_array_equal(ix.one_hot(torch.from_numpy(q)).numpy(),
-                                  one_hot_automata(q, nvec))
+    np.testing.assert_array_equal(
+        ix.one_hot(torch.from_numpy(q)).numpy(), one_hot_automata(q, nvec)
+    )
     part = HeadIndexer(nvec, head_goals=[2, 0])
     assert part.num_heads == 12 and part.extra_dim == 2
     assert part.heads(torch.from_numpy(q)).tolist() == (q[:, 2] * 3 + q[:, 0]).tolist()
-    np.testing.assert_array_equal(part.extra(torch.from_numpy(q)).numpy(),
-                                  one_hot_automata(q[:, [1]], [2]))
+    np.testing.assert_array_equal(
+        part.extra(torch.from_numpy(q)).numpy(), one_hot_automata(q[:, [1]], [2])
+    )
     net = SeparateExperts(4, 5, nvec, hidden=(8,), head_goals=[0])
     assert net.num_heads == 3
     assert net(torch.zeros(50, 4), torch.from_numpy(q))[0].shape == (50, 5)
 
 
-@pytest.mark.parametrize(("nvec", "head_goals"), [([], None), ([0], None), ([3], [1]),
-                                                   ([3, 2], [0, 0])])
+@pytest.mark.parametrize(
+    ("nvec", "head_goals"), [([], None), ([0], None), ([3], [1]), ([3, 2], [0, 0])]
+)
 def test_head_indexer_rejects_bad_input(nvec: list[int], head_goals: list[int] | None) -> None:
     with pytest.raises(ValueError, match="expected"):
         HeadIndexer(nvec, head_goals)
 
 
 def test_observation_scaling_uses_finite_bounds() -> None:
-    net = make_network("shared", 3, 2, [2], obs_low=np.array([0.0, -2.0, -np.inf]),
-                       obs_high=np.array([10.0, 2.0, np.inf]), seed=0)
+    net = make_network(
+        "shared",
+        3,
+        2,
+        [2],
+        obs_low=np.array([0.0, -2.0, -np.inf]),
+        obs_high=np.array([10.0, 2.0, np.inf]),
+        seed=0,
+    )
     x = net.scale(torch.tensor([[0.0, 2.0, 7.0], [10.0, 0.0, -3.0]]))
     assert x.tolist() == [[-1.0, 1.0, 7.0], [1.0, 0.0, -3.0]]
 

@@ -1,4 +1,4 @@
-"""rl.agents.shaping: acceptance distances, potentials, and the shaped rollout rewards."""
+"""ldlf.rl.agents.shaping: acceptance distances, potentials, and the shaped rollout rewards."""
 
 from __future__ import annotations
 
@@ -10,10 +10,9 @@ import torch
 from gymnasium.vector import SyncVectorEnv
 from gymnasium.wrappers import TimeLimit
 
-import automata
-import rl
-from rl.agents import A2C, A2CConfig, AutomatonPotential, acceptance_distances, make_network
-from rl.envs import order_formula
+from ldlf import automata, rl
+from ldlf.rl.agents import A2C, A2CConfig, AutomatonPotential, acceptance_distances, make_network
+from ldlf.rl.envs import order_formula
 
 torch.set_num_threads(1)
 
@@ -47,8 +46,9 @@ class Line(gym.Env):
     observation_space = gym.spaces.Box(0.0, 10.0, (1,), dtype=np.float32)
     action_space = gym.spaces.Discrete(2)
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.t = 0
         return np.zeros(1, dtype=np.float32), {}
@@ -63,8 +63,10 @@ def test_shaped_rewards_in_a_rollout() -> None:
         return {"a"} if obs[0] == 1 else {"b"} if obs[0] == 2 else set()
 
     def make() -> gym.Env:
-        return rl.TemporalGoalWrapper(TimeLimit(Line(), 5), [("F(a & X F b)", 3.0)],
-                                      rl.FunctionLabeler(labels))
+        return rl.TemporalGoalWrapper(
+            TimeLimit(Line(), 5), [("F(a & X F b)", 3.0)], rl.FunctionLabeler(labels)
+        )
+
     envs = SyncVectorEnv([make])
     dfa = envs.envs[0].dfas[0]
     phi = AutomatonPotential([dfa], [3.0])

@@ -1,4 +1,4 @@
-"""rl.train and rl.cli_train: smoke runs of every entry point with tiny budgets, files,
+"""rl.train and ldlf.cli.train_command: smoke runs of every entry point with tiny budgets, files,
 curves, error handling (exit 1, no traceback), and the slow learning test."""
 
 from __future__ import annotations
@@ -16,14 +16,15 @@ import numpy as np
 import pytest
 import torch
 
-from rl.agents import EpisodeRecord
-from rl.cli_train import cmd_train, register
-from rl.train import Args, plot_curves, success_curve, train, write_csv
+from ldlf.cli.train_command import cmd_train, register
+from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv
 
 torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples/maps/two_colors.txt")
+
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ldlf")
@@ -39,8 +40,17 @@ def _run(argv: list[str]) -> tuple[int, str, str]:
 
 
 def test_train_smoke_writes_files(tmp_path: Path) -> None:
-    args = Args(map=TWO, network="separate", total_steps=400, num_envs=4, n_steps=10,
-                max_episode_steps=20, seed=1, out_dir=str(tmp_path), window=5)
+    args = Args(
+        map=TWO,
+        network="separate",
+        total_steps=400,
+        num_envs=4,
+        n_steps=10,
+        max_episode_steps=20,
+        seed=1,
+        out_dir=str(tmp_path),
+        window=5,
+    )
     res = train(args)
     # reset calls of the NEXT_STEP autoreset are not steps: 10 updates and a bit more
     assert res.steps >= 400 and res.updates >= math.ceil(400 / 40)
@@ -59,8 +69,9 @@ def test_train_smoke_writes_files(tmp_path: Path) -> None:
 
 
 def test_train_same_seed_same_curve() -> None:
-    kw: dict[str, Any] = dict(map=TWO, total_steps=600, num_envs=2, n_steps=10,
-                              max_episode_steps=30, seed=5)
+    kw: dict[str, Any] = dict(
+        map=TWO, total_steps=600, num_envs=2, n_steps=10, max_episode_steps=30, seed=5
+    )
     a, b = train(Args(**kw)), train(Args(**kw))
     assert a.episodes == b.episodes
     for x, y in zip(a.network.parameters(), b.network.parameters(), strict=True):
@@ -68,8 +79,9 @@ def test_train_same_seed_same_curve() -> None:
 
 
 def test_batched_vector_env_trains_like_the_sync_vector() -> None:
-    kw: dict[str, Any] = dict(map=TWO, total_steps=480, num_envs=3, n_steps=8,
-                              max_episode_steps=25, seed=2)
+    kw: dict[str, Any] = dict(
+        map=TWO, total_steps=480, num_envs=3, n_steps=8, max_episode_steps=25, seed=2
+    )
     sync, batched = train(Args(**kw, vector="sync")), train(Args(**kw, vector="batched"))
     assert batched.episodes == sync.episodes
     for x, y in zip(sync.network.parameters(), batched.network.parameters(), strict=True):
@@ -79,12 +91,29 @@ def test_batched_vector_env_trains_like_the_sync_vector() -> None:
 def test_train_with_a_spec_file_and_transfer(tmp_path: Path) -> None:
     spec = tmp_path / "rg.ltlf"
     spec.write_text("first: F red @ 0.5\nboth: F(red & F green) @ 1.0\n")
-    res = train(Args(map=TWO, spec=str(spec), total_steps=200, num_envs=2, n_steps=10,
-                     shaping=0.5, out_dir=str(tmp_path / "a")))
+    res = train(
+        Args(
+            map=TWO,
+            spec=str(spec),
+            total_steps=200,
+            num_envs=2,
+            n_steps=10,
+            shaping=0.5,
+            out_dir=str(tmp_path / "a"),
+        )
+    )
     assert res.goal_names == ("first", "both")
     assert res.network.indexer.nvec == (2, 3)
-    again = train(Args(map=TWO, spec=str(spec), total_steps=20, num_envs=2, n_steps=10,
-                       init_from=str(res.files["model"])))
+    again = train(
+        Args(
+            map=TWO,
+            spec=str(spec),
+            total_steps=20,
+            num_envs=2,
+            n_steps=10,
+            init_from=str(res.files["model"]),
+        )
+    )
     assert again.steps == 20
 
 
@@ -98,39 +127,69 @@ def test_success_curve_and_csv(tmp_path: Path) -> None:
     assert rows[0][-1] == "success_rate_4" and len(rows) == 7 and rows[-1][-1] == "0.5000"
 
 
-def test_plot_without_matplotlib_says_so(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                         ) -> None:
+def test_plot_without_matplotlib_says_so(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     real_import = builtins.__import__
 
     def no_matplotlib(name: str, *args: Any, **kwargs: Any) -> Any:
         if name.startswith("matplotlib"):
             raise ImportError("no matplotlib here")
         return real_import(name, *args, **kwargs)
+
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
     why = plot_curves({"x": np.zeros(3)}, np.arange(3), tmp_path / "c.png")
     assert why is not None and "CSV only" in why and not (tmp_path / "c.png").exists()
 
 
 def test_cli_train_smoke(tmp_path: Path) -> None:
-    status, out, err = _run(["train", "--map", TWO, "--colors", "red,green", "--network",
-                             "flat", "--steps", "300", "--num-envs", "3", "--n-steps", "10",
-                             "--max-episode-steps", "40", "--seed", "0", "--log-every", "5",
-                             "--shaping", "1", "--vector", "sync",
-                             "--out", str(tmp_path)])
+    status, out, err = _run(
+        [
+            "train",
+            "--map",
+            TWO,
+            "--colors",
+            "red,green",
+            "--network",
+            "flat",
+            "--steps",
+            "300",
+            "--num-envs",
+            "3",
+            "--n-steps",
+            "10",
+            "--max-episode-steps",
+            "40",
+            "--seed",
+            "0",
+            "--log-every",
+            "5",
+            "--shaping",
+            "1",
+            "--vector",
+            "sync",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert status == 0, err
     assert "success rate over the last" in out and "trained flat for 3" in out
     assert err.count("step ") == 2  # 10 or 11 updates, a progress line every 5
     assert (tmp_path / "episodes.csv").exists() and (tmp_path / "model.pt").exists()
 
 
-@pytest.mark.parametrize(("argv", "message"), [
-    (["--map", "no/such/map.txt"], "no/such/map.txt: No such file"),
-    (["--colors", "red,blue"], "actually: 'blue'"),
-    (["--steps", "0"], "total_steps >= 1"),
-    (["--spec", "no/such.ltlf"], "no/such.ltlf"),
-    (["--init-from", "no/such/model.pt"], "no/such/model.pt"),
-    (["--threads", "0"], "--threads >= 1"),
-])
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--map", "no/such/map.txt"], "no/such/map.txt: No such file"),
+        (["--colors", "red,blue"], "actually: 'blue'"),
+        (["--steps", "0"], "total_steps >= 1"),
+        (["--spec", "no/such.ltlf"], "no/such.ltlf"),
+        (["--init-from", "no/such/model.pt"], "no/such/model.pt"),
+        (["--threads", "0"], "--threads >= 1"),
+    ],
+)
 def test_cli_train_bad_input_exits_1_with_a_message(argv: list[str], message: str) -> None:
     status, out, err = _run(["train", "--map", TWO, "--steps", "10", *argv])
     assert status == 1 and out == ""
@@ -160,18 +219,45 @@ def test_cmd_train_is_the_registered_command() -> None:
     assert _parser().parse_args(["train"]).run is cmd_train
 
 
-def test_compare_networks_example_smoke(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                        ) -> None:
+def test_compare_networks_example_smoke(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     import importlib.util
+
     path = ROOT / "examples/train/compare_networks.py"
     spec = importlib.util.spec_from_file_location("compare_networks", path)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    status = mod.main(["--map", TWO, "--kinds", "shared", "flat", "--seeds", "0",
-                       "--steps", "200", "--num-envs", "2", "--n-steps", "10", "--jobs", "1",
-                       "--max-episode-steps", "30", "--window", "3", "--vector", "sync",
-                       "--keep-runs", "--out", str(tmp_path)])
+    status = mod.main(
+        [
+            "--map",
+            TWO,
+            "--kinds",
+            "shared",
+            "flat",
+            "--seeds",
+            "0",
+            "--steps",
+            "200",
+            "--num-envs",
+            "2",
+            "--n-steps",
+            "10",
+            "--jobs",
+            "1",
+            "--max-episode-steps",
+            "30",
+            "--window",
+            "3",
+            "--vector",
+            "sync",
+            "--keep-runs",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert status == 0
     out = capsys.readouterr().out
     assert "shared: final success" in out and "flat: final success" in out
@@ -181,39 +267,68 @@ def test_compare_networks_example_smoke(tmp_path: Path, capsys: pytest.CaptureFi
 
 
 def test_cli_defaults_are_those_of_args() -> None:
-    from rl.agents import NETWORK_KINDS
-    from rl.cli_train import DEFAULTS, NETWORKS, VECTORS
-    from rl.train import VECTOR_KINDS
+    from ldlf.cli.train_command import DEFAULTS, NETWORKS, VECTORS
+    from ldlf.rl.agents import NETWORK_KINDS
+    from ldlf.rl.train import VECTOR_KINDS
+
     args = Args()
     assert {k: getattr(args, k) for k in DEFAULTS} == DEFAULTS
     assert NETWORKS == NETWORK_KINDS and VECTORS == VECTOR_KINDS
     ns = _parser().parse_args(["train"])
-    from rl.cli_train import args_from_namespace
+    from ldlf.cli.train_command import args_from_namespace
+
     assert args_from_namespace(ns) == args
 
 
 def test_building_the_parser_does_not_import_torch() -> None:
     import subprocess
     import sys
-    code = ("import argparse, sys; from rl.cli_train import register; "
-            "register(argparse.ArgumentParser().add_subparsers()); "
-            "print('torch' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                         text=True, check=True, env={"PYTHONPATH": str(ROOT)})
+
+    code = (
+        "import argparse, sys; from ldlf.cli.train_command import register; "
+        "register(argparse.ArgumentParser().add_subparsers()); "
+        "print('torch' in sys.modules)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": str(ROOT)},
+    )
     assert out.stdout.strip() == "False"
 
 
 def test_transfer_example_smoke(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import importlib.util
-    spec = importlib.util.spec_from_file_location("transfer_example",
-                                                  ROOT / "examples/train/transfer.py")
+
+    spec = importlib.util.spec_from_file_location(
+        "transfer_example", ROOT / "examples/train/transfer.py"
+    )
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    status = mod.main(["--base-steps", "100", "--steps", "100", "--seeds", "0",
-                       "--num-envs", "2", "--window", "2", "--vector", "sync",
-                       "--targets", str(ROOT / "examples/maps/two_colors_wall.txt"),
-                       "--out", str(tmp_path)])
+    status = mod.main(
+        [
+            "--base-steps",
+            "100",
+            "--steps",
+            "100",
+            "--seeds",
+            "0",
+            "--num-envs",
+            "2",
+            "--window",
+            "2",
+            "--vector",
+            "sync",
+            "--targets",
+            str(ROOT / "examples/maps/two_colors_wall.txt"),
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert status == 0 and "transfer seed 0" in capsys.readouterr().out
     rows = list(csv.reader((tmp_path / "transfer_summary.csv").read_text().splitlines()))
     assert [r[1] for r in rows[1:]] == ["scratch", "transfer"]

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import rl.envs
-from rl.envs import (
+from ldlf import rl
+from ldlf.rl.envs import (
     ENV_ID,
     ContinuousDynamics,
     DiscreteDynamics,
@@ -21,7 +21,7 @@ from rl.envs import (
     SapientinoLabeler,
     parse_map,
 )
-from rl.render import encode_png
+from ldlf.rl.render import encode_png
 
 MAPS = Path(__file__).resolve().parents[3] / "examples" / "maps"
 # discrete actions
@@ -30,8 +30,13 @@ LEFT, RIGHT, FORWARD, NOOP, BEEP = range(5)
 C_LEFT, C_FORWARD, C_RIGHT, C_BACKWARD, C_BEEP, C_NOOP = range(6)
 
 # two_colors.txt: start (1, 1) heading east, red at (2, 5), green at (6, 3)
-SOLVE_TWO_COLORS = ([FORWARD, LEFT] + [FORWARD] * 4 + [BEEP, RIGHT] + [FORWARD] * 4
-                    + [RIGHT, FORWARD, FORWARD, BEEP])
+SOLVE_TWO_COLORS = (
+    [FORWARD, LEFT]
+    + [FORWARD] * 4
+    + [BEEP, RIGHT]
+    + [FORWARD] * 4
+    + [RIGHT, FORWARD, FORWARD, BEEP]
+)
 
 
 @pytest.mark.parametrize("dynamics", ["discrete", "continuous"])
@@ -106,8 +111,10 @@ def test_discrete_moves_walls_and_border() -> None:
 
 
 def test_discrete_fine_turns_and_steps() -> None:
-    env = SapientinoCase(parse_map("r = red\n---\n>....\n....r\n"),
-                         dynamics=DiscreteDynamics(turn_deg=45.0, step=0.5))
+    env = SapientinoCase(
+        parse_map("r = red\n---\n>....\n....r\n"),
+        dynamics=DiscreteDynamics(turn_deg=45.0, step=0.5),
+    )
     env.reset()
     env.step(LEFT)  # 45°, down-right
     obs, *_ = env.step(FORWARD)
@@ -126,8 +133,7 @@ def test_discrete_fine_turns_and_steps() -> None:
 
 
 def test_continuous_dynamics() -> None:
-    env = SapientinoCase(parse_map("r = red\n---\n>.....#r\n........\n"),
-                         dynamics="continuous")
+    env = SapientinoCase(parse_map("r = red\n---\n>.....#r\n........\n"), dynamics="continuous")
     obs, _ = env.reset()
     assert env.observation_space.shape == (7,) and env.action_space.n == 6
     for expected_speed in (0.1, 0.2, 0.3, 0.4, 0.4):
@@ -225,11 +231,11 @@ def test_png_encoding() -> None:
     assert (w, h) == (5, 3)
     length = struct.unpack(">I", data[33:37])[0]
     assert data[37:41] == b"IDAT"
-    raw = np.frombuffer(zlib.decompress(data[41:41 + length]), dtype=np.uint8)
+    raw = np.frombuffer(zlib.decompress(data[41 : 41 + length]), dtype=np.uint8)
     rows = raw.reshape(3, 1 + 5 * 3)
     assert (rows[:, 0] == 0).all()
     np.testing.assert_array_equal(rows[:, 1:].reshape(3, 5, 3), img)
-    crc = struct.unpack(">I", data[41 + length:45 + length])[0]
-    assert crc == zlib.crc32(data[37:41 + length])
+    crc = struct.unpack(">I", data[41 + length : 45 + length])[0]
+    assert crc == zlib.crc32(data[37 : 41 + length])
     with pytest.raises(ValueError, match="uint8"):
         encode_png(img.astype(np.float32))

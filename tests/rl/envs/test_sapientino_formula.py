@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-import automata
 import ldlf
-from rl.envs import SapientinoCase, SapientinoLabeler, order_formula
-from rl.envs.sapientino import order_formula as order_formula_again
+from ldlf import automata
+from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, order_formula
+from ldlf.rl.envs.sapientino import order_formula as order_formula_again
 
 MAPS = Path(__file__).resolve().parents[3] / "examples" / "maps"
 COLORS = ["red", "green", "blue", "yellow", "purple"]
@@ -104,7 +104,8 @@ def test_minimal_dfa_has_n_plus_2_states(n: int) -> None:
     assert sink not in prefix_states
     assert all(dfa.step(sink, letter) == sink for letter in _letters(colors, multi=True))
     assert dfa.step(dfa.initial, {colors[-1]} if n > 1 else {colors[0], "x"}) == (
-        sink if n > 1 else prefix_states[1])
+        sink if n > 1 else prefix_states[1]
+    )
 
 
 def _solve_two_colors() -> tuple[Trace, Trace]:

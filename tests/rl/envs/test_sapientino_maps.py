@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ldlf.errors import LdlfError
-from rl.envs.maps import (
+from ldlf.rl.envs.maps import (
     DEFAULT_MAP_TEXT,
     EMPTY,
     WALL,
@@ -37,16 +37,19 @@ def _reachable(m: SapientinoMap) -> set[tuple[int, int]]:
     while todo:
         c, r = todo.popleft()
         for nc, nr in ((c + 1, r), (c - 1, r), (c, r + 1), (c, r - 1)):
-            if (0 <= nc < m.width and 0 <= nr < m.height and m.cells[nr, nc] != WALL
-                    and (nc, nr) not in seen):
+            if (
+                0 <= nc < m.width
+                and 0 <= nr < m.height
+                and m.cells[nr, nc] != WALL
+                and (nc, nr) not in seen
+            ):
                 seen.add((nc, nr))
                 todo.append((nc, nr))
     return seen
 
 
 def test_parse_small_map() -> None:
-    m = parse_map("; a comment\nr = red\nb = blue #102030  ; trailing comment\n---\n"
-                  "#r.\n vb\n\n\n")
+    m = parse_map("; a comment\nr = red\nb = blue #102030  ; trailing comment\n---\n#r.\n vb\n\n\n")
     assert m.colors == ("red", "blue")
     assert m.letters == ("r", "b")
     assert m.rgb[1] == (0x10, 0x20, 0x30)
@@ -58,8 +61,9 @@ def test_parse_small_map() -> None:
     assert m.filename is None
 
 
-@pytest.mark.parametrize("char,heading", [("S", (1, 0)), (">", (1, 0)), ("v", (0, 1)),
-                                          ("<", (-1, 0)), ("^", (0, -1))])
+@pytest.mark.parametrize(
+    "char,heading", [("S", (1, 0)), (">", (1, 0)), ("v", (0, 1)), ("<", (-1, 0)), ("^", (0, -1))]
+)
 def test_start_headings(char: str, heading: tuple[int, int]) -> None:
     assert parse_map(f"---\n.{char}\n").heading == heading
 
@@ -70,7 +74,12 @@ def test_to_text_round_trip() -> None:
         again = parse_map(m.to_text())
         np.testing.assert_array_equal(again.cells, m.cells)
         assert (again.colors, again.letters, again.rgb, again.start, again.heading) == (
-            m.colors, m.letters, m.rgb, m.start, m.heading)
+            m.colors,
+            m.letters,
+            m.rgb,
+            m.start,
+            m.heading,
+        )
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))

@@ -6,15 +6,15 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rl.envs import (
+from ldlf.rl.envs import (
     ContinuousDynamics,
     DiscreteDynamics,
     SapientinoCase,
     SapientinoVectorEnv,
     parse_map,
 )
-from rl.envs.dynamics import Dynamics
-from rl.envs.maps import WALL, SapientinoMap
+from ldlf.rl.envs.dynamics import Dynamics
+from ldlf.rl.envs.maps import WALL, SapientinoMap
 
 LEGEND = {"r": "red", "g": "green", "b": "blue"}
 
@@ -28,16 +28,22 @@ def maps(draw: st.DrawFn) -> SapientinoMap:
     cells[start] = draw(st.sampled_from("S><v^"))
     used = [k for k in LEGEND if k in cells]
     legend = "".join(f"{k} = {LEGEND[k]}\n" for k in used)
-    rows = ["".join(cells[r * w:(r + 1) * w]) for r in range(h)]
+    rows = ["".join(cells[r * w : (r + 1) * w]) for r in range(h)]
     return parse_map(legend + "---\n" + "\n".join(rows) + "\n")
 
 
 dynamics_st = st.one_of(
-    st.builds(DiscreteDynamics, turn_deg=st.sampled_from([90.0, 45.0, 30.0]),
-              step=st.sampled_from([0.5, 1.0, 1.5])),
-    st.builds(ContinuousDynamics, turn_deg=st.sampled_from([90.0, 30.0]),
-              acceleration=st.sampled_from([0.1, 0.25]),
-              min_velocity=st.sampled_from([0.0, -0.2])),
+    st.builds(
+        DiscreteDynamics,
+        turn_deg=st.sampled_from([90.0, 45.0, 30.0]),
+        step=st.sampled_from([0.5, 1.0, 1.5]),
+    ),
+    st.builds(
+        ContinuousDynamics,
+        turn_deg=st.sampled_from([90.0, 30.0]),
+        acceleration=st.sampled_from([0.1, 0.25]),
+        min_velocity=st.sampled_from([0.0, -0.2]),
+    ),
 )
 
 
@@ -51,11 +57,15 @@ def test_map_text_round_trip(m: SapientinoMap) -> None:
 
 @settings(max_examples=40)
 @given(maps(), dynamics_st, st.data())
-def test_robot_stays_on_free_cells_and_batch_matches(m: SapientinoMap, dynamics: Dynamics,
-                                                     data: st.DataObject) -> None:
+def test_robot_stays_on_free_cells_and_batch_matches(
+    m: SapientinoMap, dynamics: Dynamics, data: st.DataObject
+) -> None:
     n_envs, n_actions = 3, dynamics.num_actions
-    actions = data.draw(st.lists(st.lists(st.integers(0, n_actions - 1), min_size=n_envs,
-                                          max_size=n_envs), max_size=40))
+    actions = data.draw(
+        st.lists(
+            st.lists(st.integers(0, n_actions - 1), min_size=n_envs, max_size=n_envs), max_size=40
+        )
+    )
     singles = [SapientinoCase(m, dynamics=dynamics) for _ in range(n_envs)]
     batch = SapientinoVectorEnv(n_envs, m, dynamics=dynamics)
     obs_b, _ = batch.reset(seed=0)

@@ -10,17 +10,17 @@ import numpy as np
 import pytest
 from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
 
-from rl.envs import ENV_ID, SapientinoCase, SapientinoMap, SapientinoVectorEnv, parse_map
+from ldlf.rl.envs import ENV_ID, SapientinoCase, SapientinoMap, SapientinoVectorEnv, parse_map
 
 MAPS = Path(__file__).resolve().parents[3] / "examples" / "maps"
 # many colours and walls, so that random robots hit walls and beep on colours often
-DENSE = parse_map("r = red\ng = green\nb = blue\n---\n>.r.g.#.b\n.#g.r.b.r\nr.b.#.g..\n"
-                  "..#.r.b.g\ng.r.b.#.r\n")
+DENSE = parse_map(
+    "r = red\ng = green\nb = blue\n---\n>.r.g.#.b\n.#g.r.b.r\nr.b.#.g..\n..#.r.b.g\ng.r.b.#.r\n"
+)
 
 
 def _make(grid: str | SapientinoMap, dynamics: str, limit: int | None = None) -> gym.Env:
-    env: gym.Env = SapientinoCase(MAPS / grid if isinstance(grid, str) else grid,
-                                  dynamics=dynamics)
+    env: gym.Env = SapientinoCase(MAPS / grid if isinstance(grid, str) else grid, dynamics=dynamics)
     if limit is not None:
         env = gym.wrappers.TimeLimit(env, limit)
     return env
@@ -45,8 +45,12 @@ def test_gymnasium_vector_envs(vector_cls: type) -> None:
 @pytest.mark.parametrize("grid", ["five_colors.txt", DENSE], ids=["five_colors", "dense"])
 def test_batched_env_matches_single_envs(dynamics: str, grid: str | SapientinoMap) -> None:
     n, limit = 8, 61
-    batch = SapientinoVectorEnv(n, MAPS / grid if isinstance(grid, str) else grid,
-                                dynamics=dynamics, max_episode_steps=limit)
+    batch = SapientinoVectorEnv(
+        n,
+        MAPS / grid if isinstance(grid, str) else grid,
+        dynamics=dynamics,
+        max_episode_steps=limit,
+    )
     ref = SyncVectorEnv([partial(_make, grid, dynamics, limit)] * n)
     rng = np.random.default_rng(11)
     obs_b, info_b = batch.reset(seed=1)
@@ -55,8 +59,11 @@ def test_batched_env_matches_single_envs(dynamics: str, grid: str | SapientinoMa
     assert (info_b["beep_color_index"] == -1).all()
     colors = batch.map_colors
     # biased towards moving and beeping, so that robots travel, hit walls and find colours
-    weights = ([0.15, 0.15, 0.4, 0.05, 0.25] if dynamics == "discrete"
-               else [0.15, 0.3, 0.15, 0.1, 0.25, 0.05])
+    weights = (
+        [0.15, 0.15, 0.4, 0.05, 0.25]
+        if dynamics == "discrete"
+        else [0.15, 0.3, 0.15, 0.1, 0.25, 0.05]
+    )
     beeps, cells = 0, set()
     for _ in range(250):
         actions = rng.choice(batch.single_action_space.n, size=n, p=weights)
@@ -91,7 +98,8 @@ def test_batched_env_options_and_errors() -> None:
     batch = SapientinoVectorEnv(4, MAPS / "four_colors.txt", max_episode_steps=3)
     obs, _ = batch.reset(seed=5, options={"random_start": True})
     again, _ = SapientinoVectorEnv(4, MAPS / "four_colors.txt").reset(
-        seed=5, options={"random_start": True})
+        seed=5, options={"random_start": True}
+    )
     np.testing.assert_array_equal(obs, again)
     batch.reset(options={"random_start": False})
     batch.step(np.array([2, 2, 2, 2]))

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from rl.options.mdp import TabularMDP
-from rl.options.option import Option
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.option import Option
 
 
 def random_mdp(
-    rng: np.random.Generator, n_states: int, n_actions: int, *, gamma: float = 0.9,
+    rng: np.random.Generator,
+    n_states: int,
+    n_actions: int,
+    *,
+    gamma: float = 0.9,
     n_terminal: int = 1,
 ) -> TabularMDP:
     """A dense random MDP whose last ``n_terminal`` states are terminal."""
@@ -22,8 +26,12 @@ def random_mdp(
 
 
 def random_options(
-    rng: np.random.Generator, n_states: int, n_actions: int, n_options: int,
-    *, deterministic: bool = False,
+    rng: np.random.Generator,
+    n_states: int,
+    n_actions: int,
+    n_options: int,
+    *,
+    deterministic: bool = False,
 ) -> list[Option]:
     """Random Markov options; option 0 is available everywhere."""
     options = []

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from options_helpers import chain_mdp
 
-from rl.options.execution import env_stepper, execute_option
-from rl.options.option import (
+from ldlf.rl.options.execution import env_stepper, execute_option
+from ldlf.rl.options.option import (
     Option,
     SequenceOption,
     TimeoutOption,
     primitive_option,
     primitive_options,
 )
-from rl.options.tabular_env import TabularEnv
+from ldlf.rl.options.tabular_env import TabularEnv
 
 
 def chain_env(n: int = 6) -> TabularEnv:
@@ -39,8 +39,7 @@ def test_primitive_option_takes_exactly_one_step() -> None:
 
 def test_markov_option_runs_until_beta_and_discounts_reward() -> None:
     env = chain_env()
-    run = execute_option(go_right(6, 3), 0, env_stepper(env), np.random.default_rng(0),
-                         gamma=0.5)
+    run = execute_option(go_right(6, 3), 0, env_stepper(env), np.random.default_rng(0), gamma=0.5)
     assert run.duration == 3 and run.next_state == 3
     assert run.reward == pytest.approx(1 + 0.5 + 0.25)
     assert [t.state for t in run.transitions] == [0, 1, 2]
@@ -77,8 +76,9 @@ def test_sequence_calls_and_returns_in_order() -> None:
 
 def test_max_steps_truncates_and_depth_is_bounded() -> None:
     env = chain_env(10)
-    run = execute_option(go_right(10, 9), 0, env_stepper(env), np.random.default_rng(0),
-                         max_steps=4)
+    run = execute_option(
+        go_right(10, 9), 0, env_stepper(env), np.random.default_rng(0), max_steps=4
+    )
     assert run.truncated and run.duration == 4
     deep = SequenceOption([SequenceOption([SequenceOption([0])])])
     env = chain_env(10)
@@ -92,8 +92,9 @@ def test_options_outside_initiation_set_are_refused() -> None:
     with pytest.raises(ValueError, match="initiation set"):
         execute_option(only_at_two, 0, env_stepper(env), np.random.default_rng(0))
     with pytest.raises(ValueError, match="initiation set"):
-        execute_option(SequenceOption([0, only_at_two]), 0, env_stepper(env),
-                       np.random.default_rng(0))
+        execute_option(
+            SequenceOption([0, only_at_two]), 0, env_stepper(env), np.random.default_rng(0)
+        )
 
 
 def test_stochastic_termination_has_geometric_duration() -> None:

@@ -8,10 +8,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
-from rl.options.grid import parse_grid_map
-from rl.options.hallway import hallway_options
-from rl.options.models import exact_option_models
+from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
+from ldlf.rl.options.grid import parse_grid_map
+from ldlf.rl.options.hallway import hallway_options
+from ldlf.rl.options.models import exact_option_models
 
 HALLWAYS = [(3, 6), (6, 2), (7, 9), (10, 6)]
 

@@ -8,12 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from options_helpers import random_mdp, random_options
 
-from rl.options.four_rooms import FourRoomsEnv
-from rl.options.hallway import hallway_options
-from rl.options.interruption import evaluate_interruption, interruption_mask
-from rl.options.mdp import greedy_policy, value_iteration
-from rl.options.models import exact_option_models, option_values, smdp_value_iteration
-from rl.options.option import primitive_options
+from ldlf.rl.options.four_rooms import FourRoomsEnv
+from ldlf.rl.options.hallway import hallway_options
+from ldlf.rl.options.interruption import evaluate_interruption, interruption_mask
+from ldlf.rl.options.mdp import greedy_policy, value_iteration
+from ldlf.rl.options.models import exact_option_models, option_values, smdp_value_iteration
+from ldlf.rl.options.option import primitive_options
 
 
 def uniform_policy(available: np.ndarray) -> np.ndarray:
@@ -58,8 +58,9 @@ def test_no_interruption_needed_for_an_optimal_policy() -> None:
     mu = greedy_policy(q, models.available)
     result = evaluate_interruption(env.mdp, options, mu)
     np.testing.assert_allclose(result.interrupted_values, result.values, atol=1e-9)
-    np.testing.assert_allclose(result.values, value_iteration(env.mdp, tolerance=1e-13).values,
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        result.values, value_iteration(env.mdp, tolerance=1e-13).values, atol=1e-9
+    )
 
 
 def test_interruption_mask_uses_strict_margin() -> None:

@@ -6,19 +6,19 @@ import numpy as np
 import pytest
 from options_helpers import random_mdp, random_options
 
-from rl.options.execution import env_stepper, execute_option
-from rl.options.intra_option import IntraOptionQLearning
-from rl.options.mdp import TabularMDP
-from rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
-from rl.options.models import exact_option_models, option_values, smdp_value_iteration
-from rl.options.option import Option, primitive_options
-from rl.options.smdp_q import SMDPQLearning
-from rl.options.subgoal import (
+from ldlf.rl.options.execution import env_stepper, execute_option
+from ldlf.rl.options.intra_option import IntraOptionQLearning
+from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
+from ldlf.rl.options.models import exact_option_models, option_values, smdp_value_iteration
+from ldlf.rl.options.option import Option, primitive_options
+from ldlf.rl.options.smdp_q import SMDPQLearning
+from ldlf.rl.options.subgoal import (
     SubgoalOptionLearner,
     exact_subgoal_values,
     subgoal_policy_values,
 )
-from rl.options.tabular_env import TabularEnv
+from ldlf.rl.options.tabular_env import TabularEnv
 
 
 def random_stream(mdp: TabularMDP, steps: int, seed: int):
@@ -133,8 +133,7 @@ def test_smdp_model_learner_recovers_exact_models() -> None:
         for s in range(3):
             for o, option in enumerate(options):
                 env.reset(options={"state": s})
-                learner.update(o, execute_option(option, s, env_stepper(env), run_rng,
-                                                 gamma=0.8))
+                learner.update(o, execute_option(option, s, env_stepper(env), run_rng, gamma=0.8))
     learned = learner.models()
     np.testing.assert_allclose(learned.reward[:, :3], exact.reward[:, :3], atol=0.08)
     np.testing.assert_allclose(learned.transition[:, :3], exact.transition[:, :3], atol=0.04)
@@ -152,8 +151,7 @@ def test_intra_option_model_learner_recovers_exact_models() -> None:
     learned = learner.models()
     live = ~mdp.terminal
     np.testing.assert_allclose(learned.reward[:, live], exact.reward[:, live], atol=0.05)
-    np.testing.assert_allclose(learned.transition[:, live], exact.transition[:, live],
-                               atol=0.05)
+    np.testing.assert_allclose(learned.transition[:, live], exact.transition[:, live], atol=0.05)
     # Planning with the learned models gives nearly the exact option values.
     v_learned = smdp_value_iteration(learned).values
     v_exact = smdp_value_iteration(exact).values
@@ -187,12 +185,14 @@ def test_subgoal_policy_values_of_greedy_policy_are_optimal() -> None:
     q = exact_subgoal_values(mdp, beta, g)
     greedy = np.eye(3)[q.argmax(axis=1)]
     live = ~mdp.terminal
-    np.testing.assert_allclose(subgoal_policy_values(mdp, greedy, beta, g)[live],
-                               q.max(axis=1)[live], atol=1e-9)
+    np.testing.assert_allclose(
+        subgoal_policy_values(mdp, greedy, beta, g)[live], q.max(axis=1)[live], atol=1e-9
+    )
     uniform = subgoal_policy_values(mdp, np.full((5, 3), 1 / 3), beta, g)
     assert np.all(uniform[live] <= q.max(axis=1)[live] + 1e-12)
     # Hand check: beta = 1 everywhere gives one step of reward plus discounted g.
     ones = np.ones(5)
     expected = (mdp.rewards + 0.8 * mdp.transitions @ (g * mdp.continuation)).mean(axis=1)
-    np.testing.assert_allclose(subgoal_policy_values(mdp, np.full((5, 3), 1 / 3), ones, g),
-                               expected, atol=1e-12)
+    np.testing.assert_allclose(
+        subgoal_policy_values(mdp, np.full((5, 3), 1 / 3), ones, g), expected, atol=1e-12
+    )

@@ -8,16 +8,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from options_helpers import chain_mdp, random_mdp, random_options
 
-from rl.options.evaluation import evaluate_pair_chain, evaluate_with_models
-from rl.options.mdp import TabularMDP, evaluate_policy, greedy_policy, value_iteration
-from rl.options.models import (
+from ldlf.rl.options.evaluation import evaluate_pair_chain, evaluate_with_models
+from ldlf.rl.options.mdp import TabularMDP, evaluate_policy, greedy_policy, value_iteration
+from ldlf.rl.options.models import (
     exact_option_model,
     exact_option_models,
     markov_option_arrays,
     option_values,
     smdp_value_iteration,
 )
-from rl.options.option import Option, primitive_options
+from ldlf.rl.options.option import Option, primitive_options
 
 seeds = st.integers(0, 2**32 - 1)
 
@@ -69,8 +69,7 @@ def test_smdp_value_iteration_with_primitives_equals_mdp_value_iteration(seed: i
     rng = np.random.default_rng(seed)
     mdp = random_mdp(rng, 6, 3, gamma=0.8)
     mdp_vi = value_iteration(mdp, tolerance=1e-12)
-    smdp_vi = smdp_value_iteration(exact_option_models(mdp, primitive_options(3)),
-                                   tolerance=1e-12)
+    smdp_vi = smdp_value_iteration(exact_option_models(mdp, primitive_options(3)), tolerance=1e-12)
     np.testing.assert_allclose(smdp_vi.history, mdp_vi.history, atol=1e-10)
     assert smdp_vi.sweeps == mdp_vi.sweeps
 
@@ -84,8 +83,9 @@ def test_options_plus_primitives_keep_the_optimum_and_options_alone_do_not_beat_
     mdp = random_mdp(rng, 6, 2, gamma=0.85)
     options = random_options(rng, 6, 2, 3)
     v_star = value_iteration(mdp, tolerance=1e-12).values
-    both = smdp_value_iteration(exact_option_models(mdp, primitive_options(2) + options),
-                                tolerance=1e-12).values
+    both = smdp_value_iteration(
+        exact_option_models(mdp, primitive_options(2) + options), tolerance=1e-12
+    ).values
     alone = smdp_value_iteration(exact_option_models(mdp, options), tolerance=1e-12).values
     np.testing.assert_allclose(both, v_star, atol=1e-8)
     assert np.all(alone <= v_star + 1e-8)
@@ -116,8 +116,9 @@ def test_primitive_policy_over_options_equals_policy_evaluation(seed: int) -> No
     mdp = random_mdp(rng, 5, 3)
     pi = rng.dirichlet(np.ones(3), size=5)
     models = exact_option_models(mdp, primitive_options(3))
-    np.testing.assert_allclose(evaluate_with_models(models, pi), evaluate_policy(mdp, pi),
-                               atol=1e-10)
+    np.testing.assert_allclose(
+        evaluate_with_models(models, pi), evaluate_policy(mdp, pi), atol=1e-10
+    )
 
 
 def test_greedy_policy_respects_availability() -> None:

@@ -8,11 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from options_helpers import random_mdp
 
-from rl.options.actor_critic import ActorCritic
-from rl.options.four_rooms import FourRoomsEnv
-from rl.options.mdp import TabularMDP, evaluate_policy
-from rl.options.option_critic import OptionCriticConfig, TabularOptionCritic, softmax
-from rl.options.option_critic_exact import (
+from ldlf.rl.options.actor_critic import ActorCritic
+from ldlf.rl.options.four_rooms import FourRoomsEnv
+from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
+from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic, softmax
+from ldlf.rl.options.option_critic_exact import (
     exact_option_critic,
     intra_option_policy_gradient,
     termination_gradient,
@@ -93,8 +93,14 @@ def test_exact_values_are_consistent() -> None:
 
 def test_one_update_matches_hand_computation() -> None:
     config = OptionCriticConfig(
-        n_options=2, gamma=0.9, critic_lr=0.5, policy_lr=0.25, termination_lr=0.25,
-        temperature=1.0, termination_regulariser=0.05, deliberation_cost=0.1,
+        n_options=2,
+        gamma=0.9,
+        critic_lr=0.5,
+        policy_lr=0.25,
+        termination_lr=0.25,
+        temperature=1.0,
+        termination_regulariser=0.05,
+        deliberation_cost=0.1,
     )
     agent = TabularOptionCritic(3, 2, config, seed=0)
     agent.q_omega[1] = [1.0, 3.0]
@@ -114,8 +120,9 @@ def test_one_update_matches_hand_computation() -> None:
 
 def test_deliberation_cost_pushes_towards_longer_options() -> None:
     plain = TabularOptionCritic(2, 2, OptionCriticConfig(n_options=2), seed=0)
-    costly = TabularOptionCritic(2, 2, OptionCriticConfig(n_options=2, deliberation_cost=0.1),
-                                 seed=0)
+    costly = TabularOptionCritic(
+        2, 2, OptionCriticConfig(n_options=2, deliberation_cost=0.1), seed=0
+    )
     for agent in (plain, costly):
         agent.update(0, 0, 0, 0.0, 1, False)
     assert plain.nu[1, 0] == 0.0 and costly.nu[1, 0] < 0.0
@@ -171,5 +178,9 @@ def test_bad_configuration() -> None:
     with pytest.raises(ValueError, match="epsilon"):
         OptionCriticConfig(epsilon=2.0)
     with pytest.raises(ValueError, match="theta of shape"):
-        exact_option_critic(random_mdp(np.random.default_rng(0), 3, 2), np.zeros((3, 2)),
-                            np.zeros((3, 2)), np.ones((3, 2)) / 2)
+        exact_option_critic(
+            random_mdp(np.random.default_rng(0), 3, 2),
+            np.zeros((3, 2)),
+            np.zeros((3, 2)),
+            np.ones((3, 2)) / 2,
+        )

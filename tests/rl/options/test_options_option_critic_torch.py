@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import torch
 
-from rl.options.four_rooms import FourRoomsEnv
-from rl.options.mdp import TabularMDP, evaluate_policy
-from rl.options.option_critic_torch import (
+from ldlf.rl.options.four_rooms import FourRoomsEnv
+from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
+from ldlf.rl.options.option_critic_torch import (
     OptionCriticNetwork,
     OptionCriticOutput,
     TorchOptionCritic,
@@ -56,8 +56,15 @@ def test_autograd_matches_analytic_gradients() -> None:
     s, s2, option, action, reward = 1, 3, 1, 2, 0.7
     current, following = split(net, s, s2)
     losses = option_critic_losses(
-        current, following, option, action, reward, False, gamma=gamma,
-        termination_regulariser=xi, deliberation_cost=eta,
+        current,
+        following,
+        option,
+        action,
+        reward,
+        False,
+        gamma=gamma,
+        termination_regulariser=xi,
+        deliberation_cost=eta,
     )
     losses.total.backward()
     with torch.no_grad():
@@ -73,7 +80,7 @@ def test_autograd_matches_analytic_gradients() -> None:
     beta_grad = net.termination_head.weight.grad[option, s2]
     assert beta_grad.item() == pytest.approx((beta2 * (1 - beta2) * term_adv).item(), rel=1e-5)
     assert net.termination_head.weight.grad[option, s].item() == 0.0
-    rows = net.policy_head.weight.grad[option * 3:(option + 1) * 3, s]
+    rows = net.policy_head.weight.grad[option * 3 : (option + 1) * 3, s]
     expected = -(torch.nn.functional.one_hot(torch.tensor(action), 3) - pi) * delta / temperature
     torch.testing.assert_close(rows, expected.float(), rtol=1e-5, atol=1e-7)
 

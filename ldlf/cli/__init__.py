@@ -1,8 +1,11 @@
 """The ``ldlf`` command line: a thin layer over the library (DESIGN.md, "Command line").
 
 One function per subcommand (``cmd_<name>(args) -> exit status``), registered by one
-``_add_<name>`` function in :func:`_build_parser`; the subcommands on top of :mod:`automata`
-(``compile``, ``sat``, ``equiv``) live in :mod:`ldlf.cli_automata` and plug in the same way.
+``_add_<name>`` function in :func:`_build_parser`; the subcommands on top of
+:mod:`ldlf.automata` (``compile``, ``sat``, ``equiv``) live in
+:mod:`ldlf.cli.automata_commands` and ``train`` in :mod:`ldlf.cli.train_command`; they plug
+in the same way.  This package is the composition root: the only place that imports every
+layer.
 Exit status: 0 success, 1 bad input, 2 bad usage (argparse).  Errors in the user's input
 never show a traceback: every :class:`~ldlf.errors.LdlfError` and :class:`OSError` is
 reported as a message.
@@ -15,7 +18,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import TextIO
 
-from ldlf.cli_automata import register as register_automata_commands
+from ldlf.cli.automata_commands import register as register_automata_commands
 from ldlf.errors import LdlfError, SourceError
 from ldlf.spec import read_spec_text, scan_spec
 
@@ -49,18 +52,26 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
 # --- ldlf check --------------------------------------------------------------------------
 def _add_check(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
-        "check", help="parse spec files and report every error",
+        "check",
+        help="parse spec files and report every error",
         description="Parse reward-specification files (one '[name:] formula [@ reward]' "
-                    "per line) and report every error as FILE:LINE:COL: message.")
-    p.add_argument("files", nargs="+", metavar="FILE",
-                   help="spec files to check ('-' for the standard input)")
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="print errors only (no per-file summary, no source excerpts)")
+        "per line) and report every error as FILE:LINE:COL: message.",
+    )
+    p.add_argument(
+        "files", nargs="+", metavar="FILE", help="spec files to check ('-' for the standard input)"
+    )
+    p.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="print errors only (no per-file summary, no source excerpts)",
+    )
     p.set_defaults(run=cmd_check)
 
 
-def cmd_check(args: argparse.Namespace, out: TextIO | None = None,
-              err: TextIO | None = None) -> int:
+def cmd_check(
+    args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
+) -> int:
     """``ldlf check FILE...``: 0 when every file parses, 1 if any has an error.
 
     Every error of every file is printed on ``err`` as ``FILE:LINE:COL: message`` (with the
@@ -111,13 +122,14 @@ def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ldlf",
         description="LTLf/LDLf on finite traces: check formula files, compile them to "
-                    "minimal DFAs, train agents on temporal goals.")
+        "minimal DFAs, train agents on temporal goals.",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_check(sub)
-    register_automata_commands(sub)  # compile, sat, equiv (ldlf/cli_automata.py)
-    # train lives with the RL tooling; its parser does not import torch (rl/cli_train.py)
-    from rl.cli_train import register as register_train_command
+    register_automata_commands(sub)  # compile, sat, equiv (ldlf/cli/automata_commands.py)
+    # train: its parser does not import torch (ldlf/cli/train_command.py)
+    from ldlf.cli.train_command import register as register_train_command
 
     register_train_command(sub)
     return parser

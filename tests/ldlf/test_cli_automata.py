@@ -20,9 +20,8 @@ from pathlib import Path
 
 import pytest
 
-import automata
-from ldlf import evaluate, parse
-from ldlf.cli_automata import format_trace, register
+from ldlf import automata, evaluate, parse
+from ldlf.cli.automata_commands import format_trace, register
 
 ROOT = Path(__file__).resolve().parents[2]
 LOCATED = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): (?P<msg>.+)$")
@@ -62,8 +61,7 @@ def parse_trace(text: str) -> list[frozenset[str]]:
 @pytest.fixture
 def spec(tmp_path: Path) -> Path:
     p = tmp_path / "goals.ltlf"
-    p.write_text("# goals\nrgb: F(red & F(green & F blue)) @ 1.0\nsafe: G !lava @ -1.0\n"
-                 "a U b\n")
+    p.write_text("# goals\nrgb: F(red & F(green & F blue)) @ 1.0\nsafe: G !lava @ -1.0\na U b\n")
     return p
 
 
@@ -79,15 +77,16 @@ def test_compile_file_to_dot(spec: Path, tmp_path: Path) -> None:
     rows = [line.split() for line in out.strip().splitlines()]
     assert rows[0] == ["name", "states", "transitions", "atoms", "time", "ms"]
     assert [r[:4] for r in rows[1:]] == [
-        ["rgb", "4", str(rgb.num_transitions), "3"], ["safe", "2", "3", "1"],
-        ["line4", "3", "5", "2"]]
+        ["rgb", "4", str(rgb.num_transitions), "3"],
+        ["safe", "2", "3", "1"],
+        ["line4", "3", "5", "2"],
+    ]
     assert all(float(r[4]) >= 0 for r in rows[1:])
     assert err == ""  # three entries: no progress lines
 
 
 def test_compile_file_to_json(spec: Path, tmp_path: Path) -> None:
-    status, _, _ = run(["compile", str(spec), "-o", str(tmp_path / "j"), "--format", "json",
-                        "-q"])
+    status, _, _ = run(["compile", str(spec), "-o", str(tmp_path / "j"), "--format", "json", "-q"])
     assert status == 0
     data = json.loads((tmp_path / "j" / "safe.json").read_text())
     assert data["atoms"] == ["lava"] and data["num_states"] == 2
@@ -154,8 +153,11 @@ def test_compile_spec_errors_are_located(tmp_path: Path) -> None:
     out_dir = tmp_path / "out"
     status, out, err = run(["compile", str(p), "-o", str(out_dir)])
     assert status == 1 and out == ""
-    located = [(m["file"], int(m["line"]), int(m["col"]))
-               for line in err.splitlines() if (m := LOCATED.match(line))]
+    located = [
+        (m["file"], int(m["line"]), int(m["col"]))
+        for line in err.splitlines()
+        if (m := LOCATED.match(line))
+    ]
     assert located == [(str(p), 2, 16), (str(p), 3, 10), (str(p), 4, 1)]
     assert "    broken: G (a ->" in err.splitlines()  # the excerpt under the message
     assert not out_dir.exists()
@@ -169,8 +171,9 @@ def test_compile_missing_file(tmp_path: Path) -> None:
 
 
 @needs_dot
-def test_compile_graphviz_missing_writes_nothing(spec: Path, tmp_path: Path,
-                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+def test_compile_graphviz_missing_writes_nothing(
+    spec: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setattr(shutil, "which", lambda _name: None)
     status, _, err = run(["compile", str(spec), "-o", str(tmp_path / "o"), "--format", "svg"])
     assert status == 1
@@ -240,16 +243,22 @@ def test_compile_expression_state_limit() -> None:
     assert status == 1 and "at most 2 states" in err
 
 
-@pytest.mark.parametrize("argv", [
-    ["compile"],                                     # neither FILE nor -e
-    ["compile", "goals.ltlf"],                       # FILE without -o
-    ["compile", "-e", "F a", "-o", "out"],           # -e with -o
-    ["compile", "g.ltlf", "-e", "F a"],              # both
-    ["compile", "-e", "F a", "--format", "pdf"],
-    ["compile", "-e", "F a", "--max-states", "0"],
-    ["compile", "-e", "F a", "--max-states", "many"],
-    ["sat"], ["sat", "a", "b"], ["equiv", "a"], ["frobnicate"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["compile"],  # neither FILE nor -e
+        ["compile", "goals.ltlf"],  # FILE without -o
+        ["compile", "-e", "F a", "-o", "out"],  # -e with -o
+        ["compile", "g.ltlf", "-e", "F a"],  # both
+        ["compile", "-e", "F a", "--format", "pdf"],
+        ["compile", "-e", "F a", "--max-states", "0"],
+        ["compile", "-e", "F a", "--max-states", "many"],
+        ["sat"],
+        ["sat", "a", "b"],
+        ["equiv", "a"],
+        ["frobnicate"],
+    ],
+)
 def test_bad_usage_is_status_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     status, out, err = run(argv)
     err += capsys.readouterr().err  # argparse writes its own errors to sys.stderr
@@ -258,10 +267,17 @@ def test_bad_usage_is_status_2(argv: list[str], capsys: pytest.CaptureFixture[st
 
 
 # --- sat -------------------------------------------------------------------------------------
-@pytest.mark.parametrize(("text", "length"), [
-    ("a & X b", 2), ("F(a & X(!a & X a))", 3), ("G a & X X tt", 3), ("last & a & b", 1),
-    ("<(a; b)*; c>tt", 1), ("X X X last", 4),
-])
+@pytest.mark.parametrize(
+    ("text", "length"),
+    [
+        ("a & X b", 2),
+        ("F(a & X(!a & X a))", 3),
+        ("G a & X X tt", 3),
+        ("last & a & b", 1),
+        ("<(a; b)*; c>tt", 1),
+        ("X X X last", 4),
+    ],
+)
 def test_sat_prints_a_shortest_witness(text: str, length: int) -> None:
     status, out, err = run(["sat", text])
     assert (status, err) == (0, "")
@@ -291,16 +307,28 @@ def test_format_trace() -> None:
 
 
 # --- equiv -----------------------------------------------------------------------------------
-@pytest.mark.parametrize(("left", "right"), [
-    ("F F a", "F a"), ("G a", "!F !a"), ("a U b", "<((a)?; true)*>(b & !end)"),
-])
+@pytest.mark.parametrize(
+    ("left", "right"),
+    [
+        ("F F a", "F a"),
+        ("G a", "!F !a"),
+        ("a U b", "<((a)?; true)*>(b & !end)"),
+    ],
+)
 def test_equiv_equivalent(left: str, right: str) -> None:
     assert run(["equiv", left, right]) == (0, "equivalent\n", "")
 
 
-@pytest.mark.parametrize(("left", "right"), [
-    ("F a", "G a"), ("X a", "WX a"), ("a", "b"), ("G F a", "F G a"), ("tt", "true"),
-])
+@pytest.mark.parametrize(
+    ("left", "right"),
+    [
+        ("F a", "G a"),
+        ("X a", "WX a"),
+        ("a", "b"),
+        ("G F a", "F G a"),
+        ("tt", "true"),
+    ],
+)
 def test_equiv_not_equivalent(left: str, right: str) -> None:
     status, out, err = run(["equiv", left, right])
     assert status == 1 and err == ""
@@ -323,7 +351,7 @@ def test_equiv_parse_errors_are_trouble() -> None:
 # --- as a program: no tracebacks, binary output ----------------------------------------------
 HARNESS = """
 import argparse, sys
-from ldlf.cli_automata import register
+from ldlf.cli.automata_commands import register
 p = argparse.ArgumentParser(prog="ldlf")
 register(p.add_subparsers(dest="command", required=True))
 a = p.parse_args(sys.argv[1:])
@@ -333,13 +361,18 @@ sys.exit(a.run(a))
 
 def _program(argv: list[str]) -> subprocess.CompletedProcess[bytes]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-c", HARNESS, *argv], capture_output=True,
-                          env=env, cwd=ROOT, check=False)
+    return subprocess.run(
+        [sys.executable, "-c", HARNESS, *argv], capture_output=True, env=env, cwd=ROOT, check=False
+    )
 
 
 def test_program_errors_without_traceback(tmp_path: Path) -> None:
-    for argv, status in ((["sat", "G("], 1), (["compile", "-e", "<a>"], 1),
-                         (["equiv", "a", "("], 2), (["compile", "-e", "a", "--format", "x"], 2)):
+    for argv, status in (
+        (["sat", "G("], 1),
+        (["compile", "-e", "<a>"], 1),
+        (["equiv", "a", "("], 2),
+        (["compile", "-e", "a", "--format", "x"], 2),
+    ):
         proc = _program(argv)
         assert proc.returncode == status, (argv, proc.stderr)
         assert b"Traceback" not in proc.stderr
@@ -352,8 +385,9 @@ def test_program_png_to_stdout() -> None:
     assert proc.stdout.startswith(b"\x89PNG\r\n\x1a\n")
 
 
-def test_wired_into_ldlf_cli(spec: Path, tmp_path: Path,
-                             capsys: pytest.CaptureFixture[str]) -> None:
+def test_wired_into_ldlf_cli(
+    spec: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from ldlf import cli
 
     if "cli_automata" not in Path(cli.__file__).read_text():

@@ -25,9 +25,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-import automata
-from automata import DFA
-from automata.export import render
+from ldlf import automata
+from ldlf.automata import DFA
+from ldlf.automata.export import render
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
 from ldlf.printer import atom_text
@@ -117,22 +117,34 @@ def _export(dfa: DFA, fmt: str, hide_sink: bool, name: str) -> bytes:
 # --- ldlf compile ----------------------------------------------------------------------------
 def _add_compile(sub: SubParsers) -> None:
     p = sub.add_parser(
-        "compile", help="compile formulas to minimal DFAs",
+        "compile",
+        help="compile formulas to minimal DFAs",
         description="Compile every entry of a spec file to DIR/<name>.<format> (all or "
-                    "nothing: if any entry fails, no file is written), or one formula (-e) "
-                    "to standard output.")
+        "nothing: if any entry fails, no file is written), or one formula (-e) "
+        "to standard output.",
+    )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("file", nargs="?", metavar="FILE", help="a spec file")
     src.add_argument("-e", "--expr", metavar="FORMULA", help="compile one formula to stdout")
     p.add_argument("-o", "--output", metavar="DIR", help="the output folder (with FILE)")
-    p.add_argument("--format", choices=FORMATS, default="dot",
-                   help="output format (default: dot; svg and png need Graphviz)")
-    p.add_argument("--hide-sink", action="store_true",
-                   help="leave the rejecting sink out of DOT/SVG/PNG drawings")
-    p.add_argument("--max-states", type=_positive_int, metavar="N",
-                   help="give up on a formula whose construction exceeds N states")
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="no summary table, no progress")
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="dot",
+        help="output format (default: dot; svg and png need Graphviz)",
+    )
+    p.add_argument(
+        "--hide-sink",
+        action="store_true",
+        help="leave the rejecting sink out of DOT/SVG/PNG drawings",
+    )
+    p.add_argument(
+        "--max-states",
+        type=_positive_int,
+        metavar="N",
+        help="give up on a formula whose construction exceeds N states",
+    )
+    p.add_argument("-q", "--quiet", action="store_true", help="no summary table, no progress")
     p.set_defaults(run=cmd_compile, usage=p.format_usage())
 
 
@@ -144,8 +156,9 @@ class _Compiled:
     millis: float
 
 
-def cmd_compile(args: argparse.Namespace, out: TextIO | None = None,
-                err: TextIO | None = None) -> int:
+def cmd_compile(
+    args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
+) -> int:
     """``ldlf compile``: FILE -o DIR (every entry, all or nothing), or -e FORMULA to stdout.
 
     Example:
@@ -168,8 +181,7 @@ def cmd_compile(args: argparse.Namespace, out: TextIO | None = None,
 
 
 def _usage(args: argparse.Namespace, err: TextIO, message: str) -> int:
-    print(f"{getattr(args, 'usage', '')}ldlf {args.command}: error: {message}".lstrip(),
-          file=err)
+    print(f"{getattr(args, 'usage', '')}ldlf {args.command}: error: {message}".lstrip(), file=err)
     return EXIT_USAGE
 
 
@@ -280,30 +292,44 @@ def _write_all(folder: Path, files: list[tuple[str, bytes]]) -> None:
 
 def _summary(results: list[_Compiled], out: TextIO) -> None:
     rows = [("name", "states", "transitions", "atoms", "time ms")]
-    rows += [(r.spec.name, str(r.dfa.num_states), str(r.dfa.num_transitions),
-              str(len(r.dfa.atoms)), f"{r.millis:.1f}") for r in results]
+    rows += [
+        (
+            r.spec.name,
+            str(r.dfa.num_states),
+            str(r.dfa.num_transitions),
+            str(len(r.dfa.atoms)),
+            f"{r.millis:.1f}",
+        )
+        for r in results
+    ]
     widths = [max(len(row[i]) for row in rows) for i in range(5)]
     for row in rows:
-        cells = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:], widths[1:],
-                                                                         strict=True)]
+        cells = [row[0].ljust(widths[0])] + [
+            c.rjust(w) for c, w in zip(row[1:], widths[1:], strict=True)
+        ]
         print("  ".join(cells).rstrip(), file=out)
 
 
 # --- ldlf sat --------------------------------------------------------------------------------
 def _add_sat(sub: SubParsers) -> None:
     p = sub.add_parser(
-        "sat", help="a shortest trace satisfying a formula",
+        "sat",
+        help="a shortest trace satisfying a formula",
         description="Print a shortest trace that satisfies FORMULA, one letter per line as "
-                    "{a, b} ('(empty trace)' for the empty one), or 'unsatisfiable'. "
-                    "Exit status 0 either way.")
+        "{a, b} ('(empty trace)' for the empty one), or 'unsatisfiable'. "
+        "Exit status 0 either way.",
+    )
     p.add_argument("formula", metavar="FORMULA")
-    p.add_argument("--max-states", type=_positive_int, metavar="N",
-                   help="give up when the construction exceeds N states")
+    p.add_argument(
+        "--max-states",
+        type=_positive_int,
+        metavar="N",
+        help="give up when the construction exceeds N states",
+    )
     p.set_defaults(run=cmd_sat)
 
 
-def cmd_sat(args: argparse.Namespace, out: TextIO | None = None,
-            err: TextIO | None = None) -> int:
+def cmd_sat(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None) -> int:
     """``ldlf sat FORMULA``: a shortest witness, or ``unsatisfiable``.
 
     Example:
@@ -330,22 +356,29 @@ def cmd_sat(args: argparse.Namespace, out: TextIO | None = None,
 # --- ldlf equiv ------------------------------------------------------------------------------
 def _add_equiv(sub: SubParsers) -> None:
     p = sub.add_parser(
-        "equiv", help="are two formulas equivalent?",
+        "equiv",
+        help="are two formulas equivalent?",
         description="Print 'equivalent', or a shortest trace that satisfies exactly one of "
-                    "the two formulas and which one.  Exit status like cmp: 0 equivalent, "
-                    "1 not equivalent, 2 trouble (a formula that does not parse, bad usage).")
+        "the two formulas and which one.  Exit status like cmp: 0 equivalent, "
+        "1 not equivalent, 2 trouble (a formula that does not parse, bad usage).",
+    )
     p.add_argument("left", metavar="F")
     p.add_argument("right", metavar="G")
-    p.add_argument("--max-states", type=_positive_int, metavar="N",
-                   help="give up when a construction exceeds N states")
+    p.add_argument(
+        "--max-states",
+        type=_positive_int,
+        metavar="N",
+        help="give up when a construction exceeds N states",
+    )
     p.set_defaults(run=cmd_equiv)
 
 
 EQUIV_SAME, EQUIV_DIFFERENT, EQUIV_TROUBLE = 0, 1, 2
 
 
-def cmd_equiv(args: argparse.Namespace, out: TextIO | None = None,
-              err: TextIO | None = None) -> int:
+def cmd_equiv(
+    args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
+) -> int:
     """``ldlf equiv F G``: 0 and ``equivalent``, or 1 and a distinguishing trace.
 
     Example:
