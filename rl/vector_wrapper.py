@@ -22,6 +22,11 @@ The labeler is batched: ``labeler(obs, info)`` returns a boolean matrix
 per sub-environment, -1 for none) is read without the matrix.  A matrix labeler may have up
 to 16 atoms (its letters index ``2**atoms`` table columns).
 
+After ``reset`` and every ``step``, :attr:`VectorTemporalGoalWrapper.last_columns` holds the
+letter each sub-environment's automata read, as a column of :attr:`column_masks` (the letter
+bitmasks over ``product.atoms``): what :class:`rl.counterfactual.Counterfactual` replays in
+every other automaton state.
+
 ``info`` holds, as gymnasium vector infos, ``"automata"`` ``[num_envs, m]``,
 ``"goal_rewards"`` ``[num_envs, m]``, ``"satisfied"`` ``[num_envs, m]`` and
 ``"base_reward"`` ``[num_envs]``, each with its ``"_<key>"`` mask (all True).
@@ -142,6 +147,8 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             ]
             self._col_weight = (1 << np.arange(k)).astype(np.int64)
         self._nc = len(self._col_masks)
+        #: the letter column each sub-environment read at the last reset or step
+        self.last_columns = np.full(env.num_envs, self._nc - 1, dtype=np.int64)
         n = env.num_envs
         self.single_observation_space = spaces.Dict(
             {
@@ -223,6 +230,11 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         return t
 
     @property
+    def column_masks(self) -> tuple[int, ...]:
+        """The letter bitmask (over ``product.atoms``) of each letter column."""
+        return tuple(self._col_masks)
+
+    @property
     def automaton_states(self) -> np.ndarray:
         """The current states, ``[num_envs, m]`` (a fresh array)."""
         return self._states_of[self._j]
@@ -252,7 +264,9 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         rows = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, bool)
         old = self._j
-        self._read(self._columns(obs, info), rows)
+        cols = self._columns(obs, info)
+        self.last_columns = np.where(rows, cols, self.last_columns)
+        self._read(cols, rows)
         self._j = np.where(rows, self._j, old)
         self._done[rows] = False
         self._base_done[rows] = False
@@ -282,6 +296,7 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             terminated = terminated & ~extra
             truncated = truncated & ~extra
         any_restart = bool(restart.any())
+        self.last_columns = cols
         t = self._read(cols, restart if any_restart else None)
         per_goal = self._per_goal[t]
         paid = self._paid[t]
