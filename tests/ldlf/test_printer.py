@@ -9,7 +9,7 @@ from strategies import KINDS, formulas
 from ldlf import formula as F
 from ldlf import parse, to_str
 from ldlf.formula import FACTORY
-from ldlf.printer import atom_text
+from ldlf.printer import atom_text, short_text
 
 ROUND_TRIP = settings(max_examples=100)
 ODD_NAMES = ("red cell", "true", "X", 'q"uote', "back\\slash", "U", "a")
@@ -88,3 +88,27 @@ def test_names_with_line_breaks_round_trip_or_are_refused(name: str) -> None:
     except ValueError:
         return  # refusing such names is fine too
     assert parse(to_str(f)) is f
+
+
+@pytest.mark.parametrize("limit", [1, 2, 5, 8, 17, 18, 19, 100])
+def test_limit_cuts_the_text(limit: int) -> None:
+    f = parse("G(req -> F grant)")
+    full = to_str(f)  # 18 characters
+    cut = to_str(f, limit=limit)
+    if limit >= len(full):
+        assert cut == full
+    else:
+        assert len(cut) == limit and cut.endswith("…")
+        assert full.startswith(cut[:-1])
+
+
+def test_short_text_of_a_deep_formula_is_short() -> None:
+    f = parse("F " * 20000 + "a")
+    assert short_text(f, 40) == "F " * 19 + "F…"
+
+
+def test_control_characters_are_never_printed_raw() -> None:
+    # NUL and other control characters have no escape in the syntax: printed readably
+    f = FACTORY.atom("a\x00b\x1b")
+    assert to_str(f) == '"a\\u{0}b\\u{1b}"'
+    assert to_str(f).isprintable()
