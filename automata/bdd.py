@@ -74,6 +74,7 @@ class MTBDD:
         return n
 
     def is_leaf(self, n: int) -> bool:
+        """Whether node ``n`` is a terminal."""
         return self.var[n] == self.nvars
 
     def apply(

@@ -28,7 +28,7 @@ from ldlf.delta import (
 )
 from ldlf.errors import AutomatonError
 from ldlf.implication import Implication
-from ldlf.traversal import fold_keyed
+from ldlf.traversal import fold
 
 __all__ = ["SymbolicLetters", "Explored", "explore", "core", "short_text"]
 
@@ -52,15 +52,19 @@ class SymbolicLetters:
         self._letters: dict[F.Node, int] = {}
 
     def false(self) -> int:
+        """The diagram of the constant false (no successor on any letter)."""
         return self._false
 
     def true(self) -> int:
+        """The diagram of the constant true (accepting on every letter)."""
         return self._true
 
     def successor(self, f: F.Formula) -> int:
+        """On every letter: the obligation ``f`` for the rest of the trace."""
         return self.mgr.leaf(successor_dnf(f))
 
     def and_(self, a: int, b: int) -> int:
+        """The pointwise conjunction of two diagrams."""
         if a == self._false or b == self._false:
             return self._false
         if a == self._true:
@@ -70,6 +74,7 @@ class SymbolicLetters:
         return self.mgr.apply(self._leaf_and, min(a, b), max(a, b), self._and)
 
     def or_(self, a: int, b: int) -> int:
+        """The pointwise disjunction of two diagrams."""
         if a == self._false:
             return b
         if b == self._false:
@@ -101,6 +106,8 @@ class SymbolicLetters:
         return r
 
     def letter(self, p: F.Prop) -> int:
+        """The diagram true on the letters that satisfy ``p`` and false elsewhere."""
+
         def build(n: F.Node, k: Sequence[int]) -> int:
             match n:
                 case F.PAtom():
@@ -122,7 +129,7 @@ class SymbolicLetters:
                         acc = self.or_(acc, x)
                     return acc
 
-        return fold_keyed(p, lambda n: n, lambda n: n.children, build, self._letters)
+        return fold(p, build, self._letters)
 
 
 def _negate_bool(v: DNF) -> DNF:

@@ -71,10 +71,12 @@ class DFA:
     # -- basic API ------------------------------------------------------------------------
     @property
     def num_states(self) -> int:
+        """The number of states (the sink included)."""
         return len(self.roots)
 
     @property
     def states(self) -> range:
+        """The states, ``0 .. num_states - 1``."""
         return range(len(self.roots))
 
     def letter_mask(self, letter: Iterable[str]) -> int:
@@ -341,11 +343,13 @@ class DFA:
         )
 
     def intersection(self, other: DFA) -> DFA:
+        """The minimal DFA of the traces both automata accept."""
         from ldlf.automata.ops import product
 
         return product(self, other, lambda x, y: x and y)
 
     def union(self, other: DFA) -> DFA:
+        """The minimal DFA of the traces either automaton accepts."""
         from ldlf.automata.ops import product
 
         return product(self, other, lambda x, y: x or y)

@@ -17,8 +17,10 @@ def _quote(text: str) -> str:
 
 
 def to_dot(dfa: DFA, *, hide_sink: bool = False, name: str = "dfa") -> str:
-    """Graphviz DOT: an arrow into the initial state, accepting states as double circles,
-    edges labelled with guards in formula syntax; the rejecting sink optionally hidden.
+    """Graphviz DOT text of ``dfa``.
+
+    An arrow into the initial state, accepting states as double circles, edges labelled
+    with guards in formula syntax; the rejecting sink optionally hidden.
 
     Example:
         >>> from ldlf import automata
@@ -51,11 +53,14 @@ def to_dot(dfa: DFA, *, hide_sink: bool = False, name: str = "dfa") -> str:
 
 
 def to_json(dfa: DFA) -> str:
-    """JSON with ``atoms``, ``initial``, ``accepting``, ``num_states`` and ``transitions``
+    """JSON text of ``dfa``.
+
+    The keys: ``atoms``, ``initial``, ``accepting``, ``num_states`` and ``transitions``
     (a list of ``{"source", "guard", "target"}``).
 
     Example:
-        >>> import automata, json
+        >>> import json
+        >>> from ldlf import automata
         >>> json.loads(automata.compile("a").to_json())["atoms"]
         ['a']
     """

@@ -27,14 +27,14 @@ interned formula.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Generic, Protocol, TypeVar
+from collections.abc import Callable, Sequence
+from typing import Any, Generic, Protocol, TypeVar
 
 from ldlf import formula as F
 from ldlf.formula import FACTORY as M
 from ldlf.nnf import to_nnf
 from ldlf.translate import to_ldlf
-from ldlf.traversal import fold_keyed
+from ldlf.traversal import fold, fold_keyed
 
 __all__ = [
     "LetterAlgebra",
@@ -60,9 +60,13 @@ DNF_TRUE: DNF = frozenset({frozenset()})
 class LetterAlgebra(Protocol[T]):
     """What ∂ needs of its values: functions from letters to positive Boolean formulas."""
 
-    def false(self) -> T: ...
+    def false(self) -> T:
+        """The value false on every letter."""
+        ...
 
-    def true(self) -> T: ...
+    def true(self) -> T:
+        """The value true on every letter."""
+        ...
 
     def letter(self, p: F.Prop) -> T:
         """True on the letters that satisfy ``p``, false elsewhere."""
@@ -72,9 +76,13 @@ class LetterAlgebra(Protocol[T]):
         """On every letter: the obligation ``f`` for the rest of the trace."""
         ...
 
-    def and_(self, a: T, b: T) -> T: ...
+    def and_(self, a: T, b: T) -> T:
+        """The pointwise conjunction."""
+        ...
 
-    def or_(self, a: T, b: T) -> T: ...
+    def or_(self, a: T, b: T) -> T:
+        """The pointwise disjunction."""
+        ...
 
 
 def _absorb(cs: set[frozenset[F.Formula]]) -> DNF:
@@ -138,21 +146,27 @@ class ConcreteLetter:
         self._letter = frozenset(letter)
 
     def false(self) -> DNF:
+        """The value false on every letter."""
         return DNF_FALSE
 
     def true(self) -> DNF:
+        """The value true on every letter."""
         return DNF_TRUE
 
     def letter(self, p: F.Prop) -> DNF:
+        """True on the letters that satisfy ``p``, false elsewhere."""
         return DNF_TRUE if prop_holds(p, self._letter) else DNF_FALSE
 
     def successor(self, f: F.Formula) -> DNF:
+        """On every letter: the obligation ``f`` for the rest of the trace."""
         return successor_dnf(f)
 
     def and_(self, a: DNF, b: DNF) -> DNF:
+        """The pointwise conjunction."""
         return dnf_and(a, b)
 
     def or_(self, a: DNF, b: DNF) -> DNF:
+        """The pointwise disjunction."""
         return dnf_or(a, b)
 
 
@@ -174,7 +188,7 @@ def prop_holds(p: F.Prop, letter: frozenset[str]) -> bool:
             case _:
                 return any(k)
 
-    return fold_keyed(p, lambda n: n, lambda n: n.children, ev, {})
+    return fold(p, ev)
 
 
 def _children(f: F.Formula) -> Sequence[F.Formula]:
@@ -230,7 +244,8 @@ def modal_unfold(diamond: bool, r: F.Regex, phi: F.Formula) -> F.Formula:
     return M.diamond(r, phi) if diamond else M.box(r, phi)
 
 
-def _unfold(n: F.Node, k: Sequence[F.Node]) -> F.Node:
+# The fold's results are formulas, regexes or letters, each where the factory expects it.
+def _unfold(n: F.Node, k: Sequence[Any]) -> Any:
     if isinstance(n, (F.Diamond, F.Box)):
         return modal_unfold(isinstance(n, F.Diamond), k[0], k[1])
     return M.rebuild(n, list(k)) if k else n
@@ -248,7 +263,7 @@ def prepare(f: F.Formula) -> F.Formula:
         >>> str(prepare(parse("<a ; b>c")))
         '<a><b><c>tt'
     """
-    return fold_keyed(to_nnf(to_ldlf(f)), _ident, lambda n: n.children, _unfold, {})
+    return fold(to_nnf(to_ldlf(f)), _unfold)
 
 
 class Delta(Generic[T]):
@@ -266,7 +281,7 @@ class Delta(Generic[T]):
         self.algebra = algebra
         self._delta: dict[F.Formula, T] = {}
         self._eps: dict[F.Formula, bool] = {}
-        self._expand: dict[F.Node, F.Node] = {}
+        self._expand: dict[F.Node, Any] = {}  # formulas, regexes, letters
 
     def __call__(self, f: F.Formula) -> T:
         """∂(f) as a function of the letter."""
@@ -279,14 +294,14 @@ class Delta(Generic[T]):
     def expand(self, f: F.Formula) -> F.Formula:
         """E(f): every auxiliary mark replaced by the formula it stands for."""
 
-        def comb(n: F.Node, k: Sequence[F.Node]) -> F.Node:
+        def comb(n: F.Node, k: Sequence[Any]) -> Any:
             if isinstance(n, (F.FMark, F.TMark)):
                 return k[0]
             if not k or all(a is b for a, b in zip(k, n.children, strict=True)):
                 return n
             return M.rebuild(n, list(k))
 
-        return fold_keyed(f, _ident, lambda n: n.children, comb, self._expand)
+        return fold(f, comb, self._expand)
 
     def _combine(self, f: F.Formula, k: Sequence[T]) -> T:
         alg = self.algebra
@@ -344,13 +359,13 @@ def _combine_eps(f: F.Formula, k: Sequence[bool]) -> bool:
             return any(k) if diamond else all(k)
 
 
-def _ident(n: F.Node) -> F.Node:
-    return n
+def _ident(f: F.Formula) -> F.Formula:
+    return f
 
 
-def _reduce(op: object, items: Sequence[T]) -> T:
+def _reduce(op: Callable[[T, T], T], items: Sequence[T]) -> T:
     it = iter(items)
     acc = next(it)
     for x in it:
-        acc = op(acc, x)  # type: ignore[operator]
+        acc = op(acc, x)
     return acc

@@ -143,6 +143,7 @@ class Atom(Formula):
 
     @property
     def name(self) -> str:
+        """The atom's name."""
         return self.args[0]
 
 
@@ -230,11 +231,15 @@ class Or(Formula):
 
 
 class Implies(_Binary):
+    """Implication ``φ -> ψ`` (sugar: ``!φ | ψ``)."""
+
     __slots__ = ()
     RANK = 12
 
 
 class Equiv(_Binary):
+    """Equivalence ``φ <-> ψ``."""
+
     __slots__ = ()
     RANK = 13
 
@@ -254,31 +259,43 @@ class WeakNext(_Unary):
 
 
 class Eventually(_Unary):
+    """``F φ``: φ holds at some position from here on."""
+
     __slots__ = ()
     RANK = 22
 
 
 class Always(_Unary):
+    """``G φ``: φ holds at every position from here on."""
+
     __slots__ = ()
     RANK = 23
 
 
 class Until(_Binary):
+    """``φ U ψ``: ψ holds at some position and φ at every position before it."""
+
     __slots__ = ()
     RANK = 24
 
 
 class Release(_Binary):
+    """``φ R ψ``: the dual of until, ``!(!φ U !ψ)``."""
+
     __slots__ = ()
     RANK = 25
 
 
 class WeakUntil(_Binary):
+    """``φ W ψ``: ``φ U ψ`` or ``G φ``."""
+
     __slots__ = ()
     RANK = 26
 
 
 class StrongRelease(_Binary):
+    """``φ M ψ``: ``φ R ψ`` and φ holds at some position."""
+
     __slots__ = ()
     RANK = 27
 
@@ -325,39 +342,53 @@ class TMark(_Unary):
 
 # --- letter level --------------------------------------------------------------------------
 class PAtom(Prop):
+    """A letter-level atom: true in the letters that contain it."""
+
     __slots__ = ()
     RANK = 0
 
     @property
     def name(self) -> str:
+        """The atom's name."""
         return self.args[0]
 
 
 class PTrue(Prop):
+    """``true`` at the letter level: every letter."""
+
     __slots__ = ()
     RANK = 1
 
 
 class PFalse(Prop):
+    """``false`` at the letter level: no letter."""
+
     __slots__ = ()
     RANK = 1
 
 
 class PNot(Prop):
+    """Negation of a letter formula."""
+
     __slots__ = ()
     RANK = 2
 
     @property
     def arg(self) -> Prop:
+        """The negated letter formula."""
         return self.args[0]
 
 
 class PAnd(Prop):
+    """n-ary conjunction of letter formulas (canonically ordered, at least two)."""
+
     __slots__ = ()
     RANK = 10
 
 
 class POr(Prop):
+    """n-ary disjunction of letter formulas (canonically ordered, at least two)."""
+
     __slots__ = ()
     RANK = 11
 
@@ -371,6 +402,7 @@ class RProp(Regex):
 
     @property
     def prop(self) -> Prop:
+        """The letter formula the step reads."""
         return self.args[0]
 
 
@@ -382,6 +414,7 @@ class RTest(Regex):
 
     @property
     def arg(self) -> Formula:
+        """The formula tested."""
         return self.args[0]
 
 
@@ -407,6 +440,7 @@ class RStar(Regex):
 
     @property
     def arg(self) -> Regex:
+        """The repeated regex."""
         return self.args[0]
 
 
@@ -452,8 +486,8 @@ class NodeFactory:
 
         Example:
             >>> f = FACTORY.and_(FACTORY.atom("b"), FACTORY.atom("a"))
-            >>> FACTORY.rebuild(f, [FACTORY.tt(), FACTORY.atom("c")]).args[0].name
-            'c'
+            >>> str(f), str(FACTORY.rebuild(f, [FACTORY.atom("c"), FACTORY.tt()]))
+            ('a & b', 'c')
         """
         builder = _BUILDERS.get(type(node))
         if builder is None:  # leaves: atoms, constants
@@ -462,29 +496,37 @@ class NodeFactory:
 
     # -- logical level --------------------------------------------------------------------
     def atom(self, name: str) -> Atom:
+        """The atom ``name``; raises ValueError on an empty name."""
         if not isinstance(name, str) or not name:
             raise ValueError(f"expected a non-empty atom name, actually: {name!r}")
         return self.make(Atom, name)
 
     def tt(self) -> TT:
+        """The constant ``tt``."""
         return self.make(TT)
 
     def ff(self) -> FF:
+        """The constant ``ff``."""
         return self.make(FF)
 
     def prop_true(self) -> PropTrue:
+        """The constant ``true``."""
         return self.make(PropTrue)
 
     def prop_false(self) -> PropFalse:
+        """The constant ``false``."""
         return self.make(PropFalse)
 
     def last(self) -> Last:
+        """The constant ``last``."""
         return self.make(Last)
 
     def end(self) -> End:
+        """The constant ``end``."""
         return self.make(End)
 
     def not_(self, f: Formula) -> Formula:
+        """``!f``, with double negations and negated constants folded."""
         if isinstance(f, Not):
             return f.arg
         if isinstance(f, TT):
@@ -494,9 +536,11 @@ class NodeFactory:
         return self.make(Not, f)
 
     def and_(self, *fs: Formula) -> Formula:
+        """The conjunction of ``fs`` (flattened, deduplicated, ordered; ``tt``/``ff`` folded)."""
         return self._nary(And, TT, FF, fs)
 
     def or_(self, *fs: Formula) -> Formula:
+        """The disjunction of ``fs`` (flattened, deduplicated, ordered; ``tt``/``ff`` folded)."""
         return self._nary(Or, FF, TT, fs)
 
     def _nary(self, cls: type[Node], unit: type[Node], zero: type[Node], fs: Iterable[Node]) -> Any:
@@ -518,66 +562,84 @@ class NodeFactory:
         return self.make(cls, *sorted(seen, key=_sort_key))
 
     def implies(self, a: Formula, b: Formula) -> Implies:
+        """``a -> b``."""
         return self.make(Implies, a, b)
 
     def equiv(self, a: Formula, b: Formula) -> Equiv:
+        """``a <-> b``."""
         return self.make(Equiv, a, b)
 
     def next(self, f: Formula) -> Next:
+        """``X f``."""
         return self.make(Next, f)
 
     def weak_next(self, f: Formula) -> WeakNext:
+        """``WX f``."""
         return self.make(WeakNext, f)
 
     def eventually(self, f: Formula) -> Eventually:
+        """``F f``."""
         return self.make(Eventually, f)
 
     def always(self, f: Formula) -> Always:
+        """``G f``."""
         return self.make(Always, f)
 
     def until(self, a: Formula, b: Formula) -> Until:
+        """``a U b``."""
         return self.make(Until, a, b)
 
     def release(self, a: Formula, b: Formula) -> Release:
+        """``a R b``."""
         return self.make(Release, a, b)
 
     def weak_until(self, a: Formula, b: Formula) -> WeakUntil:
+        """``a W b``."""
         return self.make(WeakUntil, a, b)
 
     def strong_release(self, a: Formula, b: Formula) -> StrongRelease:
+        """``a M b``."""
         return self.make(StrongRelease, a, b)
 
     def diamond(self, r: Regex, f: Formula) -> Formula:
         # <ρ>ff = ff and <false>φ = ff: no path, or a path to nowhere
+        """``<r>f``; ``ff`` when ``f`` is ``ff`` or ``r`` is the step ``false``."""
         if isinstance(f, FF) or (isinstance(r, RProp) and isinstance(r.prop, PFalse)):
             return self.ff()
         return self.make(Diamond, r, f)
 
     def box(self, r: Regex, f: Formula) -> Formula:
         # [ρ]tt = tt and [false]φ = tt: vacuous
+        """``[r]f``; ``tt`` when ``f`` is ``tt`` or ``r`` is the step ``false``."""
         if isinstance(f, TT) or (isinstance(r, RProp) and isinstance(r.prop, PFalse)):
             return self.tt()
         return self.make(Box, r, f)
 
     def fmark(self, f: Formula) -> FMark:
+        """The auxiliary mark ``F_f``."""
         return self.make(FMark, f)
 
     def tmark(self, f: Formula) -> TMark:
+        """The auxiliary mark ``T_f``."""
         return self.make(TMark, f)
 
     # -- letter level ---------------------------------------------------------------------
     def patom(self, name: str) -> PAtom:
+        """The letter-level atom ``name``; raises ValueError on an empty name."""
         if not isinstance(name, str) or not name:
             raise ValueError(f"expected a non-empty atom name, actually: {name!r}")
         return self.make(PAtom, name)
 
     def ptrue(self) -> PTrue:
+        """The letter-level ``true``."""
         return self.make(PTrue)
 
     def pfalse(self) -> PFalse:
+        """The letter-level ``false``."""
         return self.make(PFalse)
 
     def pnot(self, p: Prop) -> Prop:
+        """``!p`` at the letter level, with double negations and constants folded."""
         if isinstance(p, PNot):
             return p.arg
         if isinstance(p, PTrue):
@@ -587,19 +649,24 @@ class NodeFactory:
         return self.make(PNot, p)
 
     def pand(self, *ps: Prop) -> Prop:
+        """The conjunction of letter formulas (flattened, deduplicated, ordered)."""
         return self._nary(PAnd, PTrue, PFalse, ps)
 
     def por(self, *ps: Prop) -> Prop:
+        """The disjunction of letter formulas (flattened, deduplicated, ordered)."""
         return self._nary(POr, PFalse, PTrue, ps)
 
     # -- regexes --------------------------------------------------------------------------
     def rprop(self, p: Prop) -> RProp:
+        """The one-step regex reading a letter that satisfies ``p``."""
         return self.make(RProp, p)
 
     def rtest(self, f: Formula) -> RTest:
+        """The test ``f?``."""
         return self.make(RTest, f)
 
     def rseq(self, *rs: Regex) -> Regex:
+        """The sequence ``r1 ; … ; rn`` (flattened); raises ValueError when empty."""
         items: list[Regex] = []
         for r in rs:
             items.extend(r.args if isinstance(r, RSeq) else (r,))
@@ -610,6 +677,7 @@ class NodeFactory:
         return self.make(RSeq, *items)
 
     def runion(self, *rs: Regex) -> Regex:
+        """The choice ``r1 + … + rn`` (flattened, deduplicated, ordered); ValueError when empty."""
         seen: dict[Regex, None] = {}
         stack = list(reversed(rs))
         while stack:
@@ -625,6 +693,7 @@ class NodeFactory:
         return self.make(RUnion, *sorted(seen, key=_sort_key))
 
     def rstar(self, r: Regex) -> RStar:
+        """``r*`` (``r**`` is ``r*``)."""
         if isinstance(r, RStar):
             return r
         return self.make(RStar, r)

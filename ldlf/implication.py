@@ -113,7 +113,12 @@ class Implication:
             and isinstance(y.regex, F.RProp)
         ):
             return _letter_implies(y.regex.prop, x.regex.prop) and imp(x.arg, y.arg, d)
-        if type(x) is type(y) and isinstance(x, (F.Diamond, F.Box)) and x.regex is y.regex:
+        if (
+            type(x) is type(y)
+            and isinstance(x, (F.Diamond, F.Box))
+            and isinstance(y, (F.Diamond, F.Box))
+            and x.regex is y.regex
+        ):
             return imp(x.arg, y.arg, d)
         return False
 

@@ -11,7 +11,8 @@ is ordinary Boolean negation over one interpretation and needs no normal form.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from ldlf import formula as F
 from ldlf.formula import FACTORY as M
@@ -60,7 +61,7 @@ def _children(item: Item) -> Sequence[Item]:
             return []
 
 
-_DUAL = {
+_DUAL: dict[type[F.Node], tuple[Callable[..., F.Formula], Callable[..., F.Formula]]] = {
     F.Next: (M.next, M.weak_next),
     F.WeakNext: (M.weak_next, M.next),
     F.Eventually: (M.eventually, M.always),
@@ -74,7 +75,8 @@ _DUAL = {
 }
 
 
-def _combine(item: Item, k: Sequence[F.Node]) -> F.Node:
+# The fold's results are formulas, regexes or letters, each where the factory expects it.
+def _combine(item: Item, k: Sequence[Any]) -> Any:
     n, pos = item
     cls = type(n)
     if cls in _DUAL:
@@ -120,4 +122,5 @@ def to_nnf(f: F.Formula) -> F.Formula:
         >>> to_str(to_nnf(parse("!(a U b)")))
         '!a R !b'
     """
-    return fold_keyed((f, True), lambda it: it, _children, _combine, {})
+    root: Item = (f, True)
+    return fold_keyed(root, lambda it: it, _children, _combine, {})

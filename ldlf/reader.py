@@ -102,17 +102,23 @@ def _to_prop(f: F.Formula) -> F.Prop:
     return fold(f, conv)
 
 
-class _Builder(Transformer):  # type: ignore[type-arg]
+def _position(t: Token) -> tuple[int, int]:
+    """Line and column of a token (tokens from the lexer always carry them)."""
+    return t.line or 0, t.column or 0
+
+
+class _Builder(Transformer[Token, _Val]):
     """Lark callbacks, one per grammar rule: build interned nodes while parsing."""
 
     # -- level checks ----------------------------------------------------------------------
     @staticmethod
     def _error(v: _Val | Token, message: str) -> ParseError:
         # the source line is filled in by the caller, which has the text
-        return ParseError(message, line=v.line, column=v.column)
+        # (tokens from the lexer always carry their position)
+        return ParseError(message, line=v.line or 0, column=v.column or 0)
 
     def _formula(self, v: _Val) -> F.Formula:
-        if isinstance(v.node, F.Regex):
+        if not isinstance(v.node, F.Formula):  # a regex (letters are built from formulas later)
             raise self._error(
                 v,
                 "expected a formula, found a regular expression (a regex "
@@ -124,7 +130,7 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     def _regex(self, v: _Val) -> F.Regex:
         if isinstance(v.node, F.Regex):
             return v.node
-        if _is_propositional(v.node):
+        if isinstance(v.node, F.Formula) and _is_propositional(v.node):
             return FACTORY.rprop(_to_prop(v.node))
         raise self._error(
             v,
@@ -134,7 +140,7 @@ class _Builder(Transformer):  # type: ignore[type-arg]
 
     # -- rules -----------------------------------------------------------------------------
     def atom(self, c: list[Token]) -> _Val:
-        return _Val(FACTORY.atom(str(c[0])), c[0].line, c[0].column)
+        return _Val(FACTORY.atom(str(c[0])), *_position(c[0]))
 
     def quoted_atom(self, c: list[Token]) -> _Val:
         raw = str(c[0])[1:-1]
@@ -149,7 +155,7 @@ class _Builder(Transformer):  # type: ignore[type-arg]
             i += 1
         if not out:
             raise self._error(c[0], "expected a non-empty quoted atom name")
-        return _Val(FACTORY.atom("".join(out)), c[0].line, c[0].column)
+        return _Val(FACTORY.atom("".join(out)), *_position(c[0]))
 
     _CONST = {
         "true": FACTORY.prop_true,
@@ -161,7 +167,7 @@ class _Builder(Transformer):  # type: ignore[type-arg]
     }
 
     def const(self, c: list[Token]) -> _Val:
-        return _Val(self._CONST[str(c[0])](), c[0].line, c[0].column)
+        return _Val(self._CONST[str(c[0])](), *_position(c[0]))
 
     def paren(self, c: list[Any]) -> _Val:
         return _Val(c[1].node, c[0].line, c[0].column)
@@ -301,7 +307,7 @@ def _translate(
         {"AT"} if start == "formula_start" else ()
     )
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
-        ch = text[e.pos_in_stream]
+        ch = text[e.pos_in_stream or 0]  # (the lexer always sets the position)
         found = f"character {ch!r}"
         if ch.isupper():
             found += (

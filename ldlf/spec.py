@@ -199,10 +199,10 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
 
 
 def scan_spec(text: str, filename: str | None = None) -> tuple[list[RewardSpec], list[SourceError]]:
-    """The goals of the valid lines and every error of a spec file's text.
+    r"""The goals of the valid lines and every error of a spec file's text.
 
     Example:
-        >>> specs, errors = scan_spec("a: F x\\nb: G (\\n")
+        >>> specs, errors = scan_spec("a: F x\nb: G (\n")
         >>> [s.name for s in specs], [e.located() for e in errors]
         (['a'], ['<string>:2:7: expected a formula, found end of input'])
     """
@@ -210,7 +210,7 @@ def scan_spec(text: str, filename: str | None = None) -> tuple[list[RewardSpec],
 
 
 def check_spec(text: str, filename: str | None = None) -> list[SourceError]:
-    """Every error of a spec file's text, in file order (empty when the text is valid).
+    r"""Every error of a spec file's text, in file order (empty when the text is valid).
 
     Args:
         text: the contents of a spec file.
@@ -222,14 +222,14 @@ def check_spec(text: str, filename: str | None = None) -> list[SourceError]:
         file line and column.
 
     Example:
-        >>> [e.located() for e in check_spec("a @ 1\\nb @ x\\na: c", "goals.ltlf")]
+        >>> [e.located() for e in check_spec("a @ 1\nb @ x\na: c", "goals.ltlf")]
         ["goals.ltlf:2:5: expected a reward (a number such as 1.0 or -0.5), found 'x'"]
     """
     return _scan(text, filename)[1]
 
 
 def parse_spec(text: str, filename: str | None = None) -> list[RewardSpec]:
-    """Parse the text of a spec file.
+    r"""Parse the text of a spec file.
 
     Args:
         text: the contents of a spec file.
@@ -243,7 +243,7 @@ def parse_spec(text: str, filename: str | None = None) -> list[RewardSpec]:
         SpecError: a reward is malformed or a name is repeated (the first error of the file).
 
     Example:
-        >>> [(s.name, str(s.formula), s.reward) for s in parse_spec("g: F a @ 2\\nG !b")]
+        >>> [(s.name, str(s.formula), s.reward) for s in parse_spec("g: F a @ 2\nG !b")]
         [('g', 'F a', 2.0), ('line2', 'G !b', 1.0)]
     """
     specs, errors = _scan(text, filename)
@@ -278,7 +278,7 @@ def read_spec_text(path: str | Path) -> str:
 
 
 def load_spec(path: str | Path) -> list[RewardSpec]:
-    """Read a spec file (see the module docstring for the format).
+    r"""Read a spec file (see the module docstring for the format).
 
     Args:
         path: the file.
@@ -294,7 +294,7 @@ def load_spec(path: str | Path) -> list[RewardSpec]:
     Example:
         >>> import pathlib, tempfile
         >>> p = pathlib.Path(tempfile.mkdtemp()) / "goals.ltlf"
-        >>> _ = p.write_text("rgb: F(red & F(green & F blue)) @ 1.0\\nsafe: G !lava @ -1\\n")
+        >>> _ = p.write_text("rgb: F(red & F(green & F blue)) @ 1.0\nsafe: G !lava @ -1\n")
         >>> [(s.name, s.reward, s.line) for s in load_spec(p)]
         [('rgb', 1.0, 1), ('safe', -1.0, 2)]
     """

@@ -14,6 +14,7 @@ sub-formulas on real positions of the trace::
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from ldlf import formula as F
 from ldlf.formula import FACTORY as M
@@ -42,7 +43,8 @@ def _always(a: F.Formula) -> F.Formula:
     return M.box(M.rstar(_true_step()), M.or_(a, _end()))
 
 
-def _translate(n: F.Node, k: Sequence[F.Node]) -> F.Node:
+# The fold's results are formulas, regexes or letters, each where the factory expects it.
+def _translate(n: F.Node, k: Sequence[Any]) -> Any:
     match n:
         case F.Atom():
             return M.diamond(M.rprop(M.patom(n.name)), M.tt())

@@ -17,6 +17,7 @@ __all__ = ["fold", "fold_keyed", "subnodes"]
 
 R = TypeVar("R")
 K = TypeVar("K", bound=Hashable)
+H = TypeVar("H", bound=Hashable)
 
 
 def fold(
@@ -33,15 +34,15 @@ def fold(
         ``combine`` applied at ``root``.
     """
     memo: dict[Node, R] = {} if cache is None else cache
-    return fold_keyed(root, lambda n: n, lambda n: n.children, lambda n, rs: combine(n, rs), memo)
+    return fold_keyed(root, _ident, _children, combine, memo)
 
 
 def fold_keyed(
     root: K,
-    key: Callable[[K], Hashable],
+    key: Callable[[K], H],
     children: Callable[[K], Sequence[K]],
     combine: Callable[[K, Sequence[R]], R],
-    memo: dict[Hashable, R],
+    memo: dict[H, R],
 ) -> R:
     """General iterative fold over items with explicit ``children`` (e.g. (node, polarity)).
 
@@ -70,6 +71,14 @@ def fold_keyed(
             if key(c) not in memo:
                 stack.append((c, False))
     return memo[rk]
+
+
+def _ident(n: Node) -> Node:
+    return n
+
+
+def _children(n: Node) -> tuple[Node, ...]:
+    return n.children
 
 
 def subnodes(root: Node) -> list[Node]:

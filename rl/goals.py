@@ -143,7 +143,7 @@ def _reward(value: object, where: str) -> float:
     return r
 
 
-def _items(goals: Goals) -> list[RewardSpec]:
+def _items(goals: Goals) -> Sequence[object]:
     if isinstance(goals, str | Path):
         return load_spec(goals)
     if not isinstance(goals, Iterable):
@@ -151,7 +151,7 @@ def _items(goals: Goals) -> list[RewardSpec]:
             f"expected goals as a spec-file path or a list of RewardSpec / "
             f"(formula, reward) pairs, actually: {type(goals).__name__}"
         )
-    return list(goals)  # type: ignore[arg-type]
+    return list(goals)
 
 
 def resolve_goals(goals: Goals, cache: DFACache | None = None) -> list[Goal]:

@@ -24,7 +24,7 @@ def _chunk(kind: bytes, data: bytes) -> bytes:
 
 
 def encode_png(image: np.ndarray) -> bytes:
-    """Encode an image as PNG bytes (8-bit grey, RGB or RGBA, no interlacing).
+    r"""Encode an image as PNG bytes (8-bit grey, RGB or RGBA, no interlacing).
 
     Args:
         image: ``(h, w)`` grey, ``(h, w, 3)`` RGB or ``(h, w, 4)`` RGBA ``uint8`` array.
@@ -37,7 +37,7 @@ def encode_png(image: np.ndarray) -> bytes:
 
     Example:
         >>> encode_png(np.zeros((2, 3, 3), dtype=np.uint8))[:8]
-        b'\\x89PNG\\r\\n\\x1a\\n'
+        b'\x89PNG\r\n\x1a\n'
     """
     if image.dtype != np.uint8:
         raise ValueError(f"expected a uint8 image, actually: {image.dtype}")

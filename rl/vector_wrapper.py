@@ -56,7 +56,9 @@ class BatchLabeler(Protocol):
 
     atoms: tuple[str, ...]
 
-    def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray: ...
+    def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
+        """The labels of every sub-environment."""
+        ...
 
 
 class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
@@ -83,6 +85,14 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         >>> obs["automata"].tolist(), env.single_observation_space["automata"]
         ([[0], [0], [0], [0]], MultiDiscrete([4]))
     """
+
+    # the joint transition table (allocated and grown by _alloc, filled by _fill)
+    _next: np.ndarray  # [rows * columns] next joint state, -1 = not computed yet
+    _paid: np.ndarray  # [rows * columns] reward of the transition
+    _per_goal: np.ndarray  # [rows * columns, goals] reward of each goal
+    _states_of: np.ndarray  # [rows, goals] automaton states of a joint state
+    _sat_of: np.ndarray  # [rows, goals] which goals accept there
+    _done_of: np.ndarray  # [rows] the product ends there
 
     def __init__(
         self,
@@ -218,8 +228,10 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         )
 
     def _read(self, cols: np.ndarray, restart: np.ndarray | None) -> np.ndarray:
-        """Step every joint state on its column (restarted rows from the initial state);
-        the transition index of each sub-environment."""
+        """The transition index of each sub-environment, stepping every joint state.
+
+        Each joint state steps on its column (restarted rows from the initial state).
+        """
         joint = self._j if restart is None else np.where(restart, 0, self._j)
         t = joint * self._nc + cols
         nxt = self._next[t]
@@ -257,7 +269,7 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         return info
 
     def reset(
-        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """Reset the base env and the automata (only the masked rows with a ``reset_mask``)."""
         mask = None if options is None else options.get("reset_mask")

@@ -40,14 +40,18 @@ __all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "
 
 
 class LabelError(LdlfError, TypeError, ValueError):
-    """A labeler returned something that is not a set of atom names (or, with
-    ``strict_labels=True``, an atom that no goal mentions)."""
+    """A labeler returned something that is not a set of atom names.
+
+    Also raised, with ``strict_labels=True``, for an atom that no goal mentions.
+    """
 
 
 class Labeler(Protocol):
     """``labeler(obs, info) -> set of atom names``; an optional ``reset()`` runs at env reset."""
 
-    def __call__(self, obs: Any, info: Mapping[str, Any]) -> Iterable[str]: ...
+    def __call__(self, obs: Any, info: Mapping[str, Any]) -> Iterable[str]:
+        """The atoms true after a reset or step."""
+        ...
 
 
 def _labels_set(labels: object) -> frozenset[str]:
@@ -194,7 +198,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             labels = _labels_set(labels)
         bits = self._bits
         mask = 0
-        for a in labels:  # type: ignore[union-attr]
+        for a in labels:
             b = bits.get(a)
             if b is None:
                 self._unknown(a, labels)
@@ -253,7 +257,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             info["base_reward"] = reward
         return (
             {"automata": states, "obs": obs},
-            reward + paid,
+            float(reward) + paid,
             terminated or done,
             truncated,
             info,
@@ -290,8 +294,9 @@ def one_hot_automata(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.n
 
 
 def joint_index(automata: np.ndarray, nvec: np.ndarray | list[int]) -> np.ndarray:
-    """The index of the joint automaton state in ``0..prod(nvec)-1`` (row-major), e.g. to pick
-    one actor/critic head per product state.
+    """The index of the joint automaton state in ``0..prod(nvec)-1`` (row-major).
+
+    For example to pick one actor/critic head per product state.
 
     Example:
         >>> joint_index(np.array([[1, 0], [2, 1]]), [3, 2]).tolist()

@@ -2,7 +2,8 @@
 
 Only the command line (``ldlf/cli/``, ``ldlf/__main__.py``) is a composition root that may
 import every layer.  The test reads each module's imports with :mod:`ast` (nothing is
-imported), so a violation anywhere in a function body is found too.  It also checks that no
+imported), so a violation anywhere in a function body is found too, and so are the imports
+of the docstring examples (they run as doctests).  It also checks that no
 code, test, example or benchmark uses the old top-level names (``import automata`` would
 pick up ``automata-lib`` where that package is installed).
 """
@@ -10,6 +11,7 @@ pick up ``automata-lib`` where that package is installed).
 from __future__ import annotations
 
 import ast
+import doctest
 from pathlib import Path
 
 import pytest
@@ -28,6 +30,18 @@ OLD_NAMES = ("automata", "rl", "grammar")
 
 def _imports(path: Path) -> list[tuple[int, str]]:
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    found = _imports_of(tree)
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef):
+            continue
+        doc = ast.get_docstring(node)
+        line = node.body[0].lineno if node.body else 0
+        for example in doctest.DocTestParser().get_examples(doc or ""):
+            found += [(line + example.lineno, n) for _, n in _imports_of(ast.parse(example.source))]
+    return found
+
+
+def _imports_of(tree: ast.AST) -> list[tuple[int, str]]:
     found: list[tuple[int, str]] = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):

@@ -1,9 +1,12 @@
-"""The README's two set-up commands stay true: CI runs the second one verbatim."""
+"""The README stays true: CI runs its second set-up command verbatim, and every Python
+block of it runs."""
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -32,3 +35,27 @@ def test_readme_example_file_exists() -> None:
     for token in first.split():
         if token.startswith("examples/"):
             assert (ROOT / token).is_file(), token
+
+
+def _python_blocks() -> list[tuple[int, str]]:
+    """Every fenced ``python`` block of the README, with the line it starts on."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return [
+        (text.count("\n", 0, m.start()) + 2, m.group(1))
+        for m in re.finditer(r"^```python\n(.*?)^```", text, re.S | re.M)
+    ]
+
+
+def test_readme_has_python_blocks() -> None:
+    assert len(_python_blocks()) >= 2
+
+
+@pytest.mark.parametrize(
+    "line,code", _python_blocks(), ids=lambda v: f"line{v}" if isinstance(v, int) else ""
+)
+def test_readme_python_block_runs(
+    line: int, code: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Each block runs on its own, from the repository root (its paths are relative to it)."""
+    monkeypatch.chdir(ROOT)
+    exec(compile(code, f"README.md:{line}", "exec"), {"__name__": "__readme__"})

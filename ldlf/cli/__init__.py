@@ -50,7 +50,7 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
 
 
 # --- ldlf check --------------------------------------------------------------------------
-def _add_check(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def _add_check(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "check",
         help="parse spec files and report every error",
@@ -72,7 +72,7 @@ def _add_check(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
 def cmd_check(
     args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
 ) -> int:
-    """``ldlf check FILE...``: 0 when every file parses, 1 if any has an error.
+    r"""``ldlf check FILE...``: 0 when every file parses, 1 if any has an error.
 
     Every error of every file is printed on ``err`` as ``FILE:LINE:COL: message`` (with the
     offending line and a caret below unless ``--quiet``); a file without errors gets the
@@ -81,7 +81,7 @@ def cmd_check(
     Example:
         >>> import argparse, io, pathlib, tempfile
         >>> p = pathlib.Path(tempfile.mkdtemp()) / "g.ltlf"
-        >>> _ = p.write_text("a: F x\\nb: G y @ -1\\n")
+        >>> _ = p.write_text("a: F x\nb: G y @ -1\n")
         >>> cmd_check(argparse.Namespace(files=[str(p)], quiet=False), out=io.StringIO())
         0
     """
@@ -97,8 +97,8 @@ def cmd_check(
             specs, errors = [], [e]
         if errors:
             status = EXIT_BAD_INPUT
-            for e in errors:
-                print(format_error(e, excerpt=not args.quiet), file=err)
+            for error in errors:
+                print(format_error(error, excerpt=not args.quiet), file=err)
             continue
         if not args.quiet:
             count = len(specs)

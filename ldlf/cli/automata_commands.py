@@ -23,7 +23,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
+from typing import TextIO, TypeAlias
 
 from ldlf import automata
 from ldlf.automata import DFA
@@ -43,7 +43,7 @@ FORMATS = ("dot", "json", "svg", "png")
 PROGRESS_MIN = 10
 FORMULA_SOURCE = "<formula>"
 
-SubParsers = argparse._SubParsersAction  # type: ignore[type-arg]
+SubParsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 
 def register(sub: SubParsers) -> None:
@@ -241,8 +241,8 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     except SourceError as e:
         specs, errors = [], [e]
     if errors:
-        for e in errors:
-            _report(e, err)
+        for error in errors:
+            _report(error, err)
         return EXIT_BAD_INPUT
     ext = args.format
     progress = _Progress(err, len(specs), enabled=not args.quiet)

@@ -82,7 +82,7 @@ class _Defaults(argparse.HelpFormatter):
         return f"{text} (default: {shown})"
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``train`` subcommand (``run=cmd_train``) to ``subparsers``."""
     d = DEFAULTS
     p = subparsers.add_parser(

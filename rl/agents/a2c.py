@@ -169,11 +169,14 @@ def compute_gae(
     advantage 0 and do not feed the preceding step (which ended an episode anyway).
 
     Args:
-        rewards, values, next_values: float tensors.
+        rewards: float tensor of rewards.
+        values: float tensor of the values of the states the transitions left.
+        next_values: float tensor of the values of the states the transitions reached.
         terminated: the episode ended in a terminal state (no bootstrap).
         dones: terminated or truncated (the recursion stops).
         valid: the step is a real transition.
-        gamma, gae_lambda: discount and λ (λ = 1: n-step returns).
+        gamma: the discount.
+        gae_lambda: λ (λ = 1: n-step returns).
 
     Returns:
         ``(advantages, returns)`` with ``returns = advantages + values``.
@@ -265,7 +268,8 @@ class A2C:
             episode returns it records are the environment's.
 
     Example:
-        >>> import gymnasium as gym, rl
+        >>> import gymnasium as gym
+        >>> from ldlf import rl
         >>> from ldlf.rl.envs import SapientinoLabeler, order_formula
         >>> from ldlf.rl.agents import make_network
         >>> def make():

@@ -29,8 +29,8 @@ cleanrl's: gain ``sqrt(2)`` for hidden layers, 0.01 for the policy output, 1 for
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Literal
+from collections.abc import Callable, Sequence
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -150,6 +150,12 @@ class HeadIndexer(nn.Module):
         [[0.0, 1.0, 0.0]]
     """
 
+    # buffers (registered in __init__), declared for the type checker
+    _head_cols: torch.Tensor
+    _strides: torch.Tensor
+    _extra_cols: torch.Tensor
+    _offsets: torch.Tensor
+
     def __init__(
         self, nvec: Sequence[int] | np.ndarray, head_goals: Sequence[int] | None = None
     ) -> None:
@@ -220,6 +226,9 @@ class ActorCritic(nn.Module):
     """
 
     kind: str = ""
+    # buffers (registered in __init__), declared for the type checker
+    obs_center: torch.Tensor
+    obs_scale: torch.Tensor
 
     def __init__(
         self,
@@ -345,10 +354,10 @@ class SeparateExperts(ActorCritic):
         nvec: Sequence[int] | np.ndarray,
         *,
         hidden: Sequence[int] = (64, 64),
-        **kwargs: object,
+        **kwargs: Any,
     ) -> None:
         """Build the experts (see the class docstring)."""
-        super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
+        super().__init__(obs_dim, num_actions, nvec, **kwargs)
         sizes = [obs_dim + self.indexer.extra_dim, *hidden]
         self.actor = _HeadMLP([*sizes, num_actions], self.num_heads, out_std=0.01)
         self.critic = _HeadMLP([*sizes, 1], self.num_heads, out_std=1.0)
@@ -387,10 +396,10 @@ class SharedTrunk(ActorCritic):
         nvec: Sequence[int] | np.ndarray,
         *,
         hidden: Sequence[int] = (64, 64),
-        **kwargs: object,
+        **kwargs: Any,
     ) -> None:
         """Build the trunks and heads (see the class docstring)."""
-        super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
+        super().__init__(obs_dim, num_actions, nvec, **kwargs)
         if not hidden:
             raise ValueError("expected at least one hidden layer for a shared trunk")
         sizes = [obs_dim + self.indexer.extra_dim, *hidden]
@@ -432,11 +441,11 @@ class FlatActorCritic(ActorCritic):
         nvec: Sequence[int] | np.ndarray,
         *,
         hidden: Sequence[int] = (64, 64),
-        **kwargs: object,
+        **kwargs: Any,
     ) -> None:
         """Build the two MLPs (see the class docstring)."""
         kwargs.pop("head_goals", None)
-        super().__init__(obs_dim, num_actions, nvec, **kwargs)  # type: ignore[arg-type]
+        super().__init__(obs_dim, num_actions, nvec, **kwargs)
         sizes = [obs_dim + sum(self.indexer.nvec), *hidden]
         self.actor = nn.Sequential(
             _mlp(sizes), layer_init(nn.Linear(sizes[-1], num_actions), std=0.01)
@@ -451,7 +460,7 @@ class FlatActorCritic(ActorCritic):
         return self.actor(x), self.critic(x).squeeze(-1)
 
 
-_KINDS: dict[str, type[ActorCritic]] = {
+_KINDS: dict[str, Callable[..., ActorCritic]] = {
     "separate": SeparateExperts,
     "shared": SharedTrunk,
     "flat": FlatActorCritic,
@@ -474,7 +483,12 @@ def make_network(
 
     Args:
         kind: one of :data:`NETWORK_KINDS`.
-        obs_dim, num_actions, nvec, obs_low, obs_high, head_goals: see :class:`ActorCritic`.
+        obs_dim: see :class:`ActorCritic`.
+        num_actions: see :class:`ActorCritic`.
+        nvec: see :class:`ActorCritic`.
+        obs_low: see :class:`ActorCritic`.
+        obs_high: see :class:`ActorCritic`.
+        head_goals: see :class:`ActorCritic`.
         hidden: hidden layer sizes.
         seed: seeds the weight initialisation (without touching the global torch generator);
             None uses the global generator.

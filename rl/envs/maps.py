@@ -260,7 +260,7 @@ def _parse_legend_line(
 
 
 def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
-    """Parse a map text (see the module docstring for the format).
+    r"""Parse a map text (see the module docstring for the format).
 
     Args:
         text: the map text.
@@ -273,7 +273,7 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
         MapError: the text is not a valid map; the error names the line and column.
 
     Example:
-        >>> m = parse_map("r = red\\n---\\nS.r\\n")
+        >>> m = parse_map("r = red\n---\nS.r\n")
         >>> m.colors, m.start, m.width, m.height
         (('red',), (0, 0), 3, 1)
     """

@@ -295,7 +295,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         color = self._color_name[self._r * self._w + self._c] if beep else None
         return self._obs(), 0.0, False, False, {"beep_color": color}
 
-    def render(self) -> np.ndarray | str | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | str | None:
         """An RGB ``uint8`` image, a text picture, or None, according to ``render_mode``."""
         if self.render_mode is None:
             return None

@@ -84,7 +84,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.single_observation_space = proto.observation_space
         self.single_action_space = proto.action_space
         self.observation_space = batch_space(proto.observation_space, self.num_envs)
-        self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, proto.action_space.n))
+        self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, self.dynamics.num_actions))
         self._continuous = isinstance(self.dynamics, ContinuousDynamics)
         m = self.map
         self._w, self._h = m.width, m.height
@@ -183,9 +183,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         a = np.asarray(actions)
         if a.shape != (self.num_envs,):
             raise ValueError(f"expected actions of shape ({self.num_envs},), actually: {a.shape}")
-        if a.size and (a.min() < 0 or a.max() >= self.single_action_space.n):
+        if a.size and (a.min() < 0 or a.max() >= self.dynamics.num_actions):
             raise ValueError(
-                f"expected actions in 0..{self.single_action_space.n - 1}, "
+                f"expected actions in 0..{self.dynamics.num_actions - 1}, "
                 f"actually: min {a.min()}, max {a.max()}"
             )
         k = self._k
