@@ -105,6 +105,10 @@ class Counterfactual:
         [False, True, True]
     """
 
+    # set only on a table merged from several tasks (see ``concatenate``)
+    offsets: np.ndarray
+    tasks: tuple[Counterfactual, ...]
+
     def __init__(
         self,
         product: GoalProduct,

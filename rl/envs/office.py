@@ -195,7 +195,7 @@ class OfficeWorld(gym.Env[np.ndarray, np.int64]):
         self._cell = int(_TABLE[self._cell, a])
         return self._obs(), 0.0, False, False, self._info()
 
-    def render(self) -> str | None:  # type: ignore[override]
+    def render(self) -> str | None:
         """A text picture (``render_mode="ansi"``) or None."""
         return _ansi(self._cell) if self.render_mode == "ansi" else None
 
