@@ -76,10 +76,10 @@ _Piece = str | tuple[F.Node, int]
 
 
 def atom_text(name: str) -> str:
-    """An atom name as written in the syntax: bare when possible, else quoted.
+    r"""An atom name as written in the syntax: bare when possible, else quoted.
 
     Control characters other than newline, return and tab (which have escapes) cannot be
-    written inside quotes, so they are shown as ``\\u{…}``: readable in messages and DOT
+    written inside quotes, so they are shown as ``\u{…}``: readable in messages and DOT
     files, never a raw NUL; such names do not round-trip through the parser.
     """
     if _IDENT.match(name) and name not in KEYWORDS:
