@@ -282,14 +282,22 @@ class Delta(Generic[T]):
         self._delta: dict[F.Formula, T] = {}
         self._eps: dict[F.Formula, bool] = {}
         self._expand: dict[F.Node, Any] = {}  # formulas, regexes, letters
+        self._children: dict[F.Formula, Sequence[F.Formula]] = {}
+
+    def _rows(self, f: F.Formula) -> Sequence[F.Formula]:
+        # ∂ and ∂(·, ε) walk the same rows, and a star's row builds nodes: build it once
+        kids = self._children.get(f)
+        if kids is None:
+            kids = self._children[f] = _children(f)
+        return kids
 
     def __call__(self, f: F.Formula) -> T:
         """∂(f) as a function of the letter."""
-        return fold_keyed(f, _ident, _children, self._combine, self._delta)
+        return fold_keyed(f, _ident, self._rows, self._combine, self._delta)
 
     def accepts_empty(self, f: F.Formula) -> bool:
         """∂(f, ε): does the empty trace (the end of a trace) satisfy ``f``?"""
-        return fold_keyed(f, _ident, _children, _combine_eps, self._eps)
+        return fold_keyed(f, _ident, self._rows, _combine_eps, self._eps)
 
     def expand(self, f: F.Formula) -> F.Formula:
         """E(f): every auxiliary mark replaced by the formula it stands for."""

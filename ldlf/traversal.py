@@ -56,20 +56,23 @@ def fold_keyed(
     rk = key(root)
     if rk in memo:
         return memo[rk]
-    stack: list[tuple[K, bool]] = [(root, False)]
+    # An entry is (item, its key, its children once expanded): ``children`` and ``key`` are
+    # called once per item visited, which matters when ``children`` builds nodes (∂ does).
+    stack: list[tuple[K, Hashable, Sequence[K] | None]] = [(root, rk, None)]
     while stack:
-        item, expanded = stack.pop()
-        k = key(item)
+        item, k, kids = stack.pop()
+        if kids is not None:
+            memo[k] = combine(item, [memo[key(c)] for c in kids])
+            continue
         if k in memo:
             continue
         kids = children(item)
-        if expanded:
+        pending = [(c, ck, None) for c in reversed(kids) if (ck := key(c)) not in memo]
+        if not pending:
             memo[k] = combine(item, [memo[key(c)] for c in kids])
             continue
-        stack.append((item, True))
-        for c in reversed(kids):
-            if key(c) not in memo:
-                stack.append((c, False))
+        stack.append((item, k, kids))
+        stack.extend(pending)
     return memo[rk]
 
 
