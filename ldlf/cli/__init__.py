@@ -163,4 +163,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"ldlf {args.command}: {e.strerror or e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
+        # compile undoes its moves before the interrupt gets here; train writes as it goes
+        done = "interrupted" if args.command == "train" else "interrupted, nothing written"
+        print(f"ldlf {args.command}: {done}", file=sys.stderr)
         return 130

@@ -15,10 +15,7 @@ files as ``FILE:LINE:COL: message``, each with the offending line and a caret.
 from __future__ import annotations
 
 import argparse
-import os
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,6 +25,7 @@ from typing import TextIO, TypeAlias
 from ldlf import automata
 from ldlf.automata import DFA
 from ldlf.automata.export import render
+from ldlf.cli.outputs import OutputError, write_all
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
 from ldlf.printer import atom_text
@@ -122,6 +120,10 @@ def _add_compile(sub: SubParsers) -> None:
         description="Compile every entry of a spec file to DIR/<name>.<format> (all or "
         "nothing: if any entry fails, no file is written), or one formula (-e) "
         "to standard output.",
+        epilog="The files are staged in DIR/.ldlf-staging-<pid>-*/ and moved in once all are "
+        "ready; a failed move undoes the others.  Killed with SIGKILL while moving, DIR "
+        "holds some new and some old files (each complete) and the staging folder, which "
+        "the next compile into DIR removes.",
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("file", nargs="?", metavar="FILE", help="a spec file")
@@ -177,6 +179,8 @@ def cmd_compile(
         return _compile_expr(args, out, err)
     if args.output is None:
         return _usage(args, err, "FILE needs -o DIR (the folder for the automata)")
+    if not args.output:
+        return _usage(args, err, "-o needs a folder name (-o . for the current folder)")
     return _compile_file(args, out, err)
 
 
@@ -262,32 +266,15 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         results.append(_Compiled(spec, dfa, data, millis))
     progress.done()
     try:
-        _write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
+        write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
     except OSError as e:
-        print(f"ldlf compile: cannot write to {args.output}: {e.strerror or e}", file=err)
+        reason = str(e) if isinstance(e, OutputError) else e.strerror or str(e)
+        print(f"ldlf compile: cannot write to {args.output}: {reason}", file=err)
+        print(f"ldlf compile: nothing written to {args.output}", file=err)
         return EXIT_BAD_INPUT
     if not args.quiet:
         _summary(results, out)
     return EXIT_OK
-
-
-def _write_all(folder: Path, files: list[tuple[str, bytes]]) -> None:
-    """Write every file into a temporary folder beside ``folder``, then move them in.
-
-    Raises:
-        OSError: the folder cannot be created or written (nothing is left behind).
-    """
-    parent = folder.resolve().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=parent))
-    try:
-        for name, data in files:
-            (tmp / name).write_bytes(data)
-        folder.mkdir(exist_ok=True)
-        for name, _ in files:
-            os.replace(tmp / name, folder / name)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _summary(results: list[_Compiled], out: TextIO) -> None:
