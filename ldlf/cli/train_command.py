@@ -212,6 +212,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     """``ldlf train``: 0 after training, 1 on bad input (message on ``err``, no traceback)."""
     import torch
 
+    from ldlf.rl.agents.checkpoint import load_state
     from ldlf.rl.train import train
 
     out = sys.stdout if out is None else out
@@ -237,9 +238,8 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
 
     try:
         args = args_from_namespace(ns)
-        if args.init_from is not None:
-            with open(args.init_from, "rb"):
-                pass  # fail early, before building environments
+        if args.init_from is not None:  # fail early, before building environments
+            load_state(args.init_from)  # one sentence for a bad file, never torch's advice
         result = train(args, progress)
     except (LdlfError, OSError, ValueError, TypeError, RuntimeError) as e:
         msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
