@@ -58,7 +58,7 @@ def fold_keyed(
         return memo[rk]
     # An entry is (item, its key, its children once expanded): ``children`` and ``key`` are
     # called once per item visited, which matters when ``children`` builds nodes (∂ does).
-    stack: list[tuple[K, Hashable, Sequence[K] | None]] = [(root, rk, None)]
+    stack: list[tuple[K, H, Sequence[K] | None]] = [(root, rk, None)]
     while stack:
         item, k, kids = stack.pop()
         if kids is not None:
