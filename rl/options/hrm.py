@@ -1,0 +1,371 @@
+"""Hierarchical reward-machine learning (HRM) over a compiled temporal goal, tabular.
+
+Toro Icarte et al. ("Reward Machines", JAIR 2022, Sec. 5.2) learn one option per edge of
+the reward machine and a policy over options per machine state.  Here the machine is the
+goal's minimal DFA (joint DFA for several goals) and the options are those of
+:mod:`ldlf.rl.options.automaton`:
+
+* **option policies**, ``Q_o[s, a]`` for every option ``o`` over *environment* states
+  ``s``: the option ``q -> q'`` is rewarded ``success_reward`` when the letter takes ``q``
+  to ``q'`` and stops on any change of ``q``.  Because that depends on the letter only,
+  every transition ``(s, a, s', letter)`` updates *every* option (Q-learning, one
+  vectorised numpy update over options and sub-environments) -- off-policy learning from
+  all experience, whatever option was running;
+* **policy over options**, ``Q_hi[q, s, o]`` per joint automaton state ``q``, learned by
+  SMDP Q-learning on the product reward (the goals' rewards) over the options available in
+  ``q``; an option runs until the automaton state changes or the episode ends.
+
+Behaviour is epsilon-greedy at both levels with random tie-breaking.  The product MDP is
+the batched one (:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`), so rewards,
+termination and success are the wrapper's; the environment observation is numbered by a
+:class:`~ldlf.rl.options.product_states.StateIndex`.
+
+Example:
+    >>> from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
+    >>> agent = make_sapientino_hrm(HRMConfig(num_envs=4), seed=0)
+    >>> agent.learn(400).steps >= 400, agent.options[0].name
+    (True, 'q0->1')
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ldlf.rl.agents.a2c import EpisodeRecord
+from ldlf.rl.options.automaton import (
+    AutomatonOption,
+    AutomatonTable,
+    automaton_options,
+    option_outcomes,
+)
+from ldlf.rl.options.option import Option
+from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, StateIndex
+
+__all__ = [
+    "HRMConfig",
+    "HRM",
+    "HRMResult",
+    "make_sapientino_hrm",
+    "greedy_with_ties",
+]
+
+
+@dataclass(frozen=True)
+class HRMConfig:
+    """Settings of :class:`HRM`.
+
+    Attributes:
+        num_envs: parallel sub-environments (one numpy update per batch of transitions).
+        learning_rate: Q-learning step size of both levels.
+        gamma: discount of the policy over options (per primitive step).
+        option_gamma: discount of the option policies' pseudo-rewards.
+        epsilon: exploration of both levels (epsilon-greedy).
+        success_reward: an option's pseudo-reward for reaching its target state.
+        failure_reward: its pseudo-reward for leaving its source state elsewhere.
+        step_reward: its pseudo-reward on every other step.
+        max_episode_steps: episode step limit (truncation, bootstrapped).
+        window: episodes in the moving success rate.
+    """
+
+    num_envs: int = 16
+    learning_rate: float = 0.5
+    gamma: float = 0.99
+    option_gamma: float = 0.95
+    epsilon: float = 0.05
+    success_reward: float = 1.0
+    failure_reward: float = 0.0
+    step_reward: float = 0.0
+    max_episode_steps: int = 400
+    window: int = 100
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        for name in ("num_envs", "max_episode_steps", "window"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"expected {name} >= 1, actually: {getattr(self, name)}")
+        if not 0.0 < self.learning_rate <= 1.0:
+            raise ValueError(f"expected learning_rate in (0, 1], actually: {self.learning_rate}")
+        for name in ("gamma", "option_gamma", "epsilon"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"expected {name} in [0, 1], actually: {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class HRMResult:
+    """What :meth:`HRM.learn` did.
+
+    Attributes:
+        steps: environment transitions learned from (all sub-environments).
+        episodes: every finished episode.
+    """
+
+    steps: int
+    episodes: tuple[EpisodeRecord, ...]
+
+    def success_rate(self, last: int = 100) -> float:
+        """Success rate over the ``last`` finished episodes (nan if none)."""
+        eps = self.episodes[-last:]
+        return float(np.mean([bool(e.success) for e in eps])) if eps else float("nan")
+
+
+def greedy_with_ties(
+    values: np.ndarray, available: np.ndarray | None, epsilon: float, rng: np.random.Generator
+) -> np.ndarray:
+    """Epsilon-greedy choices ``[B]`` from rows ``values [B, K]``, ties broken at random.
+
+    Args:
+        values: the values of each choice.
+        available: boolean mask ``[B, K]`` of allowed choices (None: all); a row with none
+            allowed picks among all.
+        epsilon: probability of a uniformly random allowed choice.
+        rng: the generator.
+
+    Example:
+        >>> rng = np.random.default_rng(0)
+        >>> greedy_with_ties(np.array([[0.0, 1.0, 1.0]] * 4), None, 0.0, rng).tolist()
+        [1, 2, 2, 1]
+    """
+    b, k = values.shape
+    if available is None:
+        allowed = np.ones((b, k), dtype=bool)
+    else:
+        allowed = np.asarray(available, dtype=bool)
+        allowed = np.where(allowed.any(axis=1, keepdims=True), allowed, True)
+    masked = np.where(allowed, values, -np.inf)
+    best = masked >= masked.max(axis=1, keepdims=True)
+    explore = rng.random(b) < epsilon
+    pool = np.where(explore[:, None], allowed, best)
+    # a uniformly random member of each row's pool: the argmax of random keys on it
+    keys = np.where(pool, rng.random((b, k)), -1.0)
+    return keys.argmax(axis=1)
+
+
+class HRM:
+    """Tabular HRM on a batched product MDP (see the module docstring).
+
+    Args:
+        envs: a :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` (``NEXT_STEP``
+            autoreset; observations ``{"obs", "automata"}``, a batched ``labeler``).
+        env_states: numbers the base observations.
+        config: the settings.
+        seed: seeds the environments and the agent's choices.
+    """
+
+    def __init__(
+        self, envs: Any, env_states: StateIndex, config: HRMConfig | None = None, *, seed: int = 0
+    ) -> None:
+        """Build the option set and the tables (see the class docstring)."""
+        self.config = config or HRMConfig()
+        self.envs = envs
+        self.env_states = env_states
+        self.table = AutomatonTable.from_dfas(
+            list(envs.dfas),
+            list(envs.goal_rewards),
+            reward_on=envs.reward_on,
+            terminate_on=envs.terminate_on,
+        )
+        self.product = ProductStates(env_states, self.table)
+        self.options: tuple[AutomatonOption, ...] = automaton_options(self.table)
+        if not self.options:
+            raise ValueError("expected a goal automaton with at least one edge, actually: none")
+        num_actions = int(envs.single_action_space.n)
+        num_s, num_o, num_q = env_states.num_states, len(self.options), self.table.num_states
+        self.num_actions = num_actions
+        #: ``Q_o[o, s, a]``: the option policies' action values
+        self.q_options = np.zeros((num_o, num_s, num_actions))
+        #: ``Q_hi[q, s, o]``: the policy over options of each joint automaton state
+        self.q_high = np.zeros((num_q, num_s, num_o))
+        #: which options start in each joint automaton state
+        self.available = np.zeros((num_q, num_o), dtype=bool)
+        for o in self.options:
+            self.available[o.source, o.index] = True
+        self._source = np.array([o.source for o in self.options], dtype=np.int64)
+        self._weights = self.table.letter_weights(envs.labeler_atoms)
+        self.rng = np.random.default_rng(seed)
+        self.seed = int(seed)
+        self.global_step = 0
+        self.episodes: list[EpisodeRecord] = []
+
+    # -- acting ----------------------------------------------------------------------------
+    def select_options(self, joint: np.ndarray, env_state: np.ndarray, greedy: bool = False):
+        """Options ``[B]`` chosen by the policy over options of each row's automaton state."""
+        eps = 0.0 if greedy else self.config.epsilon
+        return greedy_with_ties(self.q_high[joint, env_state], self.available[joint], eps, self.rng)
+
+    def select_actions(self, option: np.ndarray, env_state: np.ndarray, greedy: bool = False):
+        """Actions ``[B]`` of the running options' policies."""
+        eps = 0.0 if greedy else self.config.epsilon
+        return greedy_with_ties(self.q_options[option, env_state], None, eps, self.rng)
+
+    def framework_options(self) -> list[Option]:
+        """The learned options as :class:`~ldlf.rl.options.option.Option` objects over the
+        product states of :attr:`product` (greedy policies; ``beta = 1`` off the source).
+
+        They run with :func:`~ldlf.rl.options.execution.execute_option` on a
+        :class:`~ldlf.rl.options.product_states.TabularProductEnv`.
+        """
+        out = []
+        eye = np.eye(self.num_actions)
+        for o in self.options:
+
+            def initiation(s: int, src: int = o.source) -> bool:
+                return int(self.product.split(s)[1]) == src
+
+            def policy(s: int, i: int = o.index) -> np.ndarray:
+                env_state = int(self.product.split(s)[0])
+                return eye[int(np.argmax(self.q_options[i, env_state]))]
+
+            def termination(s: int, src: int = o.source) -> float:
+                return 0.0 if int(self.product.split(s)[1]) == src else 1.0
+
+            out.append(Option(initiation, policy, termination, name=o.name))
+        return out
+
+    # -- learning --------------------------------------------------------------------------
+    def _masks(self, base_obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        labels = np.asarray(self.envs.labeler(base_obs, info), dtype=np.int64)
+        return labels @ self._weights
+
+    def _learn_options(
+        self, s: np.ndarray, a: np.ndarray, s2: np.ndarray, masks: np.ndarray, ended: np.ndarray
+    ) -> None:
+        """One Q-learning update of every option on every transition of the batch."""
+        c = self.config
+        out = option_outcomes(
+            self.table,
+            self.options,
+            masks,
+            success_reward=c.success_reward,
+            failure_reward=c.failure_reward,
+            step_reward=c.step_reward,
+        )
+        stop = out.terminate | ended[:, None]  # [B, O]
+        boot = self.q_options[:, s2].max(axis=2).T  # [B, O]
+        target = out.pseudo_reward + c.option_gamma * np.where(stop, 0.0, boot)
+        o = np.arange(len(self.options))[None, :]
+        td = target - self.q_options[o, s[:, None], a[:, None]]
+        np.add.at(self.q_options, (o, s[:, None], a[:, None]), c.learning_rate * td)
+
+    def learn(
+        self,
+        total_steps: int,
+        callback: Callable[[HRM], bool | None] | None = None,
+        callback_every: int = 10_000,
+    ) -> HRMResult:
+        """Run until ``total_steps`` transitions more have been learned from.
+
+        Args:
+            total_steps: the budget of environment transitions (all sub-environments).
+            callback: called every ``callback_every`` transitions; ``False`` stops.
+            callback_every: see ``callback``.
+        """
+        c = self.config
+        envs, n = self.envs, self.envs.num_envs
+        obs, _ = envs.reset(seed=self.seed)
+        s = self.env_states(obs["obs"])
+        q = self.table.joint_of(obs["automata"])
+        option = np.full(n, -1, dtype=np.int64)
+        o_state = np.zeros(n, dtype=np.int64)
+        o_joint = np.zeros(n, dtype=np.int64)
+        o_return = np.zeros(n)
+        o_discount = np.ones(n)
+        ep_return = np.zeros(n)
+        ep_length = np.zeros(n, dtype=np.int64)
+        restart = np.zeros(n, dtype=bool)
+        goal = self.global_step + int(total_steps)
+        next_report = self.global_step + callback_every
+        while self.global_step < goal:
+            need = option < 0
+            if need.any():
+                option[need] = self.select_options(q[need], s[need])
+                o_state[need], o_joint[need] = s[need], q[need]
+                o_return[need], o_discount[need] = 0.0, 1.0
+            a = self.select_actions(option, s)
+            obs, reward, terminated, truncated, info = envs.step(a)
+            s2 = self.env_states(obs["obs"])
+            q2 = self.table.joint_of(obs["automata"])
+            valid = ~restart
+            v = np.flatnonzero(valid)
+            if v.size:
+                masks = self._masks(obs["obs"], info)[v]
+                # the options stop where the base env ends the episode; the automaton's own
+                # ending holds for the actual automaton state only, not counterfactually
+                base_end = terminated[v] & ~self.table.done[q2[v]]
+                self._learn_options(s[v], a[v], s2[v], masks, base_end)
+                o_return[v] += o_discount[v] * reward[v]
+                o_discount[v] *= c.gamma
+                ep_return[v] += reward[v]
+                ep_length[v] += 1
+                self.global_step += int(v.size)
+            stop = valid & ((q2 != q) | terminated | truncated)
+            if stop.any():
+                r = np.flatnonzero(stop)
+                best = np.where(self.available[q2[r]], self.q_high[q2[r], s2[r]], -np.inf)
+                best = np.where(self.available[q2[r]].any(axis=1), best.max(axis=1), 0.0)
+                boot = np.where(terminated[r], 0.0, o_discount[r] * best)
+                idx = (o_joint[r], o_state[r], option[r])
+                td = o_return[r] + boot - self.q_high[idx]
+                np.add.at(self.q_high, idx, c.learning_rate * td)
+                option[r] = -1
+            done = valid & (terminated | truncated)
+            if done.any():
+                satisfied = np.asarray(info["satisfied"]).all(axis=1)
+                for i in np.flatnonzero(done).tolist():
+                    self.episodes.append(
+                        EpisodeRecord(
+                            self.global_step,
+                            i,
+                            float(ep_return[i]),
+                            int(ep_length[i]),
+                            bool(satisfied[i]),
+                            bool(terminated[i]),
+                        )
+                    )
+                ep_return[done], ep_length[done] = 0.0, 0
+            option[restart] = -1  # the reset step: the new episode starts here
+            restart = done
+            s, q = s2, q2
+            if callback is not None and self.global_step >= next_report:
+                next_report += callback_every
+                if callback(self) is False:
+                    break
+        return HRMResult(self.global_step, tuple(self.episodes))
+
+
+def make_sapientino_hrm(
+    config: HRMConfig | None = None,
+    *,
+    map_file: str | Path | None = None,
+    colors: Sequence[str] | None = None,
+    seed: int = 0,
+) -> HRM:
+    """HRM on the batched discrete SapientinoCase with the colour-order goal.
+
+    Args:
+        config: the settings (``num_envs``, ``max_episode_steps`` size the batch).
+        map_file: a map file (None: the built-in two-colour map).
+        colors: the goal's colour order (default: the map legend's).
+        seed: the run's seed.
+    """
+    from ldlf.rl.envs import SapientinoVectorEnv, order_formula
+    from ldlf.rl.labelers import IndexLabeler
+    from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+
+    config = config or HRMConfig()
+    base = SapientinoVectorEnv(
+        config.num_envs,
+        map_file,
+        None if colors is None else list(colors),
+        max_episode_steps=config.max_episode_steps,
+    )
+    envs = VectorTemporalGoalWrapper(
+        base,
+        [(order_formula(base.colors), 1.0)],
+        IndexLabeler("beep_color_index", base.map_colors),
+    )
+    return HRM(envs, GridHeadingStates.from_env(base), config, seed=seed)

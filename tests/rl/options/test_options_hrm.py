@@ -1,0 +1,102 @@
+"""HRM: every option learns from every transition; the policy over options; learning."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ldlf.rl.envs.maps import parse_map
+from ldlf.rl.options.hrm import HRMConfig, greedy_with_ties, make_sapientino_hrm
+
+_LINE = parse_map("r = red\ng = green\n---\n>.r.g\n")
+
+
+def test_one_transition_updates_every_option_by_hand() -> None:
+    c = HRMConfig(num_envs=1, learning_rate=0.5, option_gamma=0.9, failure_reward=-1.0)
+    agent = make_sapientino_hrm(c, map_file=_LINE, seed=0)
+    names = [o.name for o in agent.options]
+    assert names == ["q0->1", "q0->2", "q1->2", "q1->3"]  # red, green(sink), red(sink), green
+    agent.q_options[:, 9] = 2.0  # bootstrap values at the next state
+    red = agent.table.mask_of({"red"})
+    agent._learn_options(
+        np.array([8]), np.array([4]), np.array([9]), np.array([red]), np.array([False])
+    )
+    # red is the subgoal of q0->1 and of q1->2 (red again: the sink): 0.5 * 1, and stop;
+    # q0->2 and q1->3 are left for another state: 0.5 * -1, and stop
+    assert agent.q_options[:, 8, 4].tolist() == [0.5, -0.5, 0.5, -0.5]
+    empty = agent.table.mask_of(set())
+    agent._learn_options(
+        np.array([0]), np.array([2]), np.array([9]), np.array([empty]), np.array([False])
+    )
+    # no automaton change: bootstrap 0.9 * 2 for every option
+    assert np.allclose(agent.q_options[:, 0, 2], 0.5 * 0.9 * 2.0)
+    # the environment's own end stops every option
+    agent._learn_options(
+        np.array([1]), np.array([2]), np.array([9]), np.array([empty]), np.array([True])
+    )
+    assert np.allclose(agent.q_options[:, 1, 2], 0.0)
+
+
+def test_duplicate_transitions_in_a_batch_both_count() -> None:
+    agent = make_sapientino_hrm(HRMConfig(num_envs=2, learning_rate=0.25), map_file=_LINE)
+    red = agent.table.mask_of({"red"})
+    agent._learn_options(
+        np.array([8, 8]),
+        np.array([4, 4]),
+        np.array([9, 9]),
+        np.array([red, red]),
+        np.array([False, False]),
+    )
+    assert agent.q_options[0, 8, 4] == pytest.approx(0.5)
+
+
+def test_policy_over_options_chooses_only_options_of_the_automaton_state() -> None:
+    agent = make_sapientino_hrm(HRMConfig(num_envs=1, epsilon=1.0), map_file=_LINE, seed=1)
+    for q, allowed in ((0, {0, 1}), (1, {2, 3})):
+        joint = agent.table.joint_of(np.array([[q]]))
+        picks = {
+            int(agent.select_options(np.repeat(joint, 200), np.zeros(200, int))[i])
+            for i in range(200)
+        }
+        assert picks == allowed
+
+
+def test_greedy_with_ties_respects_the_mask_and_epsilon() -> None:
+    rng = np.random.default_rng(0)
+    values = np.array([[5.0, 1.0, 1.0]] * 300)
+    mask = np.array([[False, True, True]] * 300)
+    assert set(greedy_with_ties(values, mask, 0.0, rng).tolist()) == {1, 2}
+    assert set(greedy_with_ties(values, None, 0.0, rng).tolist()) == {0}
+    assert set(greedy_with_ties(values, None, 1.0, rng).tolist()) == {0, 1, 2}
+
+
+def test_bad_settings_are_refused() -> None:
+    with pytest.raises(ValueError, match="learning_rate in"):
+        HRMConfig(learning_rate=0.0)
+    with pytest.raises(ValueError, match="epsilon in"):
+        HRMConfig(epsilon=1.5)
+    with pytest.raises(ValueError, match="num_envs >= 1"):
+        HRMConfig(num_envs=0)
+
+
+def test_runs_are_reproducible_with_a_seed() -> None:
+    runs = []
+    for _ in range(2):
+        agent = make_sapientino_hrm(HRMConfig(num_envs=4), seed=5)
+        res = agent.learn(3000)
+        runs.append((res.steps, [(e.step, e.success) for e in res.episodes], agent.q_high.sum()))
+    assert runs[0] == runs[1]
+
+
+def test_learns_the_line_quickly() -> None:
+    agent = make_sapientino_hrm(HRMConfig(num_envs=4, epsilon=0.05), map_file=_LINE, seed=0)
+    res = agent.learn(8_000)
+    assert res.success_rate(100) >= 0.9
+
+
+@pytest.mark.slow
+def test_two_colours_reach_0_9_success_within_60k_steps() -> None:
+    # measured: 15k steps on seed 0 (examples/options/hrm_sapientino.py)
+    agent = make_sapientino_hrm(HRMConfig(), seed=0)
+    res = agent.learn(60_000)
+    assert res.success_rate(100) >= 0.9
