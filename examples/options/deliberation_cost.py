@@ -36,11 +36,11 @@ from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCriti
 def run(job: tuple[float, int, int]) -> dict:
     """Trains one agent; returns per-episode mean option duration, decisions and steps."""
     cost, seed, episodes = job
-    env = FourRoomsEnv(goal=(7, 9), gamma=0.99, max_episode_steps=1000)
+    env = FourRoomsEnv(goal=(9, 7), gamma=0.99, max_episode_steps=1000)
     agent = TabularOptionCritic(
-        env.layout.n_states,
+        env.layout.num_states,
         4,
-        OptionCriticConfig(n_options=4, deliberation_cost=cost),
+        OptionCriticConfig(num_options=4, deliberation_cost=cost),
         seed=seed,
     )
     steps, durations, decisions = [], [], []

@@ -45,7 +45,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    env = FourRoomsEnv(goal=(7, 9), gamma=0.9)
+    env = FourRoomsEnv(goal=(9, 7), gamma=0.9)
     options = hallway_options(env.layout)
     models = exact_option_models(env.mdp, options)
     live = ~env.mdp.terminal

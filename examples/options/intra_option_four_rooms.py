@@ -48,7 +48,7 @@ from ldlf.rl.options.subgoal import (  # noqa: E402
     subgoal_policy_values,
 )
 
-GOAL = (7, 9)
+GOAL = (9, 7)
 
 
 def subgoal_problem(env: FourRoomsEnv):

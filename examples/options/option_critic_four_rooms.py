@@ -30,23 +30,23 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from ldlf.rl.options.actor_critic import ActorCritic  # noqa: E402
+from ldlf.rl.options.actor_critic import TabularActorCritic  # noqa: E402
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
 
-START_GOAL = (7, 9)
+START_GOAL = (9, 7)
 AGENTS = ("AC", "OC-4", "OC-8")
 
 
-def make_agent(name: str, n_states: int, seed: int, deliberation_cost: float, temperature: float):
+def make_agent(name: str, num_states: int, seed: int, deliberation_cost: float, temperature: float):
     """Builds one of the compared agents."""
     if name == "AC":
-        return ActorCritic(n_states, 4, seed=seed, temperature=temperature)
-    n_options = int(name.split("-")[1])
+        return TabularActorCritic(num_states, 4, seed=seed, temperature=temperature)
+    num_options = int(name.split("-")[1])
     config = OptionCriticConfig(
-        n_options=n_options, deliberation_cost=deliberation_cost, temperature=temperature
+        num_options=num_options, deliberation_cost=deliberation_cost, temperature=temperature
     )
-    return TabularOptionCritic(n_states, 4, config, seed=seed)
+    return TabularOptionCritic(num_states, 4, config, seed=seed)
 
 
 def new_goal(env: FourRoomsEnv, seed: int) -> tuple[int, int]:
@@ -60,7 +60,7 @@ def run(job: tuple[str, int, int, int, float, float]) -> dict:
     """Trains one agent for one seed; returns per-episode steps and option durations."""
     name, seed, episodes, switch, deliberation_cost, temperature = job
     env = FourRoomsEnv(goal=START_GOAL, gamma=0.99, max_episode_steps=1000)
-    agent = make_agent(name, env.layout.n_states, seed, deliberation_cost, temperature)
+    agent = make_agent(name, env.layout.num_states, seed, deliberation_cost, temperature)
     goal = new_goal(env, seed)
     steps, durations = [], []
     start = time.time()

@@ -34,8 +34,8 @@ from ldlf.rl.options.option_critic_torch import TorchOptionCritic, one_hot_encod
 
 def train(kind: str, seed: int, episodes: int, lr: float) -> dict:
     """Trains one agent and returns its steps per episode and option durations."""
-    env = FourRoomsEnv(goal=(7, 9), gamma=0.99, max_episode_steps=1000)
-    n = env.layout.n_states
+    env = FourRoomsEnv(goal=(9, 7), gamma=0.99, max_episode_steps=1000)
+    n = env.layout.num_states
     if kind == "torch":
         agent = TorchOptionCritic(n, 4, 4, one_hot_encoder(n), hidden=(64,), lr=lr, seed=seed)
     else:

@@ -127,7 +127,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    results = [run_task((7, 9), args.gamma), run_task((9, 9), args.gamma)]
+    results = [run_task((9, 7), args.gamma), run_task((9, 9), args.gamma)]
     report = []
     for res in results:
         print(f"goal {res['goal']}, gamma {res['gamma']}, V*(start) = {res['V*(start)']:.6f}")

@@ -39,12 +39,12 @@ from ldlf.rl.options import (  # noqa: E402
 
 def run(name: str, seed: int, episodes: int) -> dict:
     """Trains SMDP Q-learning with one option set; returns its curve and value error."""
-    env = FourRoomsEnv(goal=(7, 9), gamma=0.9, max_episode_steps=1000)
+    env = FourRoomsEnv(goal=(9, 7), gamma=0.9, max_episode_steps=1000)
     sets = {"A": primitive_options(4), "H": hallway_options(env.layout)}
     sets["A+H"] = sets["A"] + sets["H"]
     options = sets[name]
     agent = SMDPQLearning(
-        env.layout.n_states, options, gamma=0.9, step_size=0.1, epsilon=0.1, seed=seed
+        env.layout.num_states, options, gamma=0.9, step_size=0.1, epsilon=0.1, seed=seed
     )
     steps = [agent.run_episode(env, seed=seed if i == 0 else None).steps for i in range(episodes)]
     models = exact_option_models(env.mdp, options)

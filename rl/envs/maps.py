@@ -25,9 +25,10 @@ the goal.  Grid characters, one per cell, row 0 at the top:
 =============  =====================================================
 
 Every row must have the same width (use ``.`` rather than trailing spaces, which editors
-strip), there must be exactly one start cell, and every legend colour must appear in the
-grid.  Blank lines after the grid are ignored.  Any violation raises :class:`MapError`,
-which carries the file name, the 1-based line and column, and what was expected.
+strip), there must be exactly one start cell (at most one for grid worlds that draw their
+start, ``require_start=False``), and every legend colour must appear in the grid.  Blank
+lines after the grid are ignored.  Any violation raises :class:`MapError`, which carries
+the file name, the 1-based line and column, and what was expected.
 """
 
 from __future__ import annotations
@@ -117,7 +118,8 @@ class SapientinoMap:
         colors: colour names in legend order.
         letters: the legend letter of each colour, aligned with :attr:`colors`.
         rgb: display colour of each colour, aligned with :attr:`colors`.
-        start: start cell as ``(x, y)`` = ``(column, row)``.
+        start: start cell as ``(x, y)`` = ``(column, row)``; None only for a map parsed with
+            ``require_start=False`` that has none.
         heading: start heading as a screen direction ``(dx, dy)``, y pointing down.
         filename: the file the map was read from, or None for a string.
     """
@@ -126,7 +128,7 @@ class SapientinoMap:
     colors: tuple[str, ...]
     letters: tuple[str, ...]
     rgb: tuple[tuple[int, int, int], ...]
-    start: tuple[int, int]
+    start: tuple[int, int] | None
     heading: tuple[int, int]
     filename: str | None = field(default=None)
 
@@ -259,12 +261,16 @@ def _parse_legend_line(
     return letter, name, rgb
 
 
-def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
+def parse_map(
+    text: str, filename: str | None = None, *, require_start: bool = True
+) -> SapientinoMap:
     r"""Parse a map text (see the module docstring for the format).
 
     Args:
         text: the map text.
         filename: the file it came from, used in error messages.
+        require_start: whether a start cell is required (False: at most one, e.g. for the
+            four-rooms grid of :mod:`ldlf.rl.options`, whose episodes start anywhere).
 
     Returns:
         The parsed map.
@@ -394,7 +400,7 @@ def parse_map(text: str, filename: str | None = None) -> SapientinoMap:
                 row,
                 filename,
             )
-    if start is None:
+    if start is None and require_start:
         raise _err(
             "expected a start cell (S, >, v, < or ^) in the grid, found none",
             sep + 2,
@@ -433,11 +439,12 @@ def _legend_line(lines: list[str], letter: str) -> int:
     return 0  # pragma: no cover - only called for declared letters
 
 
-def load_map(path: str | Path) -> SapientinoMap:
+def load_map(path: str | Path, *, require_start: bool = True) -> SapientinoMap:
     """Read and parse a map file.
 
     Args:
         path: the map file.
+        require_start: see :func:`parse_map`.
 
     Returns:
         The parsed map, whose ``filename`` is ``str(path)``.
@@ -447,4 +454,4 @@ def load_map(path: str | Path) -> SapientinoMap:
         OSError: the file cannot be read.
     """
     p = Path(path)
-    return parse_map(p.read_text(encoding="utf-8"), filename=str(p))
+    return parse_map(p.read_text(encoding="utf-8"), filename=str(p), require_start=require_start)

@@ -112,6 +112,11 @@ def resolve_map(grid_map: str | Path | SapientinoMap | None) -> SapientinoMap:
     if grid_map is None:
         return parse_map(DEFAULT_MAP_TEXT, filename="<default two-colour map>")
     if isinstance(grid_map, SapientinoMap):
+        if grid_map.start is None:
+            raise ValueError(
+                "expected a map with a start cell (S, >, v, < or ^), actually: none "
+                f"in {grid_map.filename or 'the given map'}"
+            )
         return grid_map
     return load_map(grid_map)
 

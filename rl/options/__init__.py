@@ -1,8 +1,20 @@
 """Temporal abstraction with options (Sutton, Precup & Singh 1999; Bacon et al. 2017).
 
+How options relate to the product MDP.  The options framework works on finite state
+spaces (states ``0..num_states-1``, e.g. the four-rooms cells).  The product MDP of
+:class:`ldlf.rl.TemporalGoalWrapper` is such a space once its observations are numbered:
+:mod:`~ldlf.rl.options.product_states` numbers the pairs (environment state, joint
+automaton state) and :class:`~ldlf.rl.options.product_states.TabularProductEnv` is the
+product with those numbers as observations, so every learner here runs on it unchanged.
+The goal automaton also *gives* options: :mod:`~ldlf.rl.options.automaton` makes one per
+edge between distinct automaton states (subgoal: the edge's guard; termination: any change
+of automaton state), and :mod:`~ldlf.rl.options.hrm` learns them all off-policy from every
+transition, with a policy over options per automaton state (HRM, Toro Icarte et al. 2022).
+
 Modules:
     option: ``Option(I, pi, beta)``, primitive actions as options, semi-Markov options.
     execution: call-and-return execution with an option stack.
+    records: the primitive ``Step`` and the ``Episode`` record of the tabular learners.
     mdp: tabular MDPs and exact planning.
     models: exact option models and SMDP value iteration.
     evaluation, interruption: exact evaluation of policies over options, Theorem 2.
@@ -10,18 +22,29 @@ Modules:
     option_critic, option_critic_exact, actor_critic: tabular option-critic, its gradient
         theorems computed exactly, and the primitive actor-critic baseline.
     option_critic_torch: neural option-critic (import it explicitly; it loads torch).
-    grid, four_rooms, tabular_env, hallway: the four-rooms gridworld and hallway options.
+    grid, four_rooms, tabular_env, hallway: the four-rooms gridworld (in the project's map
+        format, cells ``(x, y)``) and hallway options.
+    sampling, schedules: categorical and epsilon-greedy draws, step sizes.
+    automaton, product_states: automaton-derived options and the product-state adapter.
+    hrm: HRM on the batched product MDP (import it explicitly; it loads torch for the
+        project's episode record).
 """
 
-from ldlf.rl.options.actor_critic import ActorCritic
+from ldlf.rl.options.actor_critic import TabularActorCritic
+from ldlf.rl.options.automaton import (
+    AutomatonOption,
+    AutomatonTable,
+    automaton_options,
+    option_outcomes,
+)
 from ldlf.rl.options.evaluation import (
     evaluate_call_and_return,
     evaluate_pair_chain,
     evaluate_with_models,
 )
-from ldlf.rl.options.execution import Execution, Transition, env_stepper, execute_option
+from ldlf.rl.options.execution import Execution, env_stepper, execute_option
 from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
-from ldlf.rl.options.grid import GridLayout, parse_grid_map
+from ldlf.rl.options.grid import GridLayout, parse_grid
 from ldlf.rl.options.hallway import hallway_options, shortest_path_policy
 from ldlf.rl.options.interruption import evaluate_interruption
 from ldlf.rl.options.intra_option import IntraOptionQLearning
@@ -56,6 +79,9 @@ from ldlf.rl.options.option_critic_exact import (
     intra_option_policy_gradient,
     termination_gradient,
 )
+from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, TabularProductEnv
+from ldlf.rl.options.records import Episode, Step
+from ldlf.rl.options.sampling import epsilon_greedy, sample_index
 from ldlf.rl.options.smdp_q import SMDPQLearning
 from ldlf.rl.options.subgoal import (
     SubgoalOptionLearner,
@@ -65,7 +91,18 @@ from ldlf.rl.options.subgoal import (
 from ldlf.rl.options.tabular_env import TabularEnv
 
 __all__ = [
-    "ActorCritic",
+    "AutomatonOption",
+    "AutomatonTable",
+    "Episode",
+    "GridHeadingStates",
+    "ProductStates",
+    "Step",
+    "TabularActorCritic",
+    "TabularProductEnv",
+    "automaton_options",
+    "epsilon_greedy",
+    "option_outcomes",
+    "sample_index",
     "Execution",
     "IntraOptionModelLearner",
     "IntraOptionQLearning",
@@ -94,7 +131,6 @@ __all__ = [
     "TabularEnv",
     "TabularMDP",
     "TimeoutOption",
-    "Transition",
     "env_stepper",
     "evaluate_policy",
     "exact_option_model",
@@ -103,7 +139,7 @@ __all__ = [
     "greedy_policy",
     "hallway_options",
     "option_values",
-    "parse_grid_map",
+    "parse_grid",
     "primitive_option",
     "primitive_options",
     "q_from_values",

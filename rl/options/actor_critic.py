@@ -13,17 +13,19 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ldlf.rl.options.option_critic import LearningEpisode, softmax
+from ldlf.rl.options.option_critic import softmax
+from ldlf.rl.options.records import Episode
+from ldlf.rl.options.sampling import sample_index
 
-__all__ = ["ActorCritic"]
+__all__ = ["TabularActorCritic"]
 
 
-class ActorCritic:
+class TabularActorCritic:
     """Tabular softmax actor-critic over primitive actions.
 
     Args:
-        n_states: Number of states.
-        n_actions: Number of actions.
+        num_states: Number of states.
+        num_actions: Number of actions.
         gamma: Discount factor.
         critic_lr: Step size of ``V`` and ``Q``.
         policy_lr: Step size of the policy logits.
@@ -34,8 +36,8 @@ class ActorCritic:
 
     def __init__(
         self,
-        n_states: int,
-        n_actions: int,
+        num_states: int,
+        num_actions: int,
         *,
         gamma: float = 0.99,
         critic_lr: float = 0.5,
@@ -57,9 +59,9 @@ class ActorCritic:
         self.temperature = float(temperature)
         self.baseline = bool(baseline)
         self.rng = np.random.default_rng(seed)
-        self.theta = np.zeros((n_states, n_actions))
-        self.v = np.zeros(n_states)
-        self.q = np.zeros((n_states, n_actions))
+        self.theta = np.zeros((num_states, num_actions))
+        self.v = np.zeros(num_states)
+        self.q = np.zeros((num_states, num_actions))
 
     def policy(self, state: int) -> np.ndarray:
         """``pi(.|s)``."""
@@ -67,13 +69,7 @@ class ActorCritic:
 
     def act(self, state: int) -> int:
         """Samples an action."""
-        probs = self.policy(state)
-        u, acc = self.rng.random(), 0.0
-        for a, p in enumerate(probs):
-            acc += p
-            if u < acc:
-                return a
-        return len(probs) - 1
+        return sample_index(self.policy(state), self.rng)
 
     def update(
         self, state: int, action: int, reward: float, next_state: int, terminated: bool
@@ -96,10 +92,11 @@ class ActorCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> LearningEpisode:
+    ) -> Episode:
         """Plays one episode, learning online (``durations`` holds the episode length)."""
         state, _ = env.reset(seed=seed)
         steps, total, terminated = 0, 0.0, False
+        ret, discount = 0.0, 1.0
         while steps < max_steps:
             action = self.act(state)
             nxt, reward, terminated, truncated, _ = env.step(action)
@@ -107,7 +104,9 @@ class ActorCritic:
                 self.update(state, action, float(reward), int(nxt), bool(terminated))
             steps += 1
             total += float(reward)
+            ret += discount * float(reward)
+            discount *= self.gamma
             state = int(nxt)
             if terminated or truncated:
                 break
-        return LearningEpisode(steps, total, bool(terminated), (steps,))
+        return Episode(steps, total, ret, bool(terminated), (steps,))

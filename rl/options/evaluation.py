@@ -99,7 +99,7 @@ def evaluate_with_models(models: OptionModels, mu: np.ndarray) -> np.ndarray:
     mu = mu * live[:, None]
     r = np.einsum("so,os->s", mu, models.reward)
     p = np.einsum("so,osx->sx", mu, models.transition) * live[None, :]
-    return np.linalg.solve(np.eye(models.n_states) - p, r) * live
+    return np.linalg.solve(np.eye(models.num_states) - p, r) * live
 
 
 def evaluate_call_and_return(
@@ -125,27 +125,27 @@ def evaluate_pair_chain(
     """
     pi = np.asarray(pi, dtype=float)
     c = np.asarray(continuation, dtype=float)
-    n_options, n_states, n_actions = pi.shape
-    if (n_states, n_actions) != (mdp.n_states, mdp.n_actions):
+    num_options, num_states, num_actions = pi.shape
+    if (num_states, num_actions) != (mdp.num_states, mdp.num_actions):
         raise ValueError(
-            f"expected pi of shape (O, {mdp.n_states}, {mdp.n_actions}), actually: {pi.shape}"
+            f"expected pi of shape (O, {mdp.num_states}, {mdp.num_actions}), actually: {pi.shape}"
         )
-    if c.shape != (n_options, n_states):
+    if c.shape != (num_options, num_states):
         raise ValueError(
-            f"expected continuation of shape {(n_options, n_states)}, actually: {c.shape}"
+            f"expected continuation of shape {(num_options, num_states)}, actually: {c.shape}"
         )
     mu = np.asarray(mu, dtype=float)
-    if mu.shape != (n_states, n_options):
-        raise ValueError(f"expected mu of shape {(n_states, n_options)}, actually: {mu.shape}")
+    if mu.shape != (num_states, num_options):
+        raise ValueError(f"expected mu of shape {(num_states, num_options)}, actually: {mu.shape}")
     live = mdp.continuation
     # G[s', o, o']: distribution of the option running after entering s' with o.
     g = (1.0 - c.T)[:, :, None] * mu[:, None, :]
-    g[:, np.arange(n_options), np.arange(n_options)] += c.T
+    g[:, np.arange(num_options), np.arange(num_options)] += c.T
     p_so = np.einsum("osa,sat->sot", pi, mdp.transitions) * live[None, None, :]
-    k = np.einsum("sot,tou->sotu", p_so, g).reshape(n_states * n_options, -1)
+    k = np.einsum("sot,tou->sotu", p_so, g).reshape(num_states * num_options, -1)
     r = np.einsum("osa,sa->so", pi, mdp.rewards).reshape(-1)
-    z = np.linalg.solve(np.eye(n_states * n_options) - mdp.gamma * k, r)
-    z = z.reshape(n_states, n_options)
+    z = np.linalg.solve(np.eye(num_states * num_options) - mdp.gamma * k, r)
+    z = z.reshape(num_states, num_options)
     w = (np.einsum("tou,tu->to", g, z)) * live[:, None]
     q_u = mdp.rewards[:, None, :] + mdp.gamma * np.einsum("sat,to->soa", mdp.transitions, w)
     values = (mu * z).sum(axis=1) * live

@@ -9,8 +9,9 @@ import gymnasium as gym
 import numpy as np
 
 from ldlf.rl.options.option import Activation, OptionBase
+from ldlf.rl.options.records import Step
 
-__all__ = ["Stepper", "Transition", "Execution", "env_stepper", "execute_option"]
+__all__ = ["Stepper", "Execution", "env_stepper", "execute_option"]
 
 #: ``step(action) -> (next_state, reward, terminated, truncated)``.
 Stepper = Callable[[int], tuple[int, float, bool, bool]]
@@ -24,17 +25,6 @@ def env_stepper(env: gym.Env) -> Stepper:
         return int(obs), float(reward), bool(terminated), bool(truncated)
 
     return step
-
-
-@dataclass(frozen=True)
-class Transition:
-    """One primitive step ``(s, a, r, s')`` and whether the episode ended there."""
-
-    state: int
-    action: int
-    reward: float
-    next_state: int
-    terminated: bool
 
 
 @dataclass(frozen=True)
@@ -58,7 +48,7 @@ class Execution:
     duration: int
     terminated: bool
     truncated: bool
-    transitions: tuple[Transition, ...] = field(repr=False)
+    transitions: tuple[Step, ...] = field(repr=False)
     max_depth: int = 1
 
 
@@ -96,7 +86,7 @@ def execute_option(
     if not option.initiates(state):
         raise ValueError(f"expected a state in the initiation set of {option!r}, actually: {state}")
     stack: list[Activation] = [option.activate(state)]
-    transitions: list[Transition] = []
+    transitions: list[Step] = []
     total, discount, deepest = 0.0, 1.0, 1
     terminated = truncated = False
     start = state
@@ -116,7 +106,7 @@ def execute_option(
             continue
         action = int(choice)
         next_state, reward, terminated, truncated = step(action)
-        transitions.append(Transition(state, action, float(reward), int(next_state), terminated))
+        transitions.append(Step(state, action, float(reward), int(next_state), terminated))
         total += discount * reward
         discount *= gamma
         state = int(next_state)

@@ -9,17 +9,23 @@ exact :class:`~rl.options.mdp.TabularMDP` for planning.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 
-from ldlf.rl.options.grid import MOVES, Cell, GridLayout, parse_grid_map
+from ldlf.rl.envs.maps import SapientinoMap
+from ldlf.rl.options.grid import MOVES, Cell, GridLayout, parse_grid
 from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.tabular_env import TabularEnv
 
 __all__ = ["FOUR_ROOMS_MAP", "FourRoomsEnv", "grid_transition_model", "register_four_rooms"]
 
-#: The 13x13 four-rooms layout (104 free cells, 4 hallways).
-FOUR_ROOMS_MAP = """
+#: The 13x13 four-rooms layout (104 free cells, 4 hallways), in the project's map format;
+#: no goal and no start: pass ``goal=(x, y)`` (episodes then start uniformly at random).
+FOUR_ROOMS_MAP = """\
+; The four rooms of Sutton, Precup & Singh (1999, Fig. 2).
+---
 #############
 #.....#.....#
 #.....#.....#
@@ -51,13 +57,13 @@ def grid_transition_model(layout: GridLayout, success_probability: float) -> np.
     """
     if not 0.0 <= success_probability <= 1.0:
         raise ValueError(f"expected success_probability in [0, 1], actually: {success_probability}")
-    n_actions = len(MOVES)
-    slip = (1.0 - success_probability) / (n_actions - 1)
+    num_actions = len(MOVES)
+    slip = (1.0 - success_probability) / (num_actions - 1)
     table = layout.neighbour_table()
-    p = np.zeros((layout.n_states, n_actions, layout.n_states))
-    for s in range(layout.n_states):
-        for a in range(n_actions):
-            for d in range(n_actions):
+    p = np.zeros((layout.num_states, num_actions, layout.num_states))
+    for s in range(layout.num_states):
+        for a in range(num_actions):
+            for d in range(num_actions):
                 p[s, a, table[s, d]] += success_probability if d == a else slip
     return p
 
@@ -69,10 +75,11 @@ class FourRoomsEnv(TabularEnv):
     0 = up, 1 = down, 2 = left, 3 = right.
 
     Args:
-        grid_map: Text map (``#`` wall, ``.`` empty, ``G`` goal, ``S`` start).
-        goal: Goal cell ``(row, col)``, overriding the map's ``G``; ``None`` keeps it.
-        start: Start cell, overriding the map's ``S``; if neither exists, episodes start
-            uniformly at random in a non-goal cell.
+        grid_map: A map in the project's format (:mod:`ldlf.rl.options.grid`): the text, a
+            :class:`~pathlib.Path` to a map file, or a parsed map.
+        goal: Goal cell ``(x, y)``, overriding the map's ``goal`` cell; ``None`` keeps it.
+        start: Start cell ``(x, y)``, overriding the map's start; if neither exists,
+            episodes start uniformly at random in a non-goal cell.
         success_probability: Probability that a move goes where intended.
         goal_reward: Reward for entering the goal.
         step_reward: Reward of every other transition.
@@ -82,7 +89,7 @@ class FourRoomsEnv(TabularEnv):
 
     def __init__(
         self,
-        grid_map: str = FOUR_ROOMS_MAP,
+        grid_map: str | Path | SapientinoMap = FOUR_ROOMS_MAP,
         *,
         goal: Cell | None = None,
         start: Cell | None = None,
@@ -92,7 +99,7 @@ class FourRoomsEnv(TabularEnv):
         gamma: float = 0.9,
         max_episode_steps: int | None = 1000,
     ) -> None:
-        self.layout = parse_grid_map(grid_map)
+        self.layout = parse_grid(grid_map)
         self.success_probability = float(success_probability)
         self.goal_reward = float(goal_reward)
         self.step_reward = float(step_reward)
@@ -107,7 +114,7 @@ class FourRoomsEnv(TabularEnv):
         super().__init__(mdp, start_dist, max_episode_steps=max_episode_steps)
 
     def _build(self, goal_cell: Cell | None) -> tuple[TabularMDP, np.ndarray]:
-        n = self.layout.n_states
+        n = self.layout.num_states
         terminal = np.zeros(n, dtype=bool)
         rsas = np.full_like(self._p, self.step_reward)
         if goal_cell is not None:
@@ -148,9 +155,11 @@ class FourRoomsEnv(TabularEnv):
         )
 
     def cell_of(self, state: int) -> Cell:
-        """Grid cell of a state index."""
-        if not 0 <= int(state) < self.layout.n_states:
-            raise ValueError(f"expected a state in [0, {self.layout.n_states}), actually: {state}")
+        """Grid cell ``(x, y)`` of a state index."""
+        if not 0 <= int(state) < self.layout.num_states:
+            raise ValueError(
+                f"expected a state in [0, {self.layout.num_states}), actually: {state}"
+            )
         return self.layout.cells[int(state)]
 
 

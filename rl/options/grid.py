@@ -1,24 +1,33 @@
-"""Text grid maps: parsing, free cells, rooms and hallways.
+"""Grid worlds for options: free cells, moves, rooms and hallways of a parsed map.
 
-A map is a block of text with ``#`` for walls, ``.`` for empty cells, ``G`` for the goal
-and ``S`` for the start.  Cells outside the text count as walls.  A *hallway* is a free
-cell squeezed between two walls on opposite sides (left/right or up/down); the *rooms*
-are the connected components of the remaining free cells.
+Maps are written in the project's one map format (:mod:`ldlf.rl.envs.maps`: a legend,
+``---``, then the grid with ``#`` for walls and ``.`` for empty cells), and parsed by its
+parser, so errors are :class:`~ldlf.rl.envs.maps.MapError` with file, line and column.
+Cells are ``(x, y)`` = ``(column, row)``, row 0 at the top, as everywhere in the project.
+For the options' grid worlds the colour named ``goal`` (any legend letter, e.g.
+``g = goal``) marks the goal cell and the start cell is optional (episodes then start
+anywhere).  Free cells are numbered in row-major order; a cell's number is its state.
+
+A *hallway* is a free cell squeezed between two walls on opposite sides (left/right or
+up/down); the *rooms* are the connected components of the remaining free cells.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ACTION_NAMES", "MOVES", "GridLayout", "parse_grid_map"]
+from ldlf.rl.envs.maps import WALL, MapError, SapientinoMap, load_map, parse_map
 
-#: Primitive moves in action order: up, down, left, right.
-MOVES: tuple[tuple[int, int], ...] = ((-1, 0), (1, 0), (0, -1), (0, 1))
+__all__ = ["ACTION_NAMES", "GOAL_COLOR", "MOVES", "Cell", "GridLayout", "parse_grid"]
+
+#: Primitive moves in action order, as ``(dx, dy)`` with y down: up, down, left, right.
+MOVES: tuple[tuple[int, int], ...] = ((0, -1), (0, 1), (-1, 0), (1, 0))
 ACTION_NAMES: tuple[str, ...] = ("up", "down", "left", "right")
-
-_ALLOWED = set("#.GS")
+#: the legend colour whose cell is the goal
+GOAL_COLOR = "goal"
 
 Cell = tuple[int, int]
 
@@ -28,10 +37,15 @@ class GridLayout:
     """A parsed grid map.
 
     Attributes:
-        walls: Boolean array ``walls[row, col]``.
-        cells: Free cells in row-major order; a cell's position is its state index.
-        goal: The ``G`` cell, if any.
-        start: The ``S`` cell, if any.
+        walls: Boolean array ``walls[y, x]``.
+        cells: Free cells ``(x, y)`` in row-major order; a cell's position is its state.
+        goal: The cell of the ``goal`` colour, if any.
+        start: The map's start cell, if any.
+
+    Example:
+        >>> layout = parse_grid("g = goal\\n---\\n#.g\\n#..\\n")
+        >>> layout.cells, layout.goal, layout.start, layout.num_states
+        (((1, 0), (2, 0), (1, 1), (2, 1)), (2, 0), None, 4)
     """
 
     walls: np.ndarray
@@ -49,15 +63,54 @@ class GridLayout:
         """Number of columns."""
         return int(self.walls.shape[1])
 
+    @classmethod
+    def from_map(cls, grid_map: SapientinoMap, grid_lines: list[str] | None = None) -> GridLayout:
+        """The layout of a parsed map (colour cells are free; the ``goal`` colour is the goal).
+
+        Args:
+            grid_map: the parsed map.
+            grid_lines: the map's text lines, to locate errors (line and column).
+
+        Raises:
+            MapError: the ``goal`` colour has more than one cell, or there is no free cell.
+        """
+        walls = np.asarray(grid_map.cells == WALL)
+        walls.setflags(write=False)
+        cells = tuple(
+            (x, y) for y in range(grid_map.height) for x in range(grid_map.width) if not walls[y, x]
+        )
+        where = grid_map.filename
+        if not cells:
+            raise MapError("expected at least one free cell, found none", filename=where)
+        goal = None
+        if GOAL_COLOR in grid_map.colors:
+            code = grid_map.colors.index(GOAL_COLOR)
+            found = [(int(x), int(y)) for y, x in np.argwhere(grid_map.cells == code)]
+            if len(found) > 1:
+                x, y = found[1]
+                line, text = 0, ""
+                if grid_lines is not None:
+                    first = [i for i, t in enumerate(grid_lines) if t.strip() == "---"][0] + 1
+                    line, text = first + y + 1, grid_lines[first + y]
+                raise MapError(
+                    f"expected one {GOAL_COLOR!r} cell, found {len(found)}: {found}",
+                    line=line,
+                    column=x + 1 if line else 0,
+                    source_line=text,
+                    filename=where,
+                )
+            goal = found[0]
+        return cls(walls, cells, goal, grid_map.start)
+
     @property
-    def n_states(self) -> int:
+    def num_states(self) -> int:
         """Number of free cells."""
         return len(self.cells)
 
     def is_free(self, cell: Cell) -> bool:
         """Whether ``cell`` is inside the map and not a wall."""
-        r, c = cell
-        return 0 <= r < self.height and 0 <= c < self.width and not bool(self.walls[r, c])
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height and not bool(self.walls[y, x])
 
     def state_of(self, cell: Cell) -> int:
         """State index of a free cell.
@@ -79,20 +132,20 @@ class GridLayout:
 
     def neighbour_table(self) -> np.ndarray:
         """Deterministic successor ``next[s, a]`` (bumping into a wall leaves you in place)."""
-        table = np.empty((self.n_states, len(MOVES)), dtype=np.int64)
+        table = np.empty((self.num_states, len(MOVES)), dtype=np.int64)
         index = self._index()
-        for s, (r, c) in enumerate(self.cells):
-            for a, (dr, dc) in enumerate(MOVES):
-                target = (r + dr, c + dc)
+        for s, (x, y) in enumerate(self.cells):
+            for a, (dx, dy) in enumerate(MOVES):
+                target = (x + dx, y + dy)
                 table[s, a] = index[target] if self.is_free(target) else s
         return table
 
     def hallways(self) -> tuple[int, ...]:
         """State indices of hallway cells (free, walled on two opposite sides)."""
         out = []
-        for s, (r, c) in enumerate(self.cells):
-            horizontal = not self.is_free((r, c - 1)) and not self.is_free((r, c + 1))
-            vertical = not self.is_free((r - 1, c)) and not self.is_free((r + 1, c))
+        for s, (x, y) in enumerate(self.cells):
+            horizontal = not self.is_free((x - 1, y)) and not self.is_free((x + 1, y))
+            vertical = not self.is_free((x, y - 1)) and not self.is_free((x, y + 1))
             if horizontal or vertical:
                 out.append(s)
         return tuple(out)
@@ -103,7 +156,7 @@ class GridLayout:
         table = self.neighbour_table()
         seen: set[int] = set()
         rooms: list[frozenset[int]] = []
-        for s in range(self.n_states):
+        for s in range(self.num_states):
             if s in seen or s in blocked:
                 continue
             stack, component = [s], set()
@@ -135,54 +188,30 @@ class GridLayout:
             A float array of shape ``(height, width)``.
         """
         out = np.full(self.walls.shape, np.nan)
-        vals = np.zeros(self.n_states) if values is None else np.asarray(values, dtype=float)
-        if vals.shape != (self.n_states,):
-            raise ValueError(f"expected {self.n_states} values, actually: {vals.shape}")
-        for s, (r, c) in enumerate(self.cells):
-            out[r, c] = vals[s]
+        vals = np.zeros(self.num_states) if values is None else np.asarray(values, dtype=float)
+        if vals.shape != (self.num_states,):
+            raise ValueError(f"expected {self.num_states} values, actually: {vals.shape}")
+        for s, (x, y) in enumerate(self.cells):
+            out[y, x] = vals[s]
         return out
 
 
-def parse_grid_map(text: str) -> GridLayout:
-    """Parses a text map.
+def parse_grid(source: str | Path | SapientinoMap, filename: str | None = None) -> GridLayout:
+    """The layout of a map text, a map file (a :class:`~pathlib.Path`) or a parsed map.
 
-    Args:
-        text: Rows of ``#``, ``.``, ``G`` and ``S``; blank leading/trailing lines and
-            surrounding whitespace of each row are ignored.
-
-    Returns:
-        The layout.
+    The start cell is optional; the ``goal`` colour marks the goal (see the module
+    docstring).
 
     Raises:
-        ValueError: On unknown characters, ragged rows, repeated ``G``/``S`` or an empty map.
+        MapError: the text is not a valid map (with its line and column).
+        OSError: the file cannot be read.
     """
-    rows = [line.strip() for line in text.strip().splitlines() if line.strip()]
-    if not rows:
-        raise ValueError("expected a non-empty map, actually: no rows")
-    widths = {len(row) for row in rows}
-    if len(widths) != 1:
-        raise ValueError(f"expected rows of equal length, actually: lengths {sorted(widths)}")
-    walls = np.zeros((len(rows), len(rows[0])), dtype=bool)
-    cells: list[Cell] = []
-    marks: dict[str, list[Cell]] = {"G": [], "S": []}
-    for r, row in enumerate(rows):
-        for c, ch in enumerate(row):
-            if ch not in _ALLOWED:
-                raise ValueError(
-                    f"expected one of '#', '.', 'G', 'S', actually: {ch!r} at {(r, c)}"
-                )
-            if ch == "#":
-                walls[r, c] = True
-                continue
-            cells.append((r, c))
-            if ch in marks:
-                marks[ch].append((r, c))
-    for ch, found in marks.items():
-        if len(found) > 1:
-            raise ValueError(f"expected at most one {ch!r}, actually: {len(found)} at {found}")
-    if not cells:
-        raise ValueError("expected at least one free cell, actually: none")
-    walls.setflags(write=False)
-    goal = marks["G"][0] if marks["G"] else None
-    start = marks["S"][0] if marks["S"] else None
-    return GridLayout(walls, tuple(cells), goal, start)
+    if isinstance(source, SapientinoMap):
+        return GridLayout.from_map(source)
+    if isinstance(source, Path):
+        grid_map = load_map(source, require_start=False)
+        text = source.read_text(encoding="utf-8")
+    else:
+        grid_map = parse_map(source, filename, require_start=False)
+        text = source
+    return GridLayout.from_map(grid_map, text.splitlines())

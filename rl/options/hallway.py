@@ -49,13 +49,13 @@ def shortest_path_policy(
             if y not in distance:
                 distance[y] = distance[x] + 1
                 queue.append(y)
-    n_actions = table.shape[1]
-    policy = np.full((layout.n_states, n_actions), 1.0 / n_actions)
+    num_actions = table.shape[1]
+    policy = np.full((layout.num_states, num_actions), 1.0 / num_actions)
     for s, d in distance.items():
         if s == target:
             continue
         best = min(
-            (a for a in range(n_actions) if int(table[s, a]) in distance),
+            (a for a in range(num_actions) if int(table[s, a]) in distance),
             key=lambda a: (distance[int(table[s, a])], a),
         )
         if distance[int(table[s, best])] != d - 1:
@@ -75,13 +75,13 @@ def hallway_options(layout: GridLayout, *, include_entry_hallways: bool = True) 
 
     Returns:
         Options ordered by room, then by target hallway state; named
-        ``"room<i>->(<row>,<col>)"``.
+        ``"room<i>->(<x>,<y>)"``.
 
     Raises:
         ValueError: If the map has no rooms with hallways.
     """
     options: list[Option] = []
-    n = layout.n_states
+    n = layout.num_states
     for i, room in enumerate(layout.rooms()):
         halls = layout.room_hallways(room)
         for target in halls:

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ldlf.rl.agents.a2c import EpisodeRecord
+from ldlf.rl.agents import EpisodeRecord
 from ldlf.rl.options.automaton import (
     AutomatonOption,
     AutomatonTable,
@@ -45,13 +45,13 @@ from ldlf.rl.options.automaton import (
 )
 from ldlf.rl.options.option import Option
 from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, StateIndex
+from ldlf.rl.options.sampling import greedy_with_ties
 
 __all__ = [
     "HRMConfig",
     "HRM",
     "HRMResult",
     "make_sapientino_hrm",
-    "greedy_with_ties",
 ]
 
 
@@ -111,38 +111,6 @@ class HRMResult:
         """Success rate over the ``last`` finished episodes (nan if none)."""
         eps = self.episodes[-last:]
         return float(np.mean([bool(e.success) for e in eps])) if eps else float("nan")
-
-
-def greedy_with_ties(
-    values: np.ndarray, available: np.ndarray | None, epsilon: float, rng: np.random.Generator
-) -> np.ndarray:
-    """Epsilon-greedy choices ``[B]`` from rows ``values [B, K]``, ties broken at random.
-
-    Args:
-        values: the values of each choice.
-        available: boolean mask ``[B, K]`` of allowed choices (None: all); a row with none
-            allowed picks among all.
-        epsilon: probability of a uniformly random allowed choice.
-        rng: the generator.
-
-    Example:
-        >>> rng = np.random.default_rng(0)
-        >>> greedy_with_ties(np.array([[0.0, 1.0, 1.0]] * 4), None, 0.0, rng).tolist()
-        [1, 2, 2, 1]
-    """
-    b, k = values.shape
-    if available is None:
-        allowed = np.ones((b, k), dtype=bool)
-    else:
-        allowed = np.asarray(available, dtype=bool)
-        allowed = np.where(allowed.any(axis=1, keepdims=True), allowed, True)
-    masked = np.where(allowed, values, -np.inf)
-    best = masked >= masked.max(axis=1, keepdims=True)
-    explore = rng.random(b) < epsilon
-    pool = np.where(explore[:, None], allowed, best)
-    # a uniformly random member of each row's pool: the argmax of random keys on it
-    keys = np.where(pool, rng.random((b, k)), -1.0)
-    return keys.argmax(axis=1)
 
 
 class HRM:

@@ -78,7 +78,7 @@ class IntraOptionQLearning:
         self.gamma = mdp.gamma if gamma is None else float(gamma)
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"expected gamma in [0, 1], actually: {self.gamma}")
-        self.q = np.full((mdp.n_states, len(options)), float(initial_value))
+        self.q = np.full((mdp.num_states, len(options)), float(initial_value))
         self._alpha = VisitStepSize(self.q.shape, step_size, exponent)
 
     def u_values(self, next_state: int) -> np.ndarray:

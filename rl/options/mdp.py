@@ -56,23 +56,23 @@ class TabularMDP:
         p = np.asarray(self.transitions, dtype=float)
         if p.ndim != 3 or p.shape[0] != p.shape[2]:
             raise ValueError(f"expected transitions of shape (S, A, S), actually: {p.shape}")
-        n_states, n_actions, _ = p.shape
+        num_states, num_actions, _ = p.shape
         _check_probability_rows(p, "transition probabilities")
         r = np.asarray(self.rewards, dtype=float)
-        if r.shape != (n_states, n_actions):
+        if r.shape != (num_states, num_actions):
             raise ValueError(
-                f"expected rewards of shape {(n_states, n_actions)}, actually: {r.shape}"
+                f"expected rewards of shape {(num_states, num_actions)}, actually: {r.shape}"
             )
         if not 0.0 <= float(self.gamma) < 1.0:
             raise ValueError(f"expected gamma in [0, 1), actually: {self.gamma}")
         term = (
-            np.zeros(n_states, dtype=bool)
+            np.zeros(num_states, dtype=bool)
             if self.terminal is None
             else np.asarray(self.terminal, dtype=bool)
         )
-        if term.shape != (n_states,):
+        if term.shape != (num_states,):
             raise ValueError(
-                f"expected terminal mask of shape {(n_states,)}, actually: {term.shape}"
+                f"expected terminal mask of shape {(num_states,)}, actually: {term.shape}"
             )
         if self.transition_rewards is None:
             rsas = np.broadcast_to(r[:, :, None], p.shape).copy()
@@ -120,12 +120,12 @@ class TabularMDP:
         return cls(p, (p * rsas).sum(axis=2), gamma, terminal, rsas)
 
     @property
-    def n_states(self) -> int:
+    def num_states(self) -> int:
         """Number of states."""
         return int(self.transitions.shape[0])
 
     @property
-    def n_actions(self) -> int:
+    def num_actions(self) -> int:
         """Number of primitive actions."""
         return int(self.transitions.shape[1])
 
@@ -166,7 +166,7 @@ class SweepResult:
 
 def iterate_backups(
     backup: Callable[[np.ndarray], np.ndarray],
-    n_states: int,
+    num_states: int,
     *,
     tolerance: float = 1e-10,
     max_sweeps: int = 10_000,
@@ -176,7 +176,7 @@ def iterate_backups(
 
     Args:
         backup: Maps a value vector to the backed-up vector.
-        n_states: Size of the value vector.
+        num_states: Size of the value vector.
         tolerance: Stop when the sup-norm change of one sweep is below this.
         max_sweeps: Upper bound on the number of sweeps.
         initial: Starting values (zeros by default).
@@ -186,12 +186,12 @@ def iterate_backups(
     """
     if tolerance <= 0:
         raise ValueError(f"expected a positive tolerance, actually: {tolerance}")
-    v = np.zeros(n_states) if initial is None else np.asarray(initial, dtype=float).copy()
+    v = np.zeros(num_states) if initial is None else np.asarray(initial, dtype=float).copy()
     history = [v.copy()]
     for sweep in range(1, max_sweeps + 1):
         new = backup(v)
         history.append(new.copy())
-        delta = float(np.max(np.abs(new - v))) if n_states else 0.0
+        delta = float(np.max(np.abs(new - v))) if num_states else 0.0
         v = new
         if delta < tolerance:
             return SweepResult(v, sweep, np.array(history))
@@ -216,7 +216,7 @@ def value_iteration(
     def backup(v: np.ndarray) -> np.ndarray:
         return q_from_values(mdp, v).max(axis=1) * mask
 
-    return iterate_backups(backup, mdp.n_states, tolerance=tolerance, max_sweeps=max_sweeps)
+    return iterate_backups(backup, mdp.num_states, tolerance=tolerance, max_sweeps=max_sweeps)
 
 
 def evaluate_policy(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
@@ -230,15 +230,15 @@ def evaluate_policy(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
         The values ``V^pi[s]`` (zero at terminal states).
     """
     pi = np.asarray(policy, dtype=float)
-    if pi.shape != (mdp.n_states, mdp.n_actions):
+    if pi.shape != (mdp.num_states, mdp.num_actions):
         raise ValueError(
-            f"expected a policy of shape {(mdp.n_states, mdp.n_actions)}, actually: {pi.shape}"
+            f"expected a policy of shape {(mdp.num_states, mdp.num_actions)}, actually: {pi.shape}"
         )
     _check_probability_rows(pi, "policy probabilities")
     mask = mdp.continuation
     p_pi = np.einsum("sa,sat->st", pi, mdp.transitions) * mask[None, :]
     r_pi = (pi * mdp.rewards).sum(axis=1)
-    a = np.eye(mdp.n_states) - mdp.gamma * p_pi
+    a = np.eye(mdp.num_states) - mdp.gamma * p_pi
     values = np.linalg.solve(a, r_pi)
     return values * mask
 

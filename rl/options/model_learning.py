@@ -32,7 +32,7 @@ class SMDPModelLearner:
     """Sample-average option models from complete executions.
 
     Args:
-        n_states: Number of states.
+        num_states: Number of states.
         options: The options (any kind; only their initiation sets are used).
         gamma: Discount factor.
         terminal: Terminal-state mask.
@@ -41,24 +41,24 @@ class SMDPModelLearner:
 
     def __init__(
         self,
-        n_states: int,
+        num_states: int,
         options: Sequence[OptionBase],
         *,
         gamma: float,
         terminal: np.ndarray | None = None,
         step_size: float | None = None,
     ) -> None:
-        n_options = len(options)
+        num_options = len(options)
         self.gamma = float(gamma)
-        self.reward = np.zeros((n_options, n_states))
-        self.transition = np.zeros((n_options, n_states, n_states))
+        self.reward = np.zeros((num_options, num_states))
+        self.transition = np.zeros((num_options, num_states, num_states))
         self.available = np.array(
-            [[o.initiates(s) for o in options] for s in range(n_states)], dtype=bool
+            [[o.initiates(s) for o in options] for s in range(num_states)], dtype=bool
         )
         self.terminal = (
-            np.zeros(n_states, dtype=bool) if terminal is None else np.asarray(terminal, bool)
+            np.zeros(num_states, dtype=bool) if terminal is None else np.asarray(terminal, bool)
         )
-        self._alpha = VisitStepSize((n_options, n_states), step_size)
+        self._alpha = VisitStepSize((num_options, num_states), step_size)
 
     @property
     def counts(self) -> np.ndarray:
@@ -104,10 +104,10 @@ class IntraOptionModelLearner:
         self.pi, self.beta, self.available = markov_option_arrays(mdp, options)
         self.gamma = mdp.gamma
         self.terminal = mdp.terminal.copy()
-        n_options, n_states = self.beta.shape
-        self.reward = np.zeros((n_options, n_states))
-        self.transition = np.zeros((n_options, n_states, n_states))
-        self._alpha = VisitStepSize((n_options, n_states), step_size, exponent)
+        num_options, num_states = self.beta.shape
+        self.reward = np.zeros((num_options, num_states))
+        self.transition = np.zeros((num_options, num_states, num_states))
+        self._alpha = VisitStepSize((num_options, num_states), step_size, exponent)
 
     def update(
         self,

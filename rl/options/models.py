@@ -48,29 +48,29 @@ class OptionModels:
     terminal: np.ndarray
 
     def __post_init__(self) -> None:
-        n_options, n_states = self.reward.shape
-        if self.transition.shape != (n_options, n_states, n_states):
+        num_options, num_states = self.reward.shape
+        if self.transition.shape != (num_options, num_states, num_states):
             raise ValueError(
-                f"expected transition of shape {(n_options, n_states, n_states)}, "
+                f"expected transition of shape {(num_options, num_states, num_states)}, "
                 f"actually: {self.transition.shape}"
             )
-        if self.available.shape != (n_states, n_options):
+        if self.available.shape != (num_states, num_options):
             raise ValueError(
-                f"expected available of shape {(n_states, n_options)}, "
+                f"expected available of shape {(num_states, num_options)}, "
                 f"actually: {self.available.shape}"
             )
-        if self.terminal.shape != (n_states,):
+        if self.terminal.shape != (num_states,):
             raise ValueError(
-                f"expected terminal of shape {(n_states,)}, actually: {self.terminal.shape}"
+                f"expected terminal of shape {(num_states,)}, actually: {self.terminal.shape}"
             )
 
     @property
-    def n_options(self) -> int:
+    def num_options(self) -> int:
         """Number of options."""
         return int(self.reward.shape[0])
 
     @property
-    def n_states(self) -> int:
+    def num_states(self) -> int:
         """Number of states."""
         return int(self.reward.shape[1])
 
@@ -91,11 +91,11 @@ def markov_option_arrays(
     for option in options:
         if not isinstance(option, Option):
             raise ValueError(f"expected Markov options (Option), actually: {option!r}")
-    n = mdp.n_states
+    n = mdp.num_states
     pi = np.array([o.policy_matrix(n) for o in options]).reshape(len(options), n, -1)
-    if pi.shape[2] != mdp.n_actions:
+    if pi.shape[2] != mdp.num_actions:
         raise ValueError(
-            f"expected option policies over {mdp.n_actions} actions, actually: {pi.shape[2]}"
+            f"expected option policies over {mdp.num_actions} actions, actually: {pi.shape[2]}"
         )
     beta = np.array([o.termination_vector(n) for o in options]).reshape(len(options), n)
     beta = np.where(mdp.terminal[None, :], 1.0, beta)
@@ -108,7 +108,7 @@ def _model_from_arrays(
 ) -> tuple[np.ndarray, np.ndarray]:
     p_pi = np.einsum("sa,sat->st", pi, mdp.transitions)
     r_pi = (pi * mdp.rewards).sum(axis=1)
-    a = np.eye(mdp.n_states) - mdp.gamma * p_pi * (1.0 - beta)[None, :]
+    a = np.eye(mdp.num_states) - mdp.gamma * p_pi * (1.0 - beta)[None, :]
     reward = np.linalg.solve(a, r_pi)
     transition = np.linalg.solve(a, mdp.gamma * p_pi * beta[None, :])
     return reward, transition
@@ -187,5 +187,5 @@ def smdp_value_iteration(
         return np.where(models.terminal, 0.0, q.max(axis=1))
 
     return iterate_backups(
-        backup, models.n_states, tolerance=tolerance, max_sweeps=max_sweeps, initial=initial
+        backup, models.num_states, tolerance=tolerance, max_sweeps=max_sweeps, initial=initial
     )

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from typing import Union
+from typing import TypeAlias
 
 import numpy as np
+
+from ldlf.rl.options.sampling import sample_index
 
 __all__ = [
     "Activation",
@@ -25,17 +27,10 @@ __all__ = [
     "SemiMarkovOption",
     "TimeoutOption",
     "SequenceOption",
-    "sample_index",
 ]
 
-Choice = Union[int, "OptionBase"]
-
-
-def sample_index(probabilities: np.ndarray, rng: np.random.Generator) -> int:
-    """Draws an index from a probability vector with one uniform number."""
-    cdf = np.cumsum(probabilities)
-    index = int(np.searchsorted(cdf, rng.random() * cdf[-1], side="right"))
-    return min(index, len(cdf) - 1)
+#: what an activation chooses: a primitive action or an option to call
+Choice: TypeAlias = "int | OptionBase"
 
 
 class Activation(ABC):
@@ -152,13 +147,13 @@ class Option(OptionBase):
         """Markov options keep no local state."""
         return _MarkovActivation(self)
 
-    def initiation_vector(self, n_states: int) -> np.ndarray:
-        """``I`` as a boolean vector over ``range(n_states)``."""
-        return np.array([self.initiates(s) for s in range(n_states)], dtype=bool)
+    def initiation_vector(self, num_states: int) -> np.ndarray:
+        """``I`` as a boolean vector over ``range(num_states)``."""
+        return np.array([self.initiates(s) for s in range(num_states)], dtype=bool)
 
-    def policy_matrix(self, n_states: int) -> np.ndarray:
+    def policy_matrix(self, num_states: int) -> np.ndarray:
         """``pi`` as an ``[S, A]`` array (validated)."""
-        pi = np.array([self.action_probabilities(s) for s in range(n_states)], dtype=float)
+        pi = np.array([self.action_probabilities(s) for s in range(num_states)], dtype=float)
         if np.any(pi < 0) or not np.allclose(pi.sum(axis=1), 1.0):
             raise ValueError(
                 f"expected option {self.name!r} to give distributions over actions, actually: "
@@ -166,9 +161,9 @@ class Option(OptionBase):
             )
         return pi
 
-    def termination_vector(self, n_states: int) -> np.ndarray:
-        """``beta`` as a vector over ``range(n_states)`` (validated)."""
-        beta = np.array([self.termination_probability(s) for s in range(n_states)])
+    def termination_vector(self, num_states: int) -> np.ndarray:
+        """``beta`` as a vector over ``range(num_states)`` (validated)."""
+        beta = np.array([self.termination_probability(s) for s in range(num_states)])
         if np.any((beta < 0) | (beta > 1)):
             raise ValueError(f"expected beta in [0, 1] for {self.name!r}, actually: {beta}")
         return beta
@@ -186,25 +181,25 @@ class _MarkovActivation(Activation):
         return beta >= 1.0 or (beta > 0.0 and rng.random() < beta)
 
 
-def primitive_option(action: int, n_actions: int, *, name: str | None = None) -> Option:
+def primitive_option(action: int, num_actions: int, *, name: str | None = None) -> Option:
     """A primitive action as a one-step option (available everywhere, beta = 1).
 
     Args:
         action: The action index.
-        n_actions: Size of the action set.
+        num_actions: Size of the action set.
         name: Label; defaults to ``"a<action>"``.
     """
-    if not 0 <= action < n_actions:
-        raise ValueError(f"expected an action in [0, {n_actions}), actually: {action}")
-    probs = np.zeros(n_actions)
+    if not 0 <= action < num_actions:
+        raise ValueError(f"expected an action in [0, {num_actions}), actually: {action}")
+    probs = np.zeros(num_actions)
     probs[action] = 1.0
     probs.setflags(write=False)
     return Option(lambda s: True, lambda s: probs, lambda s: 1.0, name=name or f"a{action}")
 
 
-def primitive_options(n_actions: int) -> list[Option]:
+def primitive_options(num_actions: int) -> list[Option]:
     """All primitive actions as one-step options, in action order."""
-    return [primitive_option(a, n_actions) for a in range(n_actions)]
+    return [primitive_option(a, num_actions) for a in range(num_actions)]
 
 
 class SemiMarkovOption(OptionBase):

@@ -29,9 +29,10 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from ldlf.rl.options.smdp_q import epsilon_greedy
+from ldlf.rl.options.records import Episode
+from ldlf.rl.options.sampling import epsilon_greedy, sample_index
 
-__all__ = ["OptionCriticConfig", "LearningEpisode", "TabularOptionCritic", "softmax", "sigmoid"]
+__all__ = ["OptionCriticConfig", "TabularOptionCritic", "softmax", "sigmoid"]
 
 
 def softmax(logits: np.ndarray, temperature: float = 1.0) -> np.ndarray:
@@ -60,7 +61,7 @@ class OptionCriticConfig:
     they were not tuned here.
 
     Attributes:
-        n_options: Number of options.
+        num_options: Number of options.
         gamma: Discount factor.
         critic_lr: Step size of ``Q_Omega`` and ``Q_U``.
         policy_lr: Step size of the intra-option policies.
@@ -72,7 +73,7 @@ class OptionCriticConfig:
         baseline: Whether to subtract ``Q_Omega(s, o)`` in the policy gradient.
     """
 
-    n_options: int = 4
+    num_options: int = 4
     gamma: float = 0.99
     critic_lr: float = 0.5
     policy_lr: float = 0.25
@@ -84,8 +85,8 @@ class OptionCriticConfig:
     baseline: bool = True
 
     def __post_init__(self) -> None:
-        if self.n_options < 1:
-            raise ValueError(f"expected at least one option, actually: {self.n_options}")
+        if self.num_options < 1:
+            raise ValueError(f"expected at least one option, actually: {self.num_options}")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"expected gamma in [0, 1], actually: {self.gamma}")
         if not 0.0 <= self.epsilon <= 1.0:
@@ -96,50 +97,32 @@ class OptionCriticConfig:
             raise ValueError(f"expected termination_lr >= 0, actually: {self.termination_lr}")
 
 
-@dataclass(frozen=True)
-class LearningEpisode:
-    """What happened in one training episode.
-
-    Attributes:
-        steps: Primitive steps.
-        total_reward: Undiscounted sum of rewards.
-        terminated: Whether a terminal state was reached.
-        durations: Length of every option run in the episode (the last one may have been
-            cut short by the end of the episode).
-    """
-
-    steps: int
-    total_reward: float
-    terminated: bool
-    durations: tuple[int, ...]
-
-
 class TabularOptionCritic:
     """Option-critic learner over a finite state space.
 
     Args:
-        n_states: Number of states.
-        n_actions: Number of primitive actions.
+        num_states: Number of states.
+        num_actions: Number of primitive actions.
         config: Hyper-parameters.
         seed: Seed of the agent's generator (actions, options, terminations).
     """
 
     def __init__(
         self,
-        n_states: int,
-        n_actions: int,
+        num_states: int,
+        num_actions: int,
         config: OptionCriticConfig | None = None,
         *,
         seed: int | None = None,
     ) -> None:
         self.config = config or OptionCriticConfig()
-        n_options = self.config.n_options
+        num_options = self.config.num_options
         self.rng = np.random.default_rng(seed)
-        self.theta = np.zeros((n_states, n_options, n_actions))
-        self.nu = np.zeros((n_states, n_options))
-        self.q_omega = np.zeros((n_states, n_options))
-        self.q_u = np.zeros((n_states, n_options, n_actions))
-        self._all = np.ones(n_options, dtype=bool)
+        self.theta = np.zeros((num_states, num_options, num_actions))
+        self.nu = np.zeros((num_states, num_options))
+        self.q_omega = np.zeros((num_states, num_options))
+        self.q_u = np.zeros((num_states, num_options, num_actions))
+        self._all = np.ones(num_options, dtype=bool)
 
     def policy(self, state: int, option: int) -> np.ndarray:
         """``pi(.|s, o)``."""
@@ -163,14 +146,7 @@ class TabularOptionCritic:
 
     def act(self, state: int, option: int) -> int:
         """Samples a primitive action from ``pi(.|s, o)``."""
-        probs = self.policy(state, option)
-        u = self.rng.random()
-        acc = 0.0
-        for a, p in enumerate(probs):
-            acc += p
-            if u < acc:
-                return a
-        return len(probs) - 1
+        return sample_index(self.policy(state, option), self.rng)
 
     def update(
         self,
@@ -219,7 +195,7 @@ class TabularOptionCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> LearningEpisode:
+    ) -> Episode:
         """Plays one episode, learning online.
 
         Args:
@@ -229,13 +205,13 @@ class TabularOptionCritic:
             learn: Whether to update the parameters.
 
         Returns:
-            The :class:`LearningEpisode`.
+            The :class:`~ldlf.rl.options.records.Episode`.
         """
         state, _ = env.reset(seed=seed)
         option = self.select_option(int(state))
         durations: list[int] = []
         length = steps = 0
-        total = 0.0
+        total, ret, discount = 0.0, 0.0, 1.0
         terminated = False
         while steps < max_steps:
             action = self.act(state, option)
@@ -246,6 +222,8 @@ class TabularOptionCritic:
             steps += 1
             length += 1
             total += float(reward)
+            ret += discount * float(reward)
+            discount *= self.config.gamma
             if terminated or truncated:
                 break
             if self.rng.random() < self.termination(nxt, option):
@@ -254,4 +232,4 @@ class TabularOptionCritic:
                 option = self.select_option(nxt)
             state = nxt
         durations.append(length)
-        return LearningEpisode(steps, total, bool(terminated), tuple(durations))
+        return Episode(steps, total, ret, bool(terminated), tuple(durations))

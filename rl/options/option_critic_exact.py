@@ -59,7 +59,7 @@ class ExactOptionCritic:
 
 
 def _check_params(mdp: TabularMDP, theta: np.ndarray, nu: np.ndarray, mu: np.ndarray) -> None:
-    n, a = mdp.n_states, mdp.n_actions
+    n, a = mdp.num_states, mdp.num_actions
     if theta.ndim != 3 or theta.shape[0] != n or theta.shape[2] != a:
         raise ValueError(f"expected theta of shape ({n}, O, {a}), actually: {theta.shape}")
     o = theta.shape[1]
@@ -94,9 +94,9 @@ def exact_option_critic(
 
 def _switch_kernel(beta: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """``G[s', o, o']``: option running after the termination decision in ``s'``."""
-    n_options = beta.shape[0]
+    num_options = beta.shape[0]
     g = beta.T[:, :, None] * mu[:, None, :]
-    g[:, np.arange(n_options), np.arange(n_options)] += 1.0 - beta.T
+    g[:, np.arange(num_options), np.arange(num_options)] += 1.0 - beta.T
     return g
 
 

@@ -22,7 +22,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from ldlf.rl.options.option_critic import LearningEpisode
+from ldlf.rl.agents.networks import layer_init
+from ldlf.rl.options.records import Episode
+from ldlf.rl.options.sampling import sample_index
 
 __all__ = [
     "OptionCriticOutput",
@@ -47,47 +49,49 @@ class OptionCriticNetwork(nn.Module):
     """Shared MLP trunk with ``Q_Omega``, termination and intra-option policy heads.
 
     Args:
-        n_inputs: Feature size.
-        n_actions: Number of primitive actions.
-        n_options: Number of options.
+        num_inputs: Feature size.
+        num_actions: Number of primitive actions.
+        num_options: Number of options.
         hidden: Widths of the trunk's hidden layers (empty for linear heads on the features).
         temperature: Softmax temperature applied to the policy logits.
     """
 
     def __init__(
         self,
-        n_inputs: int,
-        n_actions: int,
-        n_options: int,
+        num_inputs: int,
+        num_actions: int,
+        num_options: int,
         hidden: Sequence[int] = (64,),
         temperature: float = 1.0,
     ) -> None:
         super().__init__()
         for name, value in (
-            ("n_inputs", n_inputs),
-            ("n_actions", n_actions),
-            ("n_options", n_options),
+            ("num_inputs", num_inputs),
+            ("num_actions", num_actions),
+            ("num_options", num_options),
         ):
             if value < 1:
                 raise ValueError(f"expected a positive {name}, actually: {value}")
         if temperature <= 0:
             raise ValueError(f"expected a positive temperature, actually: {temperature}")
+        # the project's torch convention (rl.agents.networks): tanh hidden layers,
+        # orthogonal weights, gain sqrt(2) inside, 1 for values, 0.01 for policy logits
         layers: list[nn.Module] = []
-        width = n_inputs
+        width = num_inputs
         for h in hidden:
-            layers += [nn.Linear(width, h), nn.ReLU()]
+            layers += [layer_init(nn.Linear(width, h)), nn.Tanh()]
             width = h
         self.trunk = nn.Sequential(*layers)
-        self.q_head = nn.Linear(width, n_options)
-        self.termination_head = nn.Linear(width, n_options)
-        self.policy_head = nn.Linear(width, n_options * n_actions)
-        self.n_actions, self.n_options = n_actions, n_options
+        self.q_head = layer_init(nn.Linear(width, num_options), std=1.0)
+        self.termination_head = layer_init(nn.Linear(width, num_options), std=0.01)
+        self.policy_head = layer_init(nn.Linear(width, num_options * num_actions), std=0.01)
+        self.num_actions, self.num_options = num_actions, num_options
         self.temperature = float(temperature)
 
     def forward(self, features: torch.Tensor) -> OptionCriticOutput:
-        """Evaluates the heads on a batch of features ``[B, n_inputs]``."""
+        """Evaluates the heads on a batch of features ``[B, num_inputs]``."""
         h = self.trunk(features)
-        logits = self.policy_head(h).view(-1, self.n_options, self.n_actions) / self.temperature
+        logits = self.policy_head(h).view(-1, self.num_options, self.num_actions) / self.temperature
         return OptionCriticOutput(self.q_head(h), torch.sigmoid(self.termination_head(h)), logits)
 
 
@@ -152,9 +156,9 @@ def option_critic_losses(
     return OptionCriticLosses(critic, policy, termination, critic + policy + termination)
 
 
-def one_hot_encoder(n_states: int) -> Callable[[int], torch.Tensor]:
-    """Feature map of a discrete state as a ``[1, n_states]`` one-hot tensor."""
-    eye = torch.eye(n_states)
+def one_hot_encoder(num_states: int) -> Callable[[int], torch.Tensor]:
+    """Feature map of a discrete state as a ``[1, num_states]`` one-hot tensor."""
+    eye = torch.eye(num_states)
 
     def encode(state: int) -> torch.Tensor:
         return eye[int(state)].unsqueeze(0)
@@ -166,10 +170,10 @@ class TorchOptionCritic:
     """Online option-critic agent with an :class:`OptionCriticNetwork`.
 
     Args:
-        n_inputs: Feature size.
-        n_actions: Number of actions.
-        n_options: Number of options.
-        encode: Maps an observation to ``[1, n_inputs]`` features.
+        num_inputs: Feature size.
+        num_actions: Number of actions.
+        num_options: Number of options.
+        encode: Maps an observation to ``[1, num_inputs]`` features.
         hidden: Trunk widths.
         gamma: Discount factor.
         lr: Learning rate of the RMSprop optimiser.
@@ -183,9 +187,9 @@ class TorchOptionCritic:
 
     def __init__(
         self,
-        n_inputs: int,
-        n_actions: int,
-        n_options: int,
+        num_inputs: int,
+        num_actions: int,
+        num_options: int,
         encode: Callable[[int], torch.Tensor],
         *,
         hidden: Sequence[int] = (64,),
@@ -202,7 +206,7 @@ class TorchOptionCritic:
             raise ValueError(f"expected epsilon in [0, 1], actually: {epsilon}")
         generator_state = torch.random.get_rng_state()
         torch.manual_seed(seed)
-        self.net = OptionCriticNetwork(n_inputs, n_actions, n_options, hidden, temperature)
+        self.net = OptionCriticNetwork(num_inputs, num_actions, num_options, hidden, temperature)
         torch.random.set_rng_state(generator_state)
         self.optimizer = torch.optim.RMSprop(self.net.parameters(), lr=lr)
         self.encode = encode
@@ -213,17 +217,12 @@ class TorchOptionCritic:
 
     def _select(self, q: torch.Tensor) -> int:
         if self.rng.random() < self.epsilon:
-            return int(self.rng.integers(self.net.n_options))
+            return int(self.rng.integers(self.net.num_options))
         return int(torch.argmax(q).item())
 
     def _sample(self, logits: torch.Tensor) -> int:
         probs = torch.softmax(logits, dim=-1).detach().numpy().astype(float)
-        return int(
-            min(
-                np.searchsorted(np.cumsum(probs), self.rng.random() * probs.sum(), side="right"),
-                probs.size - 1,
-            )
-        )
+        return sample_index(probs, self.rng)
 
     def run_episode(
         self,
@@ -232,7 +231,7 @@ class TorchOptionCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> LearningEpisode:
+    ) -> Episode:
         """Plays one episode, updating after every step."""
         state, _ = env.reset(seed=seed)
         with torch.no_grad():
@@ -240,6 +239,7 @@ class TorchOptionCritic:
         durations: list[int] = []
         length = steps = 0
         total, terminated = 0.0, False
+        ret, discount = 0.0, 1.0
         while steps < max_steps:
             with torch.no_grad():
                 action = self._sample(self.net(self.encode(state)).logits[0, option])
@@ -266,6 +266,8 @@ class TorchOptionCritic:
             steps += 1
             length += 1
             total += float(reward)
+            ret += discount * float(reward)
+            discount *= self.gamma
             if terminated or truncated:
                 break
             beta = float(following.beta[0, option].detach())
@@ -275,4 +277,4 @@ class TorchOptionCritic:
                 option = self._select(following.q[0].detach())
             state = nxt
         durations.append(length)
-        return LearningEpisode(steps, total, bool(terminated), tuple(durations))
+        return Episode(steps, total, ret, bool(terminated), tuple(durations))

@@ -9,64 +9,24 @@ After running option ``o`` from ``s`` for ``k`` steps with discounted cumulative
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
 
 from ldlf.rl.options.execution import Execution, env_stepper, execute_option
 from ldlf.rl.options.option import OptionBase
+from ldlf.rl.options.records import Episode
+from ldlf.rl.options.sampling import epsilon_greedy
 from ldlf.rl.options.schedules import VisitStepSize
 
-__all__ = ["EpisodeSummary", "SMDPQLearning", "epsilon_greedy"]
-
-
-def epsilon_greedy(
-    values: np.ndarray, available: np.ndarray, epsilon: float, rng: np.random.Generator
-) -> int:
-    """Epsilon-greedy choice among available entries, breaking ties uniformly.
-
-    Args:
-        values: Values of the choices.
-        available: Boolean mask of allowed choices (at least one).
-        epsilon: Exploration probability.
-        rng: Random generator.
-
-    Returns:
-        The chosen index.
-    """
-    allowed = np.flatnonzero(available)
-    if allowed.size == 0:
-        raise ValueError("expected at least one available choice, actually: none")
-    if rng.random() < epsilon:
-        return int(allowed[rng.integers(allowed.size)])
-    vals = values[allowed]
-    best = allowed[vals >= vals.max() - 1e-12]
-    return int(best[rng.integers(best.size)]) if best.size > 1 else int(best[0])
-
-
-@dataclass(frozen=True)
-class EpisodeSummary:
-    """Statistics of one episode played with options.
-
-    Attributes:
-        steps: Primitive steps.
-        decisions: Number of options started.
-        discounted_return: Return discounted at the primitive time scale.
-        terminated: Whether the episode reached a terminal state.
-    """
-
-    steps: int
-    decisions: int
-    discounted_return: float
-    terminated: bool
+__all__ = ["SMDPQLearning"]
 
 
 class SMDPQLearning:
     """Tabular SMDP Q-learning with epsilon-greedy selection among available options.
 
     Args:
-        n_states: Number of states.
+        num_states: Number of states.
         options: The option set (any :class:`~rl.options.option.OptionBase`).
         gamma: Discount factor.
         step_size: Constant step size, or ``None`` for ``1/n(s, o)``.
@@ -77,7 +37,7 @@ class SMDPQLearning:
 
     def __init__(
         self,
-        n_states: int,
+        num_states: int,
         options: Sequence[OptionBase],
         *,
         gamma: float,
@@ -96,9 +56,9 @@ class SMDPQLearning:
         self.gamma = float(gamma)
         self.epsilon = float(epsilon)
         self.rng = np.random.default_rng(seed)
-        self.q = np.full((n_states, len(self.options)), float(initial_value))
+        self.q = np.full((num_states, len(self.options)), float(initial_value))
         self.available = np.array(
-            [[o.initiates(s) for o in self.options] for s in range(n_states)], dtype=bool
+            [[o.initiates(s) for o in self.options] for s in range(num_states)], dtype=bool
         )
         self._alpha = VisitStepSize(self.q.shape, step_size)
 
@@ -155,7 +115,7 @@ class SMDPQLearning:
 
     def run_episode(
         self, env: gym.Env, *, seed: int | None = None, max_steps: int = 10_000
-    ) -> EpisodeSummary:
+    ) -> Episode:
         """Plays and learns from one episode.
 
         Args:
@@ -164,12 +124,13 @@ class SMDPQLearning:
             max_steps: Primitive-step budget of the episode.
 
         Returns:
-            The :class:`EpisodeSummary`.
+            The :class:`~ldlf.rl.options.records.Episode`.
         """
         state, _ = env.reset(seed=seed)
         step = env_stepper(env)
-        steps = decisions = 0
-        ret, discount = 0.0, 1.0
+        steps = 0
+        ret, discount, total = 0.0, 1.0, 0.0
+        durations: list[int] = []
         terminated = False
         while steps < max_steps:
             o = self.select(int(state))
@@ -182,7 +143,8 @@ class SMDPQLearning:
                 max_steps=max_steps - steps,
             )
             self.learn_from(o, run)
-            decisions += 1
+            durations.append(run.duration)
+            total += sum(t.reward for t in run.transitions)
             ret += discount * run.reward
             discount *= self.gamma**run.duration
             steps += run.duration
@@ -190,4 +152,4 @@ class SMDPQLearning:
             terminated = run.terminated
             if run.terminated or run.truncated:
                 break
-        return EpisodeSummary(steps, decisions, ret, terminated)
+        return Episode(steps, total, ret, terminated, tuple(durations))

@@ -67,7 +67,7 @@ def exact_subgoal_values(
         after = live * (beta * g + (1.0 - beta) * v)
         return mdp.rewards + mdp.gamma * mdp.transitions @ after
 
-    result = iterate_backups(lambda v: q_of(v).max(axis=1), mdp.n_states, tolerance=tolerance)
+    result = iterate_backups(lambda v: q_of(v).max(axis=1), mdp.num_states, tolerance=tolerance)
     return q_of(result.values)
 
 
@@ -91,14 +91,14 @@ def subgoal_policy_values(
     beta, g, _ = _check_subgoals(termination, subgoal_values, np.ones_like(termination, bool))
     beta, g = beta[0], g[0]
     pi = np.asarray(policy, dtype=float)
-    if pi.shape != (mdp.n_states, mdp.n_actions):
+    if pi.shape != (mdp.num_states, mdp.num_actions):
         raise ValueError(
-            f"expected a policy of shape {(mdp.n_states, mdp.n_actions)}, actually: {pi.shape}"
+            f"expected a policy of shape {(mdp.num_states, mdp.num_actions)}, actually: {pi.shape}"
         )
     live = mdp.continuation
     p_pi = np.einsum("sa,sat->st", pi, mdp.transitions) * live[None, :]
     r_pi = (pi * mdp.rewards).sum(axis=1) + mdp.gamma * p_pi @ (beta * g)
-    a = np.eye(mdp.n_states) - mdp.gamma * p_pi * (1.0 - beta)[None, :]
+    a = np.eye(mdp.num_states) - mdp.gamma * p_pi * (1.0 - beta)[None, :]
     return np.linalg.solve(a, r_pi)
 
 
@@ -106,8 +106,8 @@ class SubgoalOptionLearner:
     """Off-policy Q-learning of several subgoal options from one transition stream.
 
     Args:
-        n_states: Number of states.
-        n_actions: Number of primitive actions.
+        num_states: Number of states.
+        num_actions: Number of primitive actions.
         termination: ``beta[K, S]`` of the ``K`` options being learned.
         subgoal_values: ``g[K, S]``.
         domain: ``[K, S]`` mask of the states where each option's policy is learned (where
@@ -119,8 +119,8 @@ class SubgoalOptionLearner:
 
     def __init__(
         self,
-        n_states: int,
-        n_actions: int,
+        num_states: int,
+        num_actions: int,
         termination: np.ndarray,
         subgoal_values: np.ndarray,
         domain: np.ndarray,
@@ -130,10 +130,10 @@ class SubgoalOptionLearner:
         exponent: float = 0.8,
     ) -> None:
         self.beta, self.g, self.domain = _check_subgoals(termination, subgoal_values, domain)
-        if self.beta.shape[1] != n_states:
-            raise ValueError(f"expected [K, {n_states}] arrays, actually: {self.beta.shape}")
+        if self.beta.shape[1] != num_states:
+            raise ValueError(f"expected [K, {num_states}] arrays, actually: {self.beta.shape}")
         self.gamma = float(gamma)
-        self.q = np.zeros((self.beta.shape[0], n_states, n_actions))
+        self.q = np.zeros((self.beta.shape[0], num_states, num_actions))
         self._alpha = VisitStepSize(self.q.shape, step_size, exponent)
 
     def update(

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ldlf.rl.options.mdp import TabularMDP
+from ldlf.rl.options.sampling import sample_from_cdf
 
 __all__ = ["TabularEnv"]
 
@@ -42,19 +43,19 @@ class TabularEnv(gym.Env[int, int]):
                 f"expected a positive max_episode_steps or None, actually: {max_episode_steps}"
             )
         self.max_episode_steps = max_episode_steps
-        self.observation_space = spaces.Discrete(mdp.n_states)
-        self.action_space = spaces.Discrete(mdp.n_actions)
+        self.observation_space = spaces.Discrete(mdp.num_states)
+        self.action_space = spaces.Discrete(mdp.num_actions)
         self._state = -1
         self._elapsed = 0
         self._done = True
         self._set_model(mdp, start_distribution)
 
     def _set_model(self, mdp: TabularMDP, start_distribution: np.ndarray | None) -> None:
-        if mdp.n_states != self.observation_space.n or mdp.n_actions != self.action_space.n:
+        if mdp.num_states != self.observation_space.n or mdp.num_actions != self.action_space.n:
             raise ValueError(
                 "expected a model with "
                 f"{(self.observation_space.n, self.action_space.n)} states/actions, actually: "
-                f"{(mdp.n_states, mdp.n_actions)}"
+                f"{(mdp.num_states, mdp.num_actions)}"
             )
         if start_distribution is None:
             start = mdp.continuation.copy()
@@ -62,9 +63,9 @@ class TabularEnv(gym.Env[int, int]):
                 raise ValueError("expected at least one non-terminal state, actually: none")
         else:
             start = np.asarray(start_distribution, dtype=float)
-            if start.shape != (mdp.n_states,) or np.any(start < 0) or start.sum() <= 0:
+            if start.shape != (mdp.num_states,) or np.any(start < 0) or start.sum() <= 0:
                 raise ValueError(
-                    f"expected a non-negative start distribution over {mdp.n_states} states, "
+                    f"expected a non-negative start distribution over {mdp.num_states} states, "
                     f"actually: shape {start.shape}"
                 )
         self.mdp = mdp
@@ -77,10 +78,6 @@ class TabularEnv(gym.Env[int, int]):
     def state(self) -> int:
         """The current state index (``-1`` before the first reset)."""
         return self._state
-
-    def _sample(self, cdf: np.ndarray) -> int:
-        index = int(np.searchsorted(cdf, self.np_random.random() * cdf[-1], side="right"))
-        return min(index, cdf.shape[0] - 1)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -97,12 +94,12 @@ class TabularEnv(gym.Env[int, int]):
         super().reset(seed=seed)
         if options and "state" in options:
             state = int(options["state"])
-            if not 0 <= state < self.mdp.n_states:
+            if not 0 <= state < self.mdp.num_states:
                 raise ValueError(
-                    f"expected a start state in [0, {self.mdp.n_states}), actually: {state}"
+                    f"expected a start state in [0, {self.mdp.num_states}), actually: {state}"
                 )
         else:
-            state = self._sample(self._start_cdf)
+            state = sample_from_cdf(self._start_cdf, self.np_random)
         self._state = state
         self._elapsed = 0
         self._done = bool(self._terminal[state])
@@ -118,12 +115,14 @@ class TabularEnv(gym.Env[int, int]):
             ``(observation, reward, terminated, truncated, info)``.
         """
         a = int(action)
-        if not 0 <= a < self.mdp.n_actions:
-            raise ValueError(f"expected an action in [0, {self.mdp.n_actions}), actually: {action}")
+        if not 0 <= a < self.mdp.num_actions:
+            raise ValueError(
+                f"expected an action in [0, {self.mdp.num_actions}), actually: {action}"
+            )
         if self._done:
             raise RuntimeError("the episode is over; call reset() before step()")
         s = self._state
-        nxt = self._sample(self._cdf[s, a])
+        nxt = sample_from_cdf(self._cdf[s, a], self.np_random)
         reward = float(self._rewards[s, a, nxt])
         self._state = nxt
         self._elapsed += 1

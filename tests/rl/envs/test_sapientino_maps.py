@@ -163,3 +163,15 @@ def test_color_of() -> None:
     assert m.color_of("green") == 1
     with pytest.raises(ValueError, match="expected one of"):
         m.color_of("blue")
+
+
+def test_start_cell_optional_only_when_asked() -> None:
+    from ldlf.rl.envs.maps import MapError, parse_map
+    from ldlf.rl.envs.sapientino import SapientinoCase
+
+    m = parse_map("r = red\n---\n..r\n", require_start=False)
+    assert m.start is None
+    with pytest.raises(MapError, match="expected a start cell"):
+        parse_map("r = red\n---\n..r\n")
+    with pytest.raises(ValueError, match="expected a map with a start cell"):
+        SapientinoCase(m)

@@ -8,17 +8,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from ldlf.rl.envs.maps import MapError
 from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
-from ldlf.rl.options.grid import parse_grid_map
+from ldlf.rl.options.grid import parse_grid
 from ldlf.rl.options.hallway import hallway_options
 from ldlf.rl.options.models import exact_option_models
 
-HALLWAYS = [(3, 6), (6, 2), (7, 9), (10, 6)]
+HALLWAYS = [(6, 3), (2, 6), (9, 7), (6, 10)]  # (x, y), in state order
 
 
 def test_layout_has_four_rooms_and_four_hallways() -> None:
-    layout = parse_grid_map(FOUR_ROOMS_MAP)
-    assert layout.n_states == 104
+    layout = parse_grid(FOUR_ROOMS_MAP)
+    assert layout.num_states == 104
     assert [layout.cells[h] for h in layout.hallways()] == HALLWAYS
     assert sorted(len(r) for r in layout.rooms()) == [20, 25, 25, 30]
     for room in layout.rooms():
@@ -26,25 +27,42 @@ def test_layout_has_four_rooms_and_four_hallways() -> None:
 
 
 @pytest.mark.parametrize(
-    ("text", "message"),
+    ("text", "message", "line", "column"),
     [
-        ("#x#", "expected one of"),
-        ("###\n##", "equal length"),
-        ("G.G", "at most one 'G'"),
-        ("###", "at least one free cell"),
-        ("", "non-empty"),
+        ("---\n#x#\n", "expected a colour letter declared in the legend", 2, 2),
+        ("---\n###\n##\n", "expected every grid row to have width 3", 3, 3),
+        ("g = goal\n---\ng.g\n", "expected one 'goal' cell, found 2", 3, 3),
+        ("---\n###\n", "expected at least one free cell", 0, 0),
+        ("#.#\n", "expected a line '---'", 2, 1),
+        ("---\nS.S\n", "expected exactly one start cell", 2, 3),
     ],
 )
-def test_bad_maps(text: str, message: str) -> None:
-    with pytest.raises(ValueError, match=message):
-        parse_grid_map(text)
+def test_bad_maps_name_line_and_column(text: str, message: str, line: int, column: int) -> None:
+    with pytest.raises(MapError, match=message) as caught:
+        parse_grid(text, filename="rooms.txt")
+    assert (caught.value.line, caught.value.column) == (line, column)
+    assert caught.value.filename == "rooms.txt"
+
+
+def test_start_and_goal_cells_are_x_y() -> None:
+    layout = parse_grid("g = goal\n---\n#..\n>.g\n")
+    assert layout.start == (0, 1) and layout.goal == (2, 1)
+    assert layout.cells == ((1, 0), (2, 0), (0, 1), (1, 1), (2, 1))
+    assert layout.is_free((0, 1)) and not layout.is_free((0, 0))
+
+
+def test_map_files_load_as_paths(tmp_path: Path) -> None:
+    path = tmp_path / "rooms.txt"
+    path.write_text(FOUR_ROOMS_MAP)
+    env = FourRoomsEnv(path, goal=(9, 7))
+    assert env.layout.cells == parse_grid(FOUR_ROOMS_MAP).cells
 
 
 def test_transition_model_slips_and_walls() -> None:
     env = FourRoomsEnv()
     p, layout = env.mdp.transitions, env.layout
     s = layout.state_of((2, 2))
-    up, down, left, right = (layout.state_of(c) for c in [(1, 2), (3, 2), (2, 1), (2, 3)])
+    up, down, left, right = (layout.state_of(c) for c in [(2, 1), (2, 3), (1, 2), (3, 2)])
     assert p[s, 0, up] == pytest.approx(2 / 3)
     for other in (down, left, right):
         assert p[s, 0, other] == pytest.approx(1 / 9)
@@ -55,10 +73,10 @@ def test_transition_model_slips_and_walls() -> None:
 
 
 def test_rewards_terminal_and_goal_move() -> None:
-    env = FourRoomsEnv(goal=(7, 9), goal_reward=1.0, step_reward=-0.5)
-    g = env.layout.state_of((7, 9))
+    env = FourRoomsEnv(goal=(9, 7), goal_reward=1.0, step_reward=-0.5)
+    g = env.layout.state_of((9, 7))
     assert env.goal_state == g and env.mdp.terminal[g] and env.mdp.terminal.sum() == 1
-    below = env.layout.state_of((8, 9))
+    below = env.layout.state_of((9, 8))
     assert env.mdp.rewards[below, 0] == pytest.approx(2 / 3 * 1.0 + 1 / 3 * -0.5)
     env.set_goal((11, 11))
     assert env.goal_state == env.layout.state_of((11, 11)) and not env.mdp.terminal[g]
@@ -93,17 +111,17 @@ def test_gymnasium_api_and_seeded_reproducibility() -> None:
 
 
 def test_reaching_the_goal_terminates_not_truncates() -> None:
-    env = FourRoomsEnv(goal=(1, 2), start=(1, 1), success_probability=1.0)
+    env = FourRoomsEnv(goal=(2, 1), start=(1, 1), success_probability=1.0)
     obs, _ = env.reset(seed=0)
     assert env.cell_of(obs) == (1, 1)
-    obs, reward, terminated, truncated, _ = env.step(3)
-    assert (env.cell_of(obs), reward, terminated, truncated) == ((1, 2), 1.0, True, False)
+    obs, reward, terminated, truncated, _ = env.step(3)  # right: x + 1
+    assert (env.cell_of(obs), reward, terminated, truncated) == ((2, 1), 1.0, True, False)
 
 
 def test_sampled_transitions_follow_the_model() -> None:
     env = FourRoomsEnv()
-    s = env.layout.state_of((4, 8))
-    counts = np.zeros(env.layout.n_states)
+    s = env.layout.state_of((8, 4))
+    counts = np.zeros(env.layout.num_states)
     for i in range(3000):
         env.reset(seed=i if i == 0 else None, options={"state": s})
         counts[env.step(3)[0]] += 1
@@ -113,14 +131,14 @@ def test_sampled_transitions_follow_the_model() -> None:
 def test_register_and_make() -> None:
     env_id = register_four_rooms()
     assert env_id == "ldlf/FourRooms-v0" and register_four_rooms() == env_id
-    env = gym.make(env_id, goal=(7, 9))
+    env = gym.make(env_id, goal=(9, 7))
     obs, _ = env.reset(seed=0)
     assert 0 <= obs < 104
     env.close()
 
 
 def test_hallway_options_structure() -> None:
-    layout = parse_grid_map(FOUR_ROOMS_MAP)
+    layout = parse_grid(FOUR_ROOMS_MAP)
     options = hallway_options(layout)
     assert len(options) == 8
     rooms = layout.rooms()
@@ -128,9 +146,9 @@ def test_hallway_options_structure() -> None:
     for k, option in enumerate(options):
         room = rooms[k // 2]
         target = layout.room_hallways(room)[k % 2]
-        init = set(np.flatnonzero(option.initiation_vector(layout.n_states)))
+        init = set(np.flatnonzero(option.initiation_vector(layout.num_states)))
         assert init == set(room) | (set(layout.room_hallways(room)) - {target})
-        beta = option.termination_vector(layout.n_states)
+        beta = option.termination_vector(layout.num_states)
         assert all(beta[s] == 0.0 for s in room)
         assert all(beta[s] == 1.0 for s in halls)
     narrow = hallway_options(layout, include_entry_hallways=False)

@@ -40,7 +40,7 @@ def test_interrupted_policy_is_never_worse(seed: int, stochastic_mu: bool) -> No
 
 
 def test_interruption_strictly_helps_a_random_policy_over_hallway_options() -> None:
-    env = FourRoomsEnv(goal=(7, 9))
+    env = FourRoomsEnv(goal=(9, 7))
     options = hallway_options(env.layout)
     mu = uniform_policy(exact_option_models(env.mdp, options).available)
     result = evaluate_interruption(env.mdp, options, mu)
@@ -70,7 +70,7 @@ def test_interruption_mask_uses_strict_margin() -> None:
 
 
 def test_bad_policy_over_options_is_rejected() -> None:
-    env = FourRoomsEnv(goal=(7, 9))
+    env = FourRoomsEnv(goal=(9, 7))
     options = hallway_options(env.layout)
     with pytest.raises(ValueError, match="only available options"):
         evaluate_interruption(env.mdp, options, np.full((104, 8), 1 / 8))

@@ -27,7 +27,7 @@ def random_stream(mdp: TabularMDP, steps: int, seed: int):
     rng = np.random.default_rng(seed)
     s, _ = env.reset(seed=seed)
     for _ in range(steps):
-        a = int(rng.integers(mdp.n_actions))
+        a = int(rng.integers(mdp.num_actions))
         s2, r, term, _, _ = env.step(a)
         yield s, a, r, s2, term
         s = env.reset()[0] if term else s2

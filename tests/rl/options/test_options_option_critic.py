@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from options_helpers import random_mdp
 
-from ldlf.rl.options.actor_critic import ActorCritic
+from ldlf.rl.options.actor_critic import TabularActorCritic
 from ldlf.rl.options.four_rooms import FourRoomsEnv
 from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
 from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic, softmax
@@ -18,21 +18,25 @@ from ldlf.rl.options.option_critic_exact import (
     termination_gradient,
 )
 
-ONE_ROOM = """
+ONE_ROOM = """\
+g = goal
+---
 ########
 #S.....#
 #......#
 #......#
 #......#
-#.....G#
+#.....g#
 ########
 """
 
 
-def random_parameters(rng: np.random.Generator, n_states: int, n_options: int, n_actions: int):
-    theta = rng.normal(size=(n_states, n_options, n_actions))
-    nu = rng.normal(size=(n_states, n_options))
-    mu = rng.dirichlet(np.ones(n_options), size=n_states)
+def random_parameters(
+    rng: np.random.Generator, num_states: int, num_options: int, num_actions: int
+):
+    theta = rng.normal(size=(num_states, num_options, num_actions))
+    nu = rng.normal(size=(num_states, num_options))
+    mu = rng.dirichlet(np.ones(num_options), size=num_states)
     return theta, nu, mu
 
 
@@ -93,7 +97,7 @@ def test_exact_values_are_consistent() -> None:
 
 def test_one_update_matches_hand_computation() -> None:
     config = OptionCriticConfig(
-        n_options=2,
+        num_options=2,
         gamma=0.9,
         critic_lr=0.5,
         policy_lr=0.25,
@@ -119,9 +123,9 @@ def test_one_update_matches_hand_computation() -> None:
 
 
 def test_deliberation_cost_pushes_towards_longer_options() -> None:
-    plain = TabularOptionCritic(2, 2, OptionCriticConfig(n_options=2), seed=0)
+    plain = TabularOptionCritic(2, 2, OptionCriticConfig(num_options=2), seed=0)
     costly = TabularOptionCritic(
-        2, 2, OptionCriticConfig(n_options=2, deliberation_cost=0.1), seed=0
+        2, 2, OptionCriticConfig(num_options=2, deliberation_cost=0.1), seed=0
     )
     for agent in (plain, costly):
         agent.update(0, 0, 0, 0.0, 1, False)
@@ -130,8 +134,8 @@ def test_deliberation_cost_pushes_towards_longer_options() -> None:
 
 def test_single_option_critic_is_the_actor_critic() -> None:
     rng = np.random.default_rng(1)
-    oc = TabularOptionCritic(4, 3, OptionCriticConfig(n_options=1), seed=0)
-    ac = ActorCritic(4, 3, seed=0)
+    oc = TabularOptionCritic(4, 3, OptionCriticConfig(num_options=1), seed=0)
+    ac = TabularActorCritic(4, 3, seed=0)
     for _ in range(200):
         s, a, s2 = int(rng.integers(4)), int(rng.integers(3)), int(rng.integers(4))
         r, done = float(rng.normal()), bool(rng.random() < 0.2)
@@ -147,7 +151,7 @@ def random_walk_steps() -> float:
     env = FourRoomsEnv(ONE_ROOM)
     mdp = env.mdp
     steps = TabularMDP(mdp.transitions, np.ones_like(mdp.rewards), 1 - 1e-9, mdp.terminal)
-    values = evaluate_policy(steps, np.full((mdp.n_states, 4), 0.25))
+    values = evaluate_policy(steps, np.full((mdp.num_states, 4), 0.25))
     return float(values[env.layout.state_of(env.layout.start)])
 
 
@@ -166,13 +170,13 @@ def test_option_critic_learns_and_is_reproducible() -> None:
 
 
 def test_actor_critic_learns() -> None:
-    steps = np.array([e.steps for e in train(ActorCritic(36, 4, seed=2), 150, seed=2)])
+    steps = np.array([e.steps for e in train(TabularActorCritic(36, 4, seed=2), 150, seed=2)])
     assert steps[-30:].mean() < 0.5 * random_walk_steps()
 
 
 def test_bad_configuration() -> None:
     with pytest.raises(ValueError, match="at least one option"):
-        OptionCriticConfig(n_options=0)
+        OptionCriticConfig(num_options=0)
     with pytest.raises(ValueError, match="positive temperature"):
         OptionCriticConfig(temperature=0.0)
     with pytest.raises(ValueError, match="epsilon"):

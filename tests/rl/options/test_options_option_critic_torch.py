@@ -18,11 +18,13 @@ from ldlf.rl.options.option_critic_torch import (
 
 torch.set_num_threads(1)
 
-SMALL_ROOM = """
+SMALL_ROOM = """\
+g = goal
+---
 ######
 #S...#
 #....#
-#...G#
+#...g#
 ######
 """
 
@@ -46,7 +48,7 @@ def test_network_shapes_and_ranges() -> None:
     out = net(torch.randn(5, 7))
     assert out.q.shape == (5, 3) and out.beta.shape == (5, 3) and out.logits.shape == (5, 3, 4)
     assert torch.all((out.beta > 0) & (out.beta < 1))
-    with pytest.raises(ValueError, match="positive n_options"):
+    with pytest.raises(ValueError, match="positive num_options"):
         OptionCriticNetwork(7, 4, 0)
 
 
@@ -96,18 +98,22 @@ def test_terminal_transition_has_no_termination_loss_and_no_bootstrap() -> None:
 
 def run(seed: int, episodes: int) -> tuple[list[int], torch.Tensor]:
     env = FourRoomsEnv(SMALL_ROOM, gamma=0.99, max_episode_steps=200)
-    n = env.layout.n_states
+    n = env.layout.num_states
     agent = TorchOptionCritic(n, 4, 2, one_hot_encoder(n), hidden=(32,), lr=1e-2, seed=seed)
     steps = [agent.run_episode(env, seed=seed if i == 0 else None).steps for i in range(episodes)]
     return steps, torch.cat([p.detach().flatten() for p in agent.net.parameters()])
 
 
 def test_training_is_reproducible_and_learns() -> None:
-    first, params = run(0, 60)
-    again, params_again = run(0, 60)
+    # 100 episodes: with the house network convention (tanh, orthogonal init) the first 60
+    # episodes are slower than with the former ReLU/default init (seeds 0-4, mean steps of
+    # episodes 40-60: 12.05-51.7 vs 10.9-12.4); episodes 100-120 are alike (12.2-16.8 vs
+    # 12.0-16.1)
+    first, params = run(0, 100)
+    again, params_again = run(0, 100)
     assert first == again and torch.equal(params, params_again)
     env = FourRoomsEnv(SMALL_ROOM)
     mdp = env.mdp
     unit_cost = TabularMDP(mdp.transitions, np.ones_like(mdp.rewards), 1 - 1e-9, mdp.terminal)
-    random_walk = evaluate_policy(unit_cost, np.full((mdp.n_states, 4), 0.25))
+    random_walk = evaluate_policy(unit_cost, np.full((mdp.num_states, 4), 0.25))
     assert np.mean(first[-20:]) < 0.5 * random_walk[env.layout.state_of(env.layout.start)]
