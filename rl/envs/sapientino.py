@@ -183,6 +183,9 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         self._n = d.num_headings
         self._cos, self._sin = d.tables()
         self._k0 = d.heading_index(*m.heading)
+        if m.start is None:  # resolve_map refuses such maps; this narrows the type
+            raise ValueError("expected a map with a start cell, actually: none")
+        self._start: tuple[int, int] = m.start
         if isinstance(d, ContinuousDynamics):
             self._levels, self._v0 = d.speed_levels()
             self._mx, self._my = self._cos, tuple(-s for s in self._sin)
@@ -203,7 +206,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             (c, r) for r in range(self._h) for c in range(self._w) if m.cells[r, c] == EMPTY
         ]
         self._background: np.ndarray | None = None
-        self._set_state(*m.start, self._k0)
+        self._set_state(*self._start, self._k0)
 
     @property
     def goal_formula(self) -> str:
@@ -255,7 +258,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             k = int(self.np_random.integers(4)) * (self._n // 4)
             self._set_state(c, r, k)
         else:
-            self._set_state(*self.map.start, self._k0)
+            self._set_state(*self._start, self._k0)
         return self._obs(), {"beep_color": None}
 
     def _try_move(self, dx: float, dy: float) -> bool:

@@ -31,12 +31,7 @@ Modules:
 """
 
 from ldlf.rl.options.actor_critic import TabularActorCritic
-from ldlf.rl.options.automaton import (
-    AutomatonOption,
-    AutomatonTable,
-    automaton_options,
-    option_outcomes,
-)
+from ldlf.rl.options.automaton import AutomatonOption, automaton_options, option_outcomes
 from ldlf.rl.options.evaluation import (
     evaluate_call_and_return,
     evaluate_pair_chain,
@@ -92,7 +87,6 @@ from ldlf.rl.options.tabular_env import TabularEnv
 
 __all__ = [
     "AutomatonOption",
-    "AutomatonTable",
     "Episode",
     "GridHeadingStates",
     "ProductStates",

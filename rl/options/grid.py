@@ -34,7 +34,7 @@ Cell = tuple[int, int]
 
 @dataclass(frozen=True, eq=False)
 class GridLayout:
-    """A parsed grid map.
+    r"""A parsed grid map.
 
     Attributes:
         walls: Boolean array ``walls[y, x]``.
@@ -43,7 +43,7 @@ class GridLayout:
         start: The map's start cell, if any.
 
     Example:
-        >>> layout = parse_grid("g = goal\\n---\\n#.g\\n#..\\n")
+        >>> layout = parse_grid("g = goal\n---\n#.g\n#..\n")
         >>> layout.cells, layout.goal, layout.start, layout.num_states
         (((1, 0), (2, 0), (1, 1), (2, 1)), (2, 0), None, 4)
     """

@@ -37,12 +37,8 @@ from typing import Any
 import numpy as np
 
 from ldlf.rl.agents import EpisodeRecord
-from ldlf.rl.options.automaton import (
-    AutomatonOption,
-    AutomatonTable,
-    automaton_options,
-    option_outcomes,
-)
+from ldlf.rl.counterfactual import Counterfactual
+from ldlf.rl.options.automaton import AutomatonOption, automaton_options, option_outcomes
 from ldlf.rl.options.option import Option
 from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, StateIndex
 from ldlf.rl.options.sampling import greedy_with_ties
@@ -118,31 +114,35 @@ class HRM:
 
     Args:
         envs: a :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` (``NEXT_STEP``
-            autoreset; observations ``{"obs", "automata"}``, a batched ``labeler``).
+            autoreset; observations ``{"obs", "automata"}``; ``last_columns`` after a step).
         env_states: numbers the base observations.
         config: the settings.
         seed: seeds the environments and the agent's choices.
+        start_letters: the letter masks a reset observation can have (see
+            :class:`~ldlf.rl.counterfactual.Counterfactual`; None: any).
     """
 
     def __init__(
-        self, envs: Any, env_states: StateIndex, config: HRMConfig | None = None, *, seed: int = 0
+        self,
+        envs: Any,
+        env_states: StateIndex,
+        config: HRMConfig | None = None,
+        *,
+        seed: int = 0,
+        start_letters: Sequence[int] | None = None,
     ) -> None:
         """Build the option set and the tables (see the class docstring)."""
         self.config = config or HRMConfig()
         self.envs = envs
         self.env_states = env_states
-        self.table = AutomatonTable.from_dfas(
-            list(envs.dfas),
-            list(envs.goal_rewards),
-            reward_on=envs.reward_on,
-            terminate_on=envs.terminate_on,
-        )
-        self.product = ProductStates(env_states, self.table)
-        self.options: tuple[AutomatonOption, ...] = automaton_options(self.table)
+        #: the joint automaton: successors of every joint state on every letter column
+        self.automaton = Counterfactual.for_wrapper(envs, start_letters=start_letters)
+        self.product = ProductStates(env_states, self.automaton)
+        self.options: tuple[AutomatonOption, ...] = automaton_options(self.automaton)
         if not self.options:
             raise ValueError("expected a goal automaton with at least one edge, actually: none")
         num_actions = int(envs.single_action_space.n)
-        num_s, num_o, num_q = env_states.num_states, len(self.options), self.table.num_states
+        num_s, num_o, num_q = env_states.num_states, len(self.options), self.automaton.num_states
         self.num_actions = num_actions
         #: ``Q_o[o, s, a]``: the option policies' action values
         self.q_options = np.zeros((num_o, num_s, num_actions))
@@ -152,8 +152,6 @@ class HRM:
         self.available = np.zeros((num_q, num_o), dtype=bool)
         for o in self.options:
             self.available[o.source, o.index] = True
-        self._source = np.array([o.source for o in self.options], dtype=np.int64)
-        self._weights = self.table.letter_weights(envs.labeler_atoms)
         self.rng = np.random.default_rng(seed)
         self.seed = int(seed)
         self.global_step = 0
@@ -171,10 +169,11 @@ class HRM:
         return greedy_with_ties(self.q_options[option, env_state], None, eps, self.rng)
 
     def framework_options(self) -> list[Option]:
-        """The learned options as :class:`~ldlf.rl.options.option.Option` objects over the
-        product states of :attr:`product` (greedy policies; ``beta = 1`` off the source).
+        """The learned options as :class:`~ldlf.rl.options.option.Option` objects.
 
-        They run with :func:`~ldlf.rl.options.execution.execute_option` on a
+        Over the product states of :attr:`product`: greedy policies, ``beta = 1`` off the
+        source automaton state.  They run with
+        :func:`~ldlf.rl.options.execution.execute_option` on a
         :class:`~ldlf.rl.options.product_states.TabularProductEnv`.
         """
         out = []
@@ -195,19 +194,23 @@ class HRM:
         return out
 
     # -- learning --------------------------------------------------------------------------
-    def _masks(self, base_obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        labels = np.asarray(self.envs.labeler(base_obs, info), dtype=np.int64)
-        return labels @ self._weights
-
     def _learn_options(
-        self, s: np.ndarray, a: np.ndarray, s2: np.ndarray, masks: np.ndarray, ended: np.ndarray
+        self, s: np.ndarray, a: np.ndarray, s2: np.ndarray, columns: np.ndarray, ended: np.ndarray
     ) -> None:
-        """One Q-learning update of every option on every transition of the batch."""
+        """One Q-learning update of every option on every transition of the batch.
+
+        Args:
+            s: environment states ``[B]``.
+            a: actions ``[B]``.
+            s2: next environment states ``[B]``.
+            columns: the letter column of each transition (of :attr:`automaton`).
+            ended: the environment itself ended the episode (not the automata).
+        """
         c = self.config
         out = option_outcomes(
-            self.table,
+            self.automaton,
             self.options,
-            masks,
+            columns,
             success_reward=c.success_reward,
             failure_reward=c.failure_reward,
             step_reward=c.step_reward,
@@ -236,7 +239,7 @@ class HRM:
         envs, n = self.envs, self.envs.num_envs
         obs, _ = envs.reset(seed=self.seed)
         s = self.env_states(obs["obs"])
-        q = self.table.joint_of(obs["automata"])
+        q = self.automaton.joint_ids(obs["automata"])
         option = np.full(n, -1, dtype=np.int64)
         o_state = np.zeros(n, dtype=np.int64)
         o_joint = np.zeros(n, dtype=np.int64)
@@ -256,15 +259,15 @@ class HRM:
             a = self.select_actions(option, s)
             obs, reward, terminated, truncated, info = envs.step(a)
             s2 = self.env_states(obs["obs"])
-            q2 = self.table.joint_of(obs["automata"])
+            q2 = self.automaton.joint_ids(obs["automata"])
             valid = ~restart
             v = np.flatnonzero(valid)
             if v.size:
-                masks = self._masks(obs["obs"], info)[v]
-                # the options stop where the base env ends the episode; the automaton's own
+                cols = np.asarray(envs.last_columns)[v]
+                # the options stop where the base env ends the episode; the automata's own
                 # ending holds for the actual automaton state only, not counterfactually
-                base_end = terminated[v] & ~self.table.done[q2[v]]
-                self._learn_options(s[v], a[v], s2[v], masks, base_end)
+                base_end = terminated[v] & ~self.automaton.terminated[q[v], cols]
+                self._learn_options(s[v], a[v], s2[v], cols, base_end)
                 o_return[v] += o_discount[v] * reward[v]
                 o_discount[v] *= c.gamma
                 ep_return[v] += reward[v]
@@ -336,4 +339,4 @@ def make_sapientino_hrm(
         [(order_formula(base.colors), 1.0)],
         IndexLabeler("beep_color_index", base.map_colors),
     )
-    return HRM(envs, GridHeadingStates.from_env(base), config, seed=seed)
+    return HRM(envs, GridHeadingStates.from_env(base), config, seed=seed, start_letters=[0])

@@ -7,8 +7,8 @@ observes ``{"obs": x, "automata": q}``.  This module numbers product states:
 * :class:`GridHeadingStates` numbers the observations of the *discrete* SapientinoCase
   (cell and heading; ``(y * width + x) * num_headings + k``);
 * :class:`ProductStates` numbers the pairs (environment state, joint automaton state) as
-  ``env_state * num_joint + joint``, with the joint ids of an
-  :class:`~ldlf.rl.options.automaton.AutomatonTable`;
+  ``env_state * num_joint + joint``, with the joint ids of the product (those of
+  :class:`~ldlf.rl.counterfactual.Counterfactual`);
 * :class:`TabularProductEnv` is the product MDP with those integers as observations, so
   that every option learner and :func:`~ldlf.rl.options.execution.execute_option` runs on
   it unchanged.
@@ -22,8 +22,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs.dynamics import DiscreteDynamics
-from ldlf.rl.options.automaton import AutomatonTable
 
 __all__ = ["StateIndex", "GridHeadingStates", "ProductStates", "TabularProductEnv"]
 
@@ -33,7 +33,9 @@ class StateIndex(Protocol):
 
     num_states: int
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray: ...
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """State numbers ``[B]`` of observations ``[B, ...]``."""
+        ...
 
 
 class GridHeadingStates:
@@ -96,14 +98,14 @@ class ProductStates:
 
     Args:
         env_states: numbers the environment observations.
-        table: the joint automaton (its joint ids).
+        automaton: the joint automaton (its joint ids).
     """
 
-    def __init__(self, env_states: StateIndex, table: AutomatonTable) -> None:
+    def __init__(self, env_states: StateIndex, automaton: Counterfactual) -> None:
         """See the class docstring."""
         self.env_states = env_states
-        self.table = table
-        self.num_joint = table.num_states
+        self.automaton = automaton
+        self.num_joint = automaton.num_states
         self.num_states = int(env_states.num_states) * self.num_joint
 
     def index(self, env_state: np.ndarray | int, joint: np.ndarray | int) -> np.ndarray:
@@ -117,7 +119,7 @@ class ProductStates:
     def __call__(self, obs: dict[str, Any]) -> np.ndarray:
         """Product state numbers ``[B]`` of (batched) product observations."""
         env = self.env_states(np.asarray(obs["obs"]))
-        joint = self.table.joint_of(np.asarray(obs["automata"]))
+        joint = self.automaton.joint_ids(np.asarray(obs["automata"]))
         return self.index(env, joint)
 
 
@@ -128,7 +130,7 @@ class TabularProductEnv(gym.ObservationWrapper):
         env: a :class:`~ldlf.rl.wrapper.TemporalGoalWrapper` (or anything observing
             ``{"obs", "automata"}``).
         env_states: numbers the base observations (e.g. :class:`GridHeadingStates`).
-        table: the joint automaton; built from the wrapper's DFAs and rules when omitted.
+        automaton: the joint automaton (joint ids); the wrapper's own product when omitted.
 
     Example:
         >>> from ldlf.rl import TemporalGoalWrapper
@@ -143,20 +145,14 @@ class TabularProductEnv(gym.ObservationWrapper):
     """
 
     def __init__(
-        self, env: gym.Env, env_states: StateIndex, table: AutomatonTable | None = None
+        self, env: gym.Env, env_states: StateIndex, automaton: Counterfactual | None = None
     ) -> None:
         """See the class docstring."""
         super().__init__(env)
-        if table is None:
-            wrapper: Any = env
-            table = AutomatonTable.from_dfas(
-                list(wrapper.dfas),
-                list(wrapper.goal_rewards),
-                reward_on=wrapper.reward_on,
-                terminate_on=wrapper.terminate_on,
-            )
-        self.table = table
-        self.product = ProductStates(env_states, table)
+        if automaton is None:
+            automaton = Counterfactual.for_wrapper(env)
+        self.automaton = automaton
+        self.product = ProductStates(env_states, automaton)
         self.observation_space = spaces.Discrete(self.product.num_states)
 
     def observation(self, observation: dict[str, Any]) -> int:

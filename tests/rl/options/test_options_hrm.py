@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from ldlf.rl.envs.maps import parse_map
-from ldlf.rl.options.hrm import HRMConfig, greedy_with_ties, make_sapientino_hrm
+from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
+from ldlf.rl.options.sampling import greedy_with_ties
 
 _LINE = parse_map("r = red\ng = green\n---\n>.r.g\n")
 
@@ -17,14 +18,14 @@ def test_one_transition_updates_every_option_by_hand() -> None:
     names = [o.name for o in agent.options]
     assert names == ["q0->1", "q0->2", "q1->2", "q1->3"]  # red, green(sink), red(sink), green
     agent.q_options[:, 9] = 2.0  # bootstrap values at the next state
-    red = agent.table.mask_of({"red"})
+    red = agent.automaton.column(agent.automaton.product.letter_mask({"red"}))
     agent._learn_options(
         np.array([8]), np.array([4]), np.array([9]), np.array([red]), np.array([False])
     )
     # red is the subgoal of q0->1 and of q1->2 (red again: the sink): 0.5 * 1, and stop;
     # q0->2 and q1->3 are left for another state: 0.5 * -1, and stop
     assert agent.q_options[:, 8, 4].tolist() == [0.5, -0.5, 0.5, -0.5]
-    empty = agent.table.mask_of(set())
+    empty = agent.automaton.column(0)
     agent._learn_options(
         np.array([0]), np.array([2]), np.array([9]), np.array([empty]), np.array([False])
     )
@@ -39,7 +40,7 @@ def test_one_transition_updates_every_option_by_hand() -> None:
 
 def test_duplicate_transitions_in_a_batch_both_count() -> None:
     agent = make_sapientino_hrm(HRMConfig(num_envs=2, learning_rate=0.25), map_file=_LINE)
-    red = agent.table.mask_of({"red"})
+    red = agent.automaton.column(agent.automaton.product.letter_mask({"red"}))
     agent._learn_options(
         np.array([8, 8]),
         np.array([4, 4]),
@@ -53,7 +54,7 @@ def test_duplicate_transitions_in_a_batch_both_count() -> None:
 def test_policy_over_options_chooses_only_options_of_the_automaton_state() -> None:
     agent = make_sapientino_hrm(HRMConfig(num_envs=1, epsilon=1.0), map_file=_LINE, seed=1)
     for q, allowed in ((0, {0, 1}), (1, {2, 3})):
-        joint = agent.table.joint_of(np.array([[q]]))
+        joint = agent.automaton.joint_ids(np.array([[q]]))
         picks = {
             int(agent.select_options(np.repeat(joint, 200), np.zeros(200, int))[i])
             for i in range(200)

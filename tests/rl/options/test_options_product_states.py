@@ -7,11 +7,12 @@ import pytest
 
 from ldlf import automata
 from ldlf.rl import TemporalGoalWrapper
+from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, order_formula
 from ldlf.rl.envs.maps import parse_map
-from ldlf.rl.options.automaton import AutomatonTable
 from ldlf.rl.options.execution import env_stepper, execute_option
 from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, TabularProductEnv
+from ldlf.rl.product import GoalProduct
 
 
 def _product_env(base: SapientinoCase, goals: list[tuple[str, float]]) -> TabularProductEnv:
@@ -47,7 +48,7 @@ def test_product_states_follow_the_wrapper_step_by_step() -> None:
     for _ in range(3000):
         env_state, joint = env.product.split(s)
         assert grid.decode(int(env_state)) == (*base.cell, base.heading_index)
-        assert env.table.states_of(int(joint)) == tuple(wrapper.automaton_states)
+        assert env.automaton.automata[int(joint)].tolist() == list(wrapper.automaton_states)
         s, _, term, trunc, _ = env.step(int(rng.integers(5)))
         assert env.observation_space.contains(s)
         if term or trunc:
@@ -55,12 +56,14 @@ def test_product_states_follow_the_wrapper_step_by_step() -> None:
 
 
 def test_product_index_and_split_are_inverse() -> None:
-    table = AutomatonTable.from_dfas([automata.compile(order_formula(["red", "green"]))])
-    p = ProductStates(GridHeadingStates(4, 2), table)
+    automaton = Counterfactual(
+        GoalProduct([automata.compile(order_formula(["red", "green"]))], [1.0])
+    )
+    p = ProductStates(GridHeadingStates(4, 2), automaton)
     states = np.arange(p.num_states)
     env_state, joint = p.split(states)
     assert p.index(env_state, joint).tolist() == states.tolist()
-    assert p.num_states == 4 * 2 * 4 * table.num_states
+    assert p.num_states == 4 * 2 * 4 * automaton.num_states
 
 
 def test_an_automaton_option_runs_with_call_and_return_over_product_states() -> None:
@@ -75,7 +78,7 @@ def test_an_automaton_option_runs_with_call_and_return_over_product_states() -> 
     for x, action in ((0, 2), (1, 2), (2, 4)):
         agent.q_options[option.index, (0 * 3 + x) * 4 + east, action] = 1.0
     env = _product_env(SapientinoCase(grid_map), [(order_formula(["red"]), 1.0)])
-    assert env.table.num_states == agent.table.num_states
+    assert env.automaton.num_states == agent.automaton.num_states
     s, _ = env.reset(seed=0)
     framework = agent.framework_options()[option.index]
     assert framework.initiates(s)
