@@ -26,8 +26,9 @@ from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
 from ldlf.automata.construct import explore, short_text
 from ldlf.automata.dfa import DFA
-from ldlf.automata.minimize import minimize
-from ldlf.automata.ops import product
+from ldlf.automata.flat import Flat
+from ldlf.automata.minimize import canonical, refine
+from ldlf.automata.ops import combine
 from ldlf.delta import prepare
 from ldlf.errors import AutomatonError
 from ldlf.reader import parse
@@ -73,42 +74,55 @@ def compile(
         raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
     core = prepare(f)
     label = short_text(f)
-    if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
-        dfa = _monolithic(core, max_states, label)
-    else:
-        dfa = _build(core, max_states, label)
     # the alphabet is the formula's own atoms, also those that simplification removed
     # (e.g. `a M false` is ff): the automaton ignores them but users and products see them
-    return dfa.with_atoms(atoms_of(f))
+    atoms = tuple(sorted(atoms_of(f)))
+    if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
+        aut = _monolithic(core, atoms, max_states, label)
+    else:
+        aut = _build(core, atoms, max_states, label)
+    return canonical(atoms, aut)
 
 
-def _monolithic(core: F.Formula, max_states: int | None, label: str) -> DFA:
-    ex = explore(core, max_states=max_states, prepared=True, label=label)
-    return minimize(ex.atoms, ex.mgr, ex.roots, ex.accepting, reachable=True)
+def _monolithic(
+    core: F.Formula, atoms: tuple[str, ...], max_states: int | None, label: str
+) -> Flat:
+    return refine(explore(core, max_states=max_states, atoms=atoms, prepared=True, label=label))
 
 
-def _build(core: F.Formula, max_states: int | None, label: str) -> DFA:
+def _build(core: F.Formula, atoms: tuple[str, ...], max_states: int | None, label: str) -> Flat:
     conj = isinstance(core, F.And)
-    heap: list[tuple[int, int, DFA]] = []
+    heap: list[tuple[int, int, Flat]] = []
     for i, part in enumerate(core.args):
         # operands of operands alternate ∧/∨, so this recursion is as deep as that nesting
         d = (
-            _build(part, max_states, label)
+            _build(part, atoms, max_states, label)
             if isinstance(part, (F.And, F.Or))
-            else _monolithic(part, max_states, f"{label} (operand {short_text(part, 40)})")
+            else _monolithic(part, atoms, max_states, f"{label} (operand {short_text(part, 40)})")
         )
         heap.append((d.num_states, i, d))
     heapq.heapify(heap)
     tick = len(heap)
+
+    def exceeded() -> AutomatonError:
+        return AutomatonError(
+            f"expected at most {max_states} states, but a product for "
+            f"{label} reached more (raise --max-states)"
+        )
+
     while len(heap) > 1:
         _, _, a = heapq.heappop(heap)
         _, _, b = heapq.heappop(heap)
-        c = product(a, b, (lambda x, y: x and y) if conj else (lambda x, y: x or y))
-        if max_states is not None and c.num_states > max_states:
-            raise AutomatonError(
-                f"expected at most {max_states} states, but a product for "
-                f"{label} reached {c.num_states} (raise --max-states)"
-            )
+        c, _ = combine(a, b, _and if conj else _or, limit=max_states, exceeded=exceeded)
+        c = refine(c)
         heapq.heappush(heap, (c.num_states, tick, c))
         tick += 1
     return heap[0][2]
+
+
+def _and(x: bool, y: bool) -> bool:
+    return x and y
+
+
+def _or(x: bool, y: bool) -> bool:
+    return x or y

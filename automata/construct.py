@@ -11,11 +11,12 @@ to the 2^|atoms| letters.  D accepts iff some c ∈ D has ∂(ψ, ε) for all it
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
 from ldlf.automata.bdd import MTBDD
+from ldlf.automata.flat import Flat, from_diagrams
+from ldlf.automata.search import Discovery
 from ldlf.delta import (
     DNF,
     DNF_FALSE,
@@ -30,7 +31,7 @@ from ldlf.errors import AutomatonError
 from ldlf.implication import Implication
 from ldlf.traversal import fold
 
-__all__ = ["SymbolicLetters", "Explored", "explore", "core", "short_text"]
+__all__ = ["SymbolicLetters", "explore", "short_text"]
 
 
 class SymbolicLetters:
@@ -136,25 +137,6 @@ def _negate_bool(v: DNF) -> DNF:
     return DNF_FALSE if v else DNF_TRUE
 
 
-@dataclass(frozen=True)
-class Explored:
-    """The reachable part of the determinised NFA, before minimisation.
-
-    ``roots[i]`` is the transition diagram of state i in ``mgr``; its terminal values are
-    state numbers.  State 0 is initial.
-    """
-
-    atoms: tuple[str, ...]
-    mgr: MTBDD
-    roots: tuple[int, ...]
-    accepting: tuple[bool, ...]
-
-
-def core(formula: F.Formula) -> F.Formula:
-    """The input of ∂ (see :func:`ldlf.delta.prepare`)."""
-    return prepare(formula)
-
-
 def explore(
     formula: F.Formula,
     *,
@@ -162,7 +144,7 @@ def explore(
     atoms: Sequence[str] | None = None,
     prepared: bool = False,
     label: str | None = None,
-) -> Explored:
+) -> Flat:
     """Determinise LDLf2NFA of ``formula`` on the fly from its initial state.
 
     Args:
@@ -172,25 +154,35 @@ def explore(
         prepared: ``formula`` is already the output of :func:`ldlf.delta.prepare`.
         label: how error messages name the formula (default: its text).
 
+    Returns:
+        The reachable automaton (not minimised), state 0 initial, variables numbered by
+        the position of their atom in ``atoms``.
+
     Raises:
         AutomatonError: the state limit was exceeded.
     """
-    f = formula if prepared else core(formula)
+    f = formula if prepared else prepare(formula)
     names = tuple(sorted(atoms_of(f))) if atoms is None else tuple(atoms)
     mgr = MTBDD(len(names))
     implication = Implication()
     alg = SymbolicLetters(mgr, {a: i for i, a in enumerate(names)}, implication)
     delta = Delta(alg)
     init = implication.reduce(successor_dnf(f))
-    order: list[DNF] = [init]
-    number: dict[DNF, int] = {init: 0}
+    label_text = label or short_text(formula)
+    found: Discovery[DNF] = Discovery(
+        init,
+        max_states,
+        lambda: AutomatonError(
+            f"expected at most {max_states} states, but the construction of "
+            f"{label_text} reached more (raise --max-states)"
+        ),
+    )
     canon: dict[DNF, int] = {}  # raw successor DNF -> state number
     raw_roots: list[int] = []
     accepting: list[bool] = []
     conj: dict[frozenset[F.Formula], int] = {}
     visited: set[int] = set()
-    while len(raw_roots) < len(order):
-        state = order[len(raw_roots)]
+    for _, state in found:
         root = alg.false()
         for c in state:
             node = conj.get(c)
@@ -204,21 +196,9 @@ def explore(
         accepting.append(any(all(delta.accepts_empty(psi) for psi in c) for c in state))
         for leaf in mgr.new_leaves(root, visited):
             raw = mgr.value[leaf]
-            if raw in canon:
-                continue
-            succ = alg.canonical(raw)
-            if succ not in number:
-                if max_states is not None and len(order) >= max_states:
-                    raise AutomatonError(
-                        f"expected at most {max_states} states, but the construction of "
-                        f"{label or short_text(formula)} reached more (raise --max-states)"
-                    )
-                number[succ] = len(order)
-                order.append(succ)
-            canon[raw] = number[succ]
-    memo: dict[int, int] = {}
-    roots = tuple(mgr.map_leaves(canon.__getitem__, r, memo) for r in raw_roots)
-    return Explored(names, mgr, roots, tuple(accepting))
+            if raw not in canon:
+                canon[raw] = found.number(alg.canonical(raw))
+    return from_diagrams(mgr, raw_roots, accepting, 0, canon.__getitem__)
 
 
 def short_text(f: F.Formula, limit: int = 60) -> str:

@@ -342,17 +342,17 @@ class DFA:
             self.initial,
         )
 
-    def intersection(self, other: DFA) -> DFA:
-        """The minimal DFA of the traces both automata accept."""
+    def intersection(self, other: DFA, *, max_states: int | None = None) -> DFA:
+        """The minimal DFA of the traces both automata accept (at most ``max_states``)."""
         from ldlf.automata.ops import product
 
-        return product(self, other, lambda x, y: x and y)
+        return product(self, other, lambda x, y: x and y, max_states=max_states)
 
-    def union(self, other: DFA) -> DFA:
-        """The minimal DFA of the traces either automaton accepts."""
+    def union(self, other: DFA, *, max_states: int | None = None) -> DFA:
+        """The minimal DFA of the traces either automaton accepts (at most ``max_states``)."""
         from ldlf.automata.ops import product
 
-        return product(self, other, lambda x, y: x or y)
+        return product(self, other, lambda x, y: x or y, max_states=max_states)
 
     def is_empty(self) -> bool:
         """No trace is accepted."""
@@ -364,12 +364,19 @@ class DFA:
 
         return shortest_accepted(self)
 
-    def equivalent(self, other: DFA) -> bool:
+    def equivalent(self, other: DFA, *, max_states: int | None = None) -> bool:
         """Same language (over the union of both alphabets)."""
-        return self.counterexample(other) is None
+        return self.counterexample(other, max_states=max_states) is None
 
-    def counterexample(self, other: DFA) -> list[frozenset[str]] | None:
-        """A shortest trace accepted by exactly one of the two automata, or None."""
+    def counterexample(
+        self, other: DFA, *, max_states: int | None = None
+    ) -> list[frozenset[str]] | None:
+        """A shortest trace accepted by exactly one of the two automata, or None.
+
+        Raises:
+            AutomatonError: the product of the two reached more than ``max_states`` states.
+        """
         from ldlf.automata.ops import product, shortest_accepted
 
-        return shortest_accepted(product(self, other, lambda x, y: x != y))
+        diff = product(self, other, lambda x, y: x != y, max_states=max_states)
+        return shortest_accepted(diff)

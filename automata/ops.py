@@ -1,21 +1,151 @@
-"""Language operations on DFAs: lazy product (then minimised), shortest accepted trace."""
+"""Language operations on DFAs: lazy product (then minimised), shortest accepted trace.
+
+Products work on :class:`~ldlf.automata.flat.Flat` tables: the diagram of a pair of states
+is the pointwise combination of the two diagrams, built row by row into a new table whose
+terminals are pair numbers handed out on first sight (so the product is explored
+breadth-first from the initial pair while its diagrams are built, and stops the moment it
+has more states than allowed).  The combination is memoised on pairs of entries for the
+whole product: a row of either operand shared by many states is combined once per partner.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections import deque
 from collections.abc import Callable
 
-from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
-from ldlf.automata.minimize import minimize
+from ldlf.automata.flat import Flat, from_dfa
+from ldlf.automata.minimize import canonical, refine
+from ldlf.automata.search import Discovery
+from ldlf.errors import AutomatonError
 
-__all__ = ["product", "product_all", "shortest_accepted", "load_into"]
+__all__ = ["product", "product_all", "combine", "shortest_accepted"]
 
 
-def load_into(mgr: MTBDD, index: dict[str, int], dfa: DFA) -> list[int]:
-    """Import the transition diagrams of ``dfa`` into ``mgr`` (terminals: state numbers)."""
-    var_map = tuple(index[a] for a in dfa.atoms)
-    return mgr.load(dfa.nodes, dfa.roots, var_map, int)
+def combine(
+    a: Flat,
+    b: Flat,
+    accept: Callable[[bool, bool], bool],
+    *,
+    absorb: bool = True,
+    limit: int | None = None,
+    exceeded: Callable[[], Exception] | None = None,
+) -> tuple[Flat, list[tuple[int, int]]]:
+    """The reachable synchronous product of two automata over one variable numbering.
+
+    Args:
+        a: the left operand.
+        b: the right operand.
+        accept: a pair accepts iff ``accept(a accepts, b accepts)``.
+        absorb: a trap of one operand that decides ``accept`` alone (a rejecting sink of a
+            conjunction, an accepting one of a disjunction) makes the pair a trap, whatever
+            the other component: such pairs are one state, recorded as ``(s, -1)`` or
+            ``(-1, t)``.
+        limit: the most states the product may have.
+        exceeded: the exception to raise beyond ``limit``.
+
+    Returns:
+        The product (not minimised; state i is the pair ``pairs[i]``) and the pairs.
+    """
+    av, al, ah, ar = a.var, a.lo, a.hi, a.roots
+    bv, bl, bh, br = b.var, b.lo, b.hi, b.roots
+    aacc, bacc = a.accepting, b.accepting
+    if absorb:
+        a_abs = [a.is_trap(s) and accept(x, True) == accept(x, False) for s, x in enumerate(aacc)]
+        b_abs = [b.is_trap(t) and accept(True, y) == accept(False, y) for t, y in enumerate(bacc)]
+    else:
+        a_abs = [False] * len(ar)
+        b_abs = [False] * len(br)
+    pairs: Discovery[tuple[int, int]] = Discovery(
+        _pair(a.initial, b.initial, a_abs, b_abs), limit, exceeded
+    )
+    number = pairs.number
+    var: list[int] = []
+    lo: list[int] = []
+    hi: list[int] = []
+    nvars = max(max(av, default=-1), max(bv, default=-1)) + 1
+    unique: list[dict[int, int]] = [{} for _ in range(nvars)]  # per variable: packed children
+    memo: dict[int, int] = {}
+    na, nb = len(ar), len(br)
+    width = len(bv) + nb
+
+    def rec(x: int, y: int) -> int:
+        key = (x + na) * width + y + nb
+        r = memo.get(key)
+        if r is not None:
+            return r
+        if x < 0:
+            if y < 0:
+                s, t = ~x, ~y
+                if a_abs[s]:
+                    t = -1
+                elif b_abs[t]:
+                    s = -1
+                r = memo[key] = ~number((s, t))
+                return r
+            v = bv[y]
+            r0 = rec(x, bl[y])
+            r1 = rec(x, bh[y])
+        elif y < 0:
+            v = av[x]
+            r0 = rec(al[x], y)
+            r1 = rec(ah[x], y)
+        else:
+            vx = av[x]
+            vy = bv[y]
+            if vx == vy:
+                v = vx
+                r0 = rec(al[x], bl[y])
+                r1 = rec(ah[x], bh[y])
+            elif vx < vy:
+                v = vx
+                r0 = rec(al[x], y)
+                r1 = rec(ah[x], y)
+            else:
+                v = vy
+                r0 = rec(x, bl[y])
+                r1 = rec(x, bh[y])
+        if r0 == r1:
+            r = r0
+        else:
+            u = unique[v]
+            k = (r0 + _HALF) << 32 | (r1 + _HALF)
+            r = u.get(k)
+            if r is None:
+                r = u[k] = len(var)
+                var.append(v)
+                lo.append(r0)
+                hi.append(r1)
+        memo[key] = r
+        return r
+
+    roots: list[int] = []
+    accepting: list[bool] = []
+    depth = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(depth, 4 * nvars + 200))
+    try:
+        for i, (s, t) in pairs:
+            if s < 0 or t < 0:  # an absorbing trap decides the pair
+                roots.append(~i)
+                accepting.append(accept(aacc[s], False) if t < 0 else accept(False, bacc[t]))
+                continue
+            roots.append(rec(ar[s], br[t]))
+            accepting.append(accept(aacc[s], bacc[t]))
+    finally:
+        sys.setrecursionlimit(depth)
+    return Flat(var, lo, hi, roots, accepting, 0), pairs.order
+
+
+_HALF = 1 << 31  # entries are packed as two 32-bit halves
+
+
+def _pair(s: int, t: int, a_abs: list[bool], b_abs: list[bool]) -> tuple[int, int]:
+    if a_abs[s]:
+        return (s, -1)
+    if b_abs[t]:
+        return (-1, t)
+    return (s, t)
 
 
 def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> DFA:
@@ -26,44 +156,46 @@ def product_all(dfas: list[DFA], accept: Callable[[tuple[bool, ...]], bool]) -> 
     """
     atoms = tuple(sorted({a for d in dfas for a in d.atoms}))
     index = {a: i for i, a in enumerate(atoms)}
-    mgr = MTBDD(len(atoms))
-    comps = [load_into(mgr, index, d) for d in dfas]
-    pair_memo: dict[tuple[int, int], int] = {}
-    wrap_memo: dict[int, int] = {}
+    acc: Flat = from_dfa(dfas[0], index)
+    tuples: list[tuple[int, ...]] = [(q,) for q in dfas[0].states]
+    for d in dfas[1:]:
+        acc, pairs = combine(acc, from_dfa(d, index), _never, absorb=False)
+        tuples = [(*tuples[s], t) for s, t in pairs]
+    flags = [
+        accept(tuple(q in d.accepting for q, d in zip(tup, dfas, strict=True))) for tup in tuples
+    ]
+    return canonical(atoms, refine(Flat(acc.var, acc.lo, acc.hi, acc.roots, flags, acc.initial)))
 
-    def pair(x: object, y: object) -> tuple[object, ...]:
-        return (*x, y)  # type: ignore[misc]
 
-    def diagram(states: tuple[int, ...]) -> int:
-        node = mgr.map_leaves(lambda s: (s,), comps[0][states[0]], wrap_memo)
-        for i in range(1, len(states)):
-            node = mgr.apply(pair, node, comps[i][states[i]], pair_memo)
-        return node
+def _never(x: bool, y: bool) -> bool:
+    return False
 
-    start = tuple(d.initial for d in dfas)
-    number = {start: 0}
-    order = [start]
-    raw: list[int] = []
-    visited: set[int] = set()
-    while len(raw) < len(order):
-        node = diagram(order[len(raw)])
-        raw.append(node)
-        for leaf in mgr.new_leaves(node, visited):
-            s = mgr.value[leaf]
-            if s not in number:
-                number[s] = len(order)
-                order.append(s)
-    memo: dict[int, int] = {}
-    roots = tuple(mgr.map_leaves(number.__getitem__, r, memo) for r in raw)
-    acc = tuple(
-        accept(tuple(q in d.accepting for q, d in zip(s, dfas, strict=True))) for s in order
+
+def product(
+    a: DFA,
+    b: DFA,
+    accept: Callable[[bool, bool], bool],
+    *,
+    max_states: int | None = None,
+) -> DFA:
+    """The minimal DFA of the product of two automata (e.g. ``and`` for intersection).
+
+    Raises:
+        AutomatonError: the product reached more than ``max_states`` states.
+    """
+    atoms = tuple(sorted(set(a.atoms) | set(b.atoms)))
+    index = {x: i for i, x in enumerate(atoms)}
+    c, _ = combine(
+        from_dfa(a, index),
+        from_dfa(b, index),
+        accept,
+        limit=max_states,
+        exceeded=lambda: AutomatonError(
+            f"expected at most {max_states} states, but the product of automata with "
+            f"{a.num_states} and {b.num_states} states reached more (raise --max-states)"
+        ),
     )
-    return minimize(atoms, mgr, roots, acc, reachable=True)
-
-
-def product(a: DFA, b: DFA, accept: Callable[[bool, bool], bool]) -> DFA:
-    """The minimal DFA of the product of two automata (e.g. ``and`` for intersection)."""
-    return product_all([a, b], lambda flags: accept(flags[0], flags[1]))
+    return canonical(atoms, refine(c))
 
 
 def shortest_accepted(dfa: DFA) -> list[frozenset[str]] | None:

@@ -384,10 +384,10 @@ def cmd_equiv(
     try:
         a = automata.compile(left, max_states=args.max_states)
         b = automata.compile(right, max_states=args.max_states)
+        trace = a.counterexample(b, max_states=args.max_states)
     except AutomatonError as e:
         print(f"ldlf equiv: {e}", file=err)
         return EQUIV_TROUBLE
-    trace = a.counterexample(b)
     if trace is None:
         print("equivalent", file=out)
         return EQUIV_SAME
