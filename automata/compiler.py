@@ -15,6 +15,7 @@ Two constructions, chosen per formula:
 
 ``strategy="auto"`` (the default) takes the compositional route exactly for top-level
 ∧/∨ of two or more operands, recursively, and the monolithic one elsewhere.
+Pure-past (PPLTL) formulas take neither: :mod:`ldlf.automata.past` builds their DFA directly.
 """
 
 from __future__ import annotations
@@ -29,8 +30,10 @@ from ldlf.automata.dfa import DFA
 from ldlf.automata.flat import Flat
 from ldlf.automata.minimize import canonical, refine
 from ldlf.automata.ops import combine
+from ldlf.automata.past import compile_past
 from ldlf.delta import prepare
 from ldlf.errors import AutomatonError
+from ldlf.past import reading
 from ldlf.reader import parse
 
 __all__ = ["compile", "Strategy"]
@@ -72,6 +75,8 @@ def compile(
     f = parse(formula) if isinstance(formula, str) else formula
     if not isinstance(f, F.Formula):
         raise TypeError(f"expected a formula or formula text, actually: {type(f).__name__}")
+    if reading(f) == "past":  # PPLTL: the direct deterministic construction (automata/past.py)
+        return compile_past(f, max_states=max_states)
     core = prepare(f)
     label = short_text(f)
     # the alphabet is the formula's own atoms, also those that simplification removed

@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-__all__ = ["LdlfError", "SourceError", "ParseError", "SpecError", "AutomatonError"]
+__all__ = [
+    "LdlfError",
+    "SourceError",
+    "ParseError",
+    "SpecError",
+    "AutomatonError",
+    "MixedReadingError",
+]
 
 
 class LdlfError(Exception):
@@ -74,3 +81,10 @@ class SpecError(SourceError):
 
 class AutomatonError(LdlfError):
     """An automaton construction or operation that cannot be carried out (e.g. state limit)."""
+
+
+class MixedReadingError(LdlfError, ValueError):
+    """A formula built through the factory that mixes past (PPLTL) and future operators.
+
+    Parsed text reports the same as a located :class:`ParseError`.
+    """

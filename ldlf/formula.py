@@ -3,8 +3,9 @@
 Three families of nodes, kept apart by type:
 
 * :class:`Formula` -- the logical level: atoms, the constants ``true``/``false``/``tt``/``ff``/
-  ``last``/``end``, the logical connectives, the LTLf operators (sugar over LDLf) and the LDLf
-  modalities ``<ρ>φ`` / ``[ρ]φ``.  At this level an atom ``p`` means ``<p>tt``.
+  ``last``/``end``/``start``, the logical connectives, the LTLf operators (sugar over LDLf),
+  the LDLf modalities ``<ρ>φ`` / ``[ρ]φ`` and the pure-past operators (``Y WY O H S T``).
+  At this level an atom ``p`` means ``<p>tt`` (in a pure-past formula: ``p`` holds now).
 * :class:`Prop` -- propositional formulas over one letter, the steps of regular expressions.
 * :class:`Regex` -- regular expressions over letters and tests.
 
@@ -49,6 +50,14 @@ __all__ = [
     "Release",
     "WeakUntil",
     "StrongRelease",
+    "Yesterday",
+    "WeakYesterday",
+    "Once",
+    "Historically",
+    "Since",
+    "Trigger",
+    "Start",
+    "PAST_TYPES",
     "Diamond",
     "Box",
     "FMark",
@@ -298,6 +307,71 @@ class StrongRelease(_Binary):
 
     __slots__ = ()
     RANK = 27
+
+
+# --- pure-past LTL (PPLTL) ------------------------------------------------------------------
+# The past duals of the LTLf operators.  A formula with any of them is read at the position
+# being evaluated (see :mod:`ldlf.past`), not at position 0.
+class Yesterday(_Unary):
+    """Strong yesterday ``Y φ``: there is a previous position and φ holds there."""
+
+    __slots__ = ()
+    RANK = 32
+
+
+class WeakYesterday(_Unary):
+    """Weak yesterday ``WY φ``: if there is a previous position, φ holds there."""
+
+    __slots__ = ()
+    RANK = 33
+
+
+class Once(_Unary):
+    """``O φ``: φ held at some position up to now (the past dual of ``F``)."""
+
+    __slots__ = ()
+    RANK = 34
+
+
+class Historically(_Unary):
+    """``H φ``: φ held at every position up to now (the past dual of ``G``)."""
+
+    __slots__ = ()
+    RANK = 35
+
+
+class Since(_Binary):
+    """``φ S ψ``: ψ held at some position up to now, and φ at every position after it."""
+
+    __slots__ = ()
+    RANK = 36
+
+
+class Trigger(_Binary):
+    """``φ T ψ`` (past release, "triggered"): ψ held at every position up to now back to
+    and including the last position where φ held (the dual of ``S``: ``¬(¬φ S ¬ψ)``)."""
+
+    __slots__ = ()
+    RANK = 37
+
+
+class Start(Formula):
+    """``start``: there is no previous position (``WY ff``)."""
+
+    __slots__ = ()
+    RANK = 1
+
+
+#: the node types that make a formula pure-past
+PAST_TYPES: tuple[type[Formula], ...] = (
+    Yesterday,
+    WeakYesterday,
+    Once,
+    Historically,
+    Since,
+    Trigger,
+    Start,
+)
 
 
 class _Modal(Formula):
@@ -601,6 +675,27 @@ class NodeFactory:
         """``a M b``."""
         return self.make(StrongRelease, a, b)
 
+    def yesterday(self, f: Formula) -> Yesterday:
+        return self.make(Yesterday, f)
+
+    def weak_yesterday(self, f: Formula) -> WeakYesterday:
+        return self.make(WeakYesterday, f)
+
+    def once(self, f: Formula) -> Once:
+        return self.make(Once, f)
+
+    def historically(self, f: Formula) -> Historically:
+        return self.make(Historically, f)
+
+    def since(self, a: Formula, b: Formula) -> Since:
+        return self.make(Since, a, b)
+
+    def trigger(self, a: Formula, b: Formula) -> Trigger:
+        return self.make(Trigger, a, b)
+
+    def start(self) -> Start:
+        return self.make(Start)
+
     def diamond(self, r: Regex, f: Formula) -> Formula:
         # <ρ>ff = ff and <false>φ = ff: no path, or a path to nowhere
         """``<r>f``; ``ff`` when ``f`` is ``ff`` or ``r`` is the step ``false``."""
@@ -713,6 +808,12 @@ _BUILDERS: dict[type[Node], str] = {
     Release: "release",
     WeakUntil: "weak_until",
     StrongRelease: "strong_release",
+    Yesterday: "yesterday",
+    WeakYesterday: "weak_yesterday",
+    Once: "once",
+    Historically: "historically",
+    Since: "since",
+    Trigger: "trigger",
     Diamond: "diamond",
     Box: "box",
     FMark: "fmark",

@@ -5,6 +5,10 @@ arguments, ¬W = M, ¬<ρ>φ = [ρ]¬φ, ...) and into the tests of regular expr
 they rest on atoms only.  A formula in core LDLf (as produced by :func:`~ldlf.to_ldlf`)
 therefore has no negation at all in NNF: this is the input of the ∂ function.
 
+Pure-past formulas (PPLTL) have their own duals: ¬Y = WY¬, ¬O = H¬, ¬(φ S ψ) = ¬φ T ¬ψ,
+¬start = Y tt; and since every position of the past reading carries a letter (or is the
+empty trace's, where ``true`` holds too), ¬true is ``ff`` there, not ``end``.
+
 Letters (the propositional steps of regexes) are left as they are: negation inside a letter
 is ordinary Boolean negation over one interpretation and needs no normal form.
 """
@@ -16,6 +20,7 @@ from typing import Any
 
 from ldlf import formula as F
 from ldlf.formula import FACTORY as M
+from ldlf.past import reading
 from ldlf.traversal import fold_keyed
 
 __all__ = ["to_nnf"]
@@ -45,6 +50,12 @@ def _children(item: Item) -> Sequence[Item]:
             | F.Release()
             | F.WeakUntil()
             | F.StrongRelease()
+            | F.Yesterday()
+            | F.WeakYesterday()
+            | F.Once()
+            | F.Historically()
+            | F.Since()
+            | F.Trigger()
         ):
             return [(c, pos) for c in n.args]
         case F.Diamond() | F.Box():
@@ -72,7 +83,20 @@ _DUAL: dict[type[F.Node], tuple[Callable[..., F.Formula], Callable[..., F.Formul
     F.StrongRelease: (M.strong_release, M.weak_until),
     F.Diamond: (M.diamond, M.box),
     F.Box: (M.box, M.diamond),
+    F.Yesterday: (M.yesterday, M.weak_yesterday),
+    F.WeakYesterday: (M.weak_yesterday, M.yesterday),
+    F.Once: (M.once, M.historically),
+    F.Historically: (M.historically, M.once),
+    F.Since: (M.since, M.trigger),
+    F.Trigger: (M.trigger, M.since),
 }
+
+
+def _combine_past(item: Item, k: Sequence[Any]) -> Any:
+    n, pos = item
+    if not pos and isinstance(n, F.PropTrue):  # read at a position: ¬true never holds
+        return M.ff()
+    return _combine(item, k)
 
 
 # The fold's results are formulas, regexes or letters, each where the factory expects it.
@@ -108,6 +132,8 @@ def _combine(item: Item, k: Sequence[Any]) -> Any:
             return n if pos else M.prop_true()
         case F.Last():  # ¬last: at the end, or a next position exists
             return n if pos else M.or_(M.end(), M.next(M.prop_true()))
+        case F.Start():  # ¬start: there is a previous position
+            return n if pos else M.yesterday(M.tt())
         case F.Atom():
             return n if pos else M.make(F.Not, n)
         case _:  # regexes and marks rebuilt on their operands; letters stay as they are
@@ -117,10 +143,14 @@ def _combine(item: Item, k: Sequence[Any]) -> Any:
 def to_nnf(f: F.Formula) -> F.Formula:
     """Negation normal form of ``f`` (negations only on atoms; none at all in core LDLf).
 
+    Raises:
+        MixedReadingError: ``f`` (built through the factory) mixes past and future operators.
+
     Example:
         >>> from ldlf import parse, to_str
-        >>> to_str(to_nnf(parse("!(a U b)")))
-        '!a R !b'
+        >>> to_str(to_nnf(parse("!(a U b)"))), to_str(to_nnf(parse("!(a S Y b)")))
+        ('!a R !b', '!a T WY !b')
     """
     root: Item = (f, True)
-    return fold_keyed(root, lambda it: it, _children, _combine, {})
+    combine = _combine_past if reading(f) == "past" else _combine
+    return fold_keyed(root, lambda it: it, _children, combine, {})

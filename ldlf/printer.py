@@ -19,7 +19,7 @@ from ldlf import formula as F
 __all__ = ["to_str", "short_text", "atom_text", "KEYWORDS"]
 
 #: words that cannot be bare atom names (they are constants)
-KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end"})
+KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end", "start"})
 _IDENT = re.compile(r"[a-z_][a-z0-9_]*\Z")
 
 # formula levels, loosest first; regex levels are separate
@@ -33,6 +33,7 @@ _CONST = {
     F.FF: "ff",
     F.Last: "last",
     F.End: "end",
+    F.Start: "start",
     F.PTrue: "true",
     F.PFalse: "false",
 }
@@ -41,10 +42,21 @@ _PREFIX = {
     F.WeakNext: "WX ",
     F.Eventually: "F ",
     F.Always: "G ",
+    F.Yesterday: "Y ",
+    F.WeakYesterday: "WY ",
+    F.Once: "O ",
+    F.Historically: "H ",
     F.Not: "!",
     F.PNot: "!",
 }
-_BINARY = {F.Until: " U ", F.Release: " R ", F.WeakUntil: " W ", F.StrongRelease: " M "}
+_BINARY = {
+    F.Until: " U ",
+    F.Release: " R ",
+    F.WeakUntil: " W ",
+    F.StrongRelease: " M ",
+    F.Since: " S ",
+    F.Trigger: " T ",
+}
 #: n-ary operators: separator, the level each operand needs, the operator's own level
 _NARY: dict[type[F.Node], tuple[str, int, int]] = {
     F.And: (" & ", _BIN, _AND),

@@ -24,8 +24,8 @@ from ldlf.traversal import fold
 __all__ = ["parse", "parse_entry", "Entry"]
 
 _TERMINALS = {
-    "PREFIX": "a prefix operator (X, WX, F, G)",
-    "BINTEMP": "a binary temporal operator (U, R, W, M)",
+    "PREFIX": "a prefix operator (X, WX, F, G, Y, WY, O, H)",
+    "BINTEMP": "a binary temporal operator (U, R, W, M, S, T)",
     "CONST": "a constant",
     "ATOM": "an atom",
     "STRING": "a quoted atom",
@@ -56,12 +56,59 @@ _FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE"
 _ESCAPES = {"n": "\n", "r": "\r", "t": "\t"}
 
 
+class _Mark(NamedTuple):
+    """Where an operator of one reading (past or future) occurs, for the mixing error."""
+
+    line: int
+    column: int
+    text: str
+
+
 class _Val(NamedTuple):
-    """A parsed sub-expression and where it starts (for errors about it)."""
+    """A parsed sub-expression, where it starts, and its first past and future operators."""
 
     node: F.Node
     line: int
     column: int
+    past: _Mark | None = None
+    future: _Mark | None = None
+
+
+def _mark(tok: Token) -> _Mark:
+    return _Mark(*_position(tok), str(tok))
+
+
+def _mixed(past: _Mark, future: _Mark) -> ParseError:
+    # point at whichever of the two comes later: that is where the text stops being one kind
+    at = max(past, future)
+    return ParseError(
+        f"expected a pure-past or a future formula, found the past operator '{past.text}' "
+        f"(at {past.line}:{past.column}) mixed with the future operator '{future.text}' "
+        f"(at {future.line}:{future.column}): a formula with a past operator is read at the "
+        "current position, one without at position 0, so the two cannot be combined "
+        "(write them as separate goals)",
+        line=at.line,
+        column=at.column,
+    )
+
+
+def _val(
+    node: F.Node,
+    at: _Val | Token,
+    parts: Sequence[Any] = (),
+    *,
+    past: _Mark | None = None,
+    future: _Mark | None = None,
+) -> _Val:
+    """A value at ``at`` whose operators are its own (``past``/``future``) and its parts'."""
+    for v in parts:
+        if isinstance(v, _Val):
+            past = past or v.past
+            future = future or v.future
+    if past is not None and future is not None:
+        raise _mixed(past, future)
+    line, column = _position(at) if isinstance(at, Token) else (at.line, at.column)
+    return _Val(node, line, column, past, future)
 
 
 class Entry(NamedTuple):
@@ -164,16 +211,24 @@ class _Builder(Transformer[Token, _Val]):
         "ff": FACTORY.ff,
         "last": FACTORY.last,
         "end": FACTORY.end,
+        "start": FACTORY.start,
     }
+    _FUTURE_CONST = frozenset({"last", "end"})
 
     def const(self, c: list[Token]) -> _Val:
-        return _Val(self._CONST[str(c[0])](), *_position(c[0]))
+        text = str(c[0])
+        node = self._CONST[text]()
+        if text == "start":
+            return _val(node, c[0], past=_mark(c[0]))
+        if text in self._FUTURE_CONST:
+            return _val(node, c[0], future=_mark(c[0]))
+        return _val(node, c[0])
 
     def paren(self, c: list[Any]) -> _Val:
-        return _Val(c[1].node, c[0].line, c[0].column)
+        return _val(c[1].node, c[0], [c[1]])
 
     def not_(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.not_(self._formula(c[1])), c[0].line, c[0].column)
+        return _val(FACTORY.not_(self._formula(c[1])), c[0], [c[1]])
 
     _PREFIX = {
         "X": FACTORY.next,
@@ -181,67 +236,81 @@ class _Builder(Transformer[Token, _Val]):
         "WX": FACTORY.weak_next,
         "F": FACTORY.eventually,
         "G": FACTORY.always,
+        "Y": FACTORY.yesterday,
+        "WY": FACTORY.weak_yesterday,
+        "O": FACTORY.once,
+        "H": FACTORY.historically,
     }
+    _PAST_PREFIX = frozenset({"Y", "WY", "O", "H"})
 
     def prefix(self, c: list[Any]) -> _Val:
         op = str(c[0])
         node = self._formula(c[1])
         if op in self._PREFIX:
-            return _Val(self._PREFIX[op](node), c[0].line, c[0].column)
-        for letter in reversed(op):  # GF a = G (F a)
-            node = self._PREFIX[letter](node)
-        return _Val(node, c[0].line, c[0].column)
+            node = self._PREFIX[op](node)
+        else:
+            for letter in reversed(op):  # GF a = G (F a); the grammar keeps runs one kind
+                node = self._PREFIX[letter](node)
+        kind = "past" if op in self._PAST_PREFIX or op[0] in "YOH" else "future"
+        return _val(node, c[0], [c[1]], **{kind: _mark(c[0])})
 
     def diamond(self, c: list[Any]) -> _Val:
         node = FACTORY.diamond(self._regex(c[1]), self._formula(c[3]))
-        return _Val(node, c[0].line, c[0].column)
+        return _val(node, c[0], [c[1], c[3]], future=_Mark(c[0].line, c[0].column, "<…>"))
 
     def box(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.box(self._regex(c[1]), self._formula(c[3])), c[0].line, c[0].column)
+        node = FACTORY.box(self._regex(c[1]), self._formula(c[3]))
+        return _val(node, c[0], [c[1], c[3]], future=_Mark(c[0].line, c[0].column, "[…]"))
 
     _BINARY = {
         "U": FACTORY.until,
         "R": FACTORY.release,
         "W": FACTORY.weak_until,
         "M": FACTORY.strong_release,
+        "S": FACTORY.since,
+        "T": FACTORY.trigger,
+        "P": FACTORY.trigger,  # LTLf2DFA's spelling of the past release
     }
+    _PAST_BINARY = frozenset({"S", "T", "P"})
 
     def binary_temporal(self, c: list[Any]) -> _Val:
-        node = self._BINARY[str(c[1])](self._formula(c[0]), self._formula(c[2]))
-        return _Val(node, c[0].line, c[0].column)
+        op = str(c[1])
+        node = self._BINARY[op](self._formula(c[0]), self._formula(c[2]))
+        kind = "past" if op in self._PAST_BINARY else "future"
+        return _val(node, c[0], [c[0], c[2]], **{kind: _mark(c[1])})
 
     def and_(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.and_(*(self._formula(v) for v in c[::2])), c[0].line, c[0].column)
+        return _val(FACTORY.and_(*(self._formula(v) for v in c[::2])), c[0], c)
 
     def or_(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.or_(*(self._formula(v) for v in c[::2])), c[0].line, c[0].column)
+        return _val(FACTORY.or_(*(self._formula(v) for v in c[::2])), c[0], c)
 
     def implies(self, c: list[Any]) -> _Val:
         node = FACTORY.implies(self._formula(c[0]), self._formula(c[2]))
-        return _Val(node, c[0].line, c[0].column)
+        return _val(node, c[0], c)
 
     def equiv(self, c: list[Any]) -> _Val:
         acc = self._formula(c[0])
         for v in c[2::2]:  # left-associative chain
             acc = FACTORY.equiv(acc, self._formula(v))
-        return _Val(acc, c[0].line, c[0].column)
+        return _val(acc, c[0], c)
 
     def star(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.rstar(self._regex(c[0])), c[0].line, c[0].column)
+        return _val(FACTORY.rstar(self._regex(c[0])), c[0], c)
 
     def test(self, c: list[Any]) -> _Val:
         if isinstance(c[0].node, F.Regex):
             raise self._error(c[0], "expected a formula before '?', found a regular expression")
-        return _Val(FACTORY.rtest(c[0].node), c[0].line, c[0].column)
+        return _val(FACTORY.rtest(c[0].node), c[0], c)
 
     def seq(self, c: list[Any]) -> _Val:
-        return _Val(FACTORY.rseq(*(self._regex(v) for v in c[::2])), c[0].line, c[0].column)
+        return _val(FACTORY.rseq(*(self._regex(v) for v in c[::2])), c[0], c)
 
     def regex(self, c: list[Any]) -> _Val:  # a choice ρ1 + … + ρn
-        return _Val(FACTORY.runion(*(self._regex(v) for v in c[::2])), c[0].line, c[0].column)
+        return _val(FACTORY.runion(*(self._regex(v) for v in c[::2])), c[0], c)
 
     def formula_start(self, c: list[Any]) -> _Val:
-        return _Val(self._formula(c[0]), c[0].line, c[0].column)
+        return _val(self._formula(c[0]), c[0], c)
 
     def spec_entry(self, c: list[Any]) -> Entry:
         label, val, _at, reward = c
@@ -382,9 +451,16 @@ def parse_entry(text: str) -> Entry:
 
 
 def _unpickle(cls_name: str, text: str) -> F.Node:
-    if cls_name in {"Atom", "PropTrue", "PropFalse", "TT", "FF", "Last", "End"} or issubclass(
-        getattr(F, cls_name), F.Formula
-    ):
+    if cls_name in {
+        "Atom",
+        "PropTrue",
+        "PropFalse",
+        "TT",
+        "FF",
+        "Last",
+        "End",
+        "Start",
+    } or issubclass(getattr(F, cls_name), F.Formula):
         return parse(text)
     f = parse(f"<{text}>tt")
     assert isinstance(f, F.Diamond)

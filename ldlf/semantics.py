@@ -14,6 +14,24 @@ translation (:mod:`ldlf.translate`) or the automata:
   positions ``[i, n)``), not through their LDLf translation, so comparing this module with
   :func:`ldlf.to_ldlf` tests two independent things.
 
+* Pure-past LTL (PPLTL, :mod:`ldlf.past`): a formula with a past operator is read at a
+  position, and a trace of ``n ≥ 1`` letters satisfies it when it holds at position
+  ``n - 1``.  With ``i`` the position and letters ``w_0 … w_{n-1}``::
+
+      p at i        iff p ∈ w_i                  true, tt at i: always;  false, ff: never
+      Y φ at i      iff i ≥ 1 and φ at i-1       WY φ at i iff i = 0 or φ at i-1
+      start at i    iff i = 0
+      φ S ψ at i    iff ∃ j ≤ i: ψ at j and ∀ k ∈ (j, i]: φ at k
+      φ T ψ at i    iff ∀ j ≤ i: ψ at j or ∃ k ∈ (j, i]: φ at k
+      O φ = true S φ  (∃ j ≤ i: φ at j)          H φ = false T φ  (∀ j ≤ i: φ at j)
+
+  The **empty trace** has no last position: the formula is read at a virtual position
+  ``-1`` before the first letter, where no atom is true and no earlier position exists --
+  so atoms, ``Y``, ``S`` and ``O`` are false there; ``WY``, ``T``, ``H`` and ``start`` are
+  true (their definitions quantify over no position), and the Boolean connectives are
+  classical: exactly one of φ and ¬φ accepts the empty trace, as for every other trace.
+  (This is also LTLf2DFA's reading: it evaluates at ``max($)`` with no position in ``$``.)
+
 Every subformula is evaluated once, bottom-up over the shared DAG (an iterative fold, no
 Python recursion): a formula becomes a boolean vector over the positions ``0..n``, a letter
 formula a vector over ``0..n-1`` and a regular expression an ``(n+1) × (n+1)`` boolean
@@ -28,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from ldlf import formula as F
+from ldlf.past import reading
 from ldlf.traversal import fold
 
 __all__ = ["evaluate", "holds_at", "Trace"]
@@ -220,6 +239,71 @@ class _Evaluator:
         )
 
 
+class _PastEvaluator:
+    """Evaluates a PPLTL formula at the virtual position -1 and the positions 0..n-1.
+
+    Vectors are indexed by ``k = i + 1``: entry 0 is the empty prefix (position -1), entry
+    ``k`` the position ``k - 1``, i.e. the prefix of ``k`` letters.
+    """
+
+    def __init__(self, letters: Sequence[frozenset[str]]) -> None:
+        self.letters = letters
+        self.size = len(letters) + 1
+
+    def _exists_since(self, phi: _Vec, psi: _Vec) -> _Vec:
+        """At k: ∃ j ∈ [1, k]: ψ(j) ∧ ∀ m ∈ (j, k]: φ(m)."""
+        out = np.zeros(self.size, dtype=bool)
+        for k in range(1, self.size):
+            out[k] = any(psi[j] and all(phi[j + 1 : k + 1]) for j in range(1, k + 1))
+        return out
+
+    def _all_trigger(self, phi: _Vec, psi: _Vec) -> _Vec:
+        """At k: ∀ j ∈ [1, k]: ψ(j) ∨ ∃ m ∈ (j, k]: φ(m)."""
+        out = np.ones(self.size, dtype=bool)
+        for k in range(1, self.size):
+            out[k] = all(psi[j] or any(phi[j + 1 : k + 1]) for j in range(1, k + 1))
+        return out
+
+    def __call__(self, node: F.Node, kids: Sequence[Any]) -> Any:
+        size = self.size
+        match node:
+            case F.Atom():  # no letter at the virtual position
+                return np.array(
+                    [False] + [node.name in letter for letter in self.letters], dtype=bool
+                )
+            case F.PropTrue() | F.TT():
+                return np.ones(size, dtype=bool)
+            case F.PropFalse() | F.FF():
+                return np.zeros(size, dtype=bool)
+            case F.Not():
+                return ~kids[0]
+            case F.And():
+                return np.logical_and.reduce(kids)
+            case F.Or():
+                return np.logical_or.reduce(kids)
+            case F.Implies():
+                return ~kids[0] | kids[1]
+            case F.Equiv():
+                return kids[0] == kids[1]
+            case F.Yesterday():  # i ≥ 1, i.e. k ≥ 2, and φ at k - 1
+                return np.array([k >= 2 and bool(kids[0][k - 1]) for k in range(size)])
+            case F.WeakYesterday():
+                return np.array([k < 2 or bool(kids[0][k - 1]) for k in range(size)])
+            case F.Start():  # i ≤ 0: no previous position
+                return np.arange(size) < 2
+            case F.Since():
+                return self._exists_since(kids[0], kids[1])
+            case F.Trigger():
+                return self._all_trigger(kids[0], kids[1])
+            case F.Once():
+                return self._exists_since(np.ones(size, dtype=bool), kids[0])
+            case F.Historically():
+                return self._all_trigger(np.zeros(size, dtype=bool), kids[0])
+        raise TypeError(
+            f"expected a pure-past formula node, actually: {type(node).__name__}"
+        )  # pragma: no cover - reading() has ruled future nodes out
+
+
 def _as_formula(formula: F.Formula | str) -> F.Formula:
     if isinstance(formula, str):
         from ldlf.reader import parse
@@ -234,6 +318,9 @@ def holds_at(formula: F.Formula | str, trace: Trace) -> list[bool]:
     """The truth value of ``formula`` at every position ``0..n`` of a trace of ``n`` letters.
 
     Position ``n`` is the end of the trace (where ``end`` holds and no letter is read).
+    For a pure-past formula (see :mod:`ldlf.past`) entry ``k`` is the truth after the first
+    ``k`` letters: entry 0 at the empty trace's virtual position, entry ``k`` at position
+    ``k - 1``.
 
     Args:
         formula: a formula node, or formula text (parsed with :func:`ldlf.parse`).
@@ -246,6 +333,7 @@ def holds_at(formula: F.Formula | str, trace: Trace) -> list[bool]:
     Raises:
         TypeError: the trace or a letter is not an iterable of names (a bare string is
             refused as ambiguous), or the formula contains internal marker nodes.
+        MixedReadingError: the formula mixes past and future operators.
 
     Example:
         >>> holds_at("last", [{"a"}, {"b"}, set()])
@@ -255,12 +343,16 @@ def holds_at(formula: F.Formula | str, trace: Trace) -> list[bool]:
     """
     f = _as_formula(formula)
     letters = _letters(trace)
-    values = fold(f, _Evaluator(letters))
+    evaluator = _PastEvaluator(letters) if reading(f) == "past" else _Evaluator(letters)
+    values = fold(f, evaluator)
     return [bool(v) for v in values]
 
 
 def evaluate(formula: F.Formula | str, trace: Trace) -> bool:
-    """Whether a finite trace satisfies a formula (i.e. the formula holds at position 0).
+    """Whether a finite trace satisfies a formula.
+
+    An LTLf/LDLf formula must hold at position 0; a pure-past (PPLTL) formula at the last
+    position (on the empty trace: at the virtual position before it, see the module).
 
     Args:
         formula: a formula node, or formula text (parsed with :func:`ldlf.parse`).
@@ -280,5 +372,11 @@ def evaluate(formula: F.Formula | str, trace: Trace) -> bool:
         True
         >>> evaluate("a", []), evaluate("G a", []), evaluate("WX a", [])
         (False, True, True)
+        >>> evaluate("b", [{"b"}, {}]), evaluate("Y true & b", [{"b"}, {}])
+        (True, False)
+        >>> evaluate("Y true & b", [{}, {"b"}]), evaluate("H a", []), evaluate("a S b", [])
+        (True, True, False)
     """
-    return holds_at(formula, trace)[0]
+    f = _as_formula(formula)
+    values = holds_at(f, trace)
+    return values[-1] if reading(f) == "past" else values[0]

@@ -17,7 +17,9 @@ from collections.abc import Sequence
 from typing import Any
 
 from ldlf import formula as F
+from ldlf.errors import LdlfError
 from ldlf.formula import FACTORY as M
+from ldlf.past import reading
 from ldlf.traversal import fold
 
 __all__ = ["to_ldlf"]
@@ -83,9 +85,18 @@ def _translate(n: F.Node, k: Sequence[Any]) -> Any:
 def to_ldlf(f: F.Formula) -> F.Formula:
     """Translate the LTLf sugar of ``f`` into core LDLf (``tt ff ∧ ∨ ¬ <ρ> [ρ]``).
 
+    Raises:
+        LdlfError: ``f`` is a pure-past (PPLTL) formula: it is read at the last position,
+            which LDLf cannot express; :func:`ldlf.automata.compile` builds its DFA directly.
+
     Example:
         >>> from ldlf import parse, to_str
         >>> to_str(to_ldlf(parse("F a")))
         '<true*>(<a>tt & <true>tt)'
     """
+    if reading(f) == "past":
+        raise LdlfError(
+            f"expected an LTLf/LDLf formula, found the pure-past formula {str(f)[:60]!r}: it "
+            "has no LDLf translation (compile it with ldlf.automata.compile)"
+        )
     return fold(f, _translate)

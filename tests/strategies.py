@@ -10,7 +10,10 @@ Kinds of formulas (``formulas(kind=...)``):
 * ``"ldlf"``  -- atoms, the constants, the boolean connectives and ``<ρ>φ`` / ``[ρ]φ``;
 * ``"core"``  -- core LDLf of De Giacomo & Vardi: ``tt``, ``ff``, ``!``, ``&``, ``|``,
   ``<ρ>φ``, ``[ρ]φ`` (no atoms, no LTLf sugar; regex steps are still propositional);
-* ``"mixed"`` -- everything above (every operator and every regex form).
+* ``"mixed"`` -- everything above (every operator and every regex form);
+* ``"past"``  -- pure-past LTL: atoms, ``true false tt ff start``, the boolean connectives
+  and Y, WY, O, H, S, T; every generated formula has a past operator (a formula without one
+  is wrapped in ``Y``), so it is read in the PPLTL way.
 
 Usage from any test module (``tests/`` is on ``sys.path`` through ``tests/conftest.py``)::
 
@@ -32,7 +35,7 @@ from ldlf.formula import FACTORY, Formula, Prop, Regex
 __all__ = ["ATOMS", "KINDS", "props", "regexes", "formulas", "letters", "traces", "all_traces"]
 
 ATOMS: tuple[str, ...] = ("a", "b", "c")
-KINDS = ("ltlf", "ldlf", "core", "mixed")
+KINDS = ("ltlf", "ldlf", "core", "mixed", "past")
 
 _UNARY_LTL: tuple[Callable[[Formula], Formula], ...] = (
     FACTORY.next,
@@ -46,6 +49,13 @@ _BINARY_LTL: tuple[Callable[[Formula, Formula], Formula], ...] = (
     FACTORY.weak_until,
     FACTORY.strong_release,
 )
+_UNARY_PAST: tuple[Callable[[Formula], Formula], ...] = (
+    FACTORY.yesterday,
+    FACTORY.weak_yesterday,
+    FACTORY.once,
+    FACTORY.historically,
+)
+_BINARY_PAST: tuple[Callable[[Formula, Formula], Formula], ...] = (FACTORY.since, FACTORY.trigger)
 _SUGAR: tuple[Callable[[Formula, Formula], Formula], ...] = (FACTORY.implies, FACTORY.equiv)
 
 
@@ -94,6 +104,15 @@ def regexes(
 def _leaves(kind: str, atoms: Sequence[str]) -> st.SearchStrategy[Formula]:
     if kind == "core":
         return st.sampled_from([FACTORY.tt(), FACTORY.ff()])
+    if kind == "past":
+        past_constants = [
+            FACTORY.prop_true(),
+            FACTORY.prop_false(),
+            FACTORY.tt(),
+            FACTORY.ff(),
+            FACTORY.start(),
+        ]
+        return st.sampled_from([FACTORY.atom(a) for a in atoms] * 3 + past_constants)
     constants = [
         FACTORY.prop_true(),
         FACTORY.prop_false(),
@@ -122,6 +141,7 @@ def formulas(
         raise ValueError(f"expected a kind in {KINDS}, actually: {kind!r}")
     ltl = kind in ("ltlf", "mixed")
     modal = kind in ("ldlf", "core", "mixed")
+    past = kind == "past"
     full_boolean = kind != "core"
 
     def extend(children: st.SearchStrategy[Formula]) -> st.SearchStrategy[Formula]:
@@ -142,6 +162,11 @@ def formulas(
                 st.tuples(st.sampled_from(ops), pairs).map(lambda t: t[0](*t[1]))
                 for ops in (_BINARY_LTL[:2], _BINARY_LTL[2:])
             ]
+        if past:
+            options += [
+                st.tuples(st.sampled_from(_UNARY_PAST), children).map(lambda t: t[0](t[1])),
+                st.tuples(st.sampled_from(_BINARY_PAST), pairs).map(lambda t: t[0](*t[1])),
+            ]
         if modal:
             rx = regexes(children, atoms, max_leaves=4)
             options += [
@@ -150,7 +175,16 @@ def formulas(
             ]
         return st.one_of(options)
 
-    return st.recursive(_leaves(kind, atoms), extend, max_leaves=max_leaves)
+    tree = st.recursive(_leaves(kind, atoms), extend, max_leaves=max_leaves)
+    if past:  # deferred: keeps the recursive strategy's huge repr out of hypothesis' way
+        return st.deferred(lambda: tree).map(_make_past)
+    return tree
+
+
+def _make_past(f: Formula) -> Formula:
+    from ldlf.past import is_past
+
+    return f if is_past(f) else FACTORY.yesterday(f)
 
 
 def letters(atoms: Sequence[str] = ATOMS) -> st.SearchStrategy[frozenset[str]]:

@@ -25,6 +25,7 @@ from collections.abc import Iterator, Sequence
 
 from ldlf.automata import DFA
 from ldlf.formula import Formula
+from ldlf.past import is_past
 from ldlf.semantics import holds_at
 
 Letter = frozenset[str]
@@ -65,12 +66,17 @@ def words(atoms: Sequence[str], max_len: int) -> Iterator[Word]:
 
 
 def truth_table(f: Formula, atoms: Sequence[str], max_len: int) -> dict[Word, bool]:
-    """The reference semantics of ``f`` on every trace over ``atoms`` up to ``max_len``."""
+    """The reference semantics of ``f`` on every trace over ``atoms`` up to ``max_len``.
+
+    For a pure-past formula entry i of ``holds_at`` is the truth on the prefix of i letters
+    (not on the suffix from i), so the longest traces cover the shorter ones by prefixes.
+    """
     out: dict[Word, bool] = {}
+    past = is_past(f)
     for w in itertools.product(letters(atoms), repeat=max_len):
         vec = holds_at(f, list(w))
         for i, value in enumerate(vec):
-            out.setdefault(w[i:], bool(value))
+            out.setdefault(w[:i] if past else w[i:], bool(value))
     return out
 
 
