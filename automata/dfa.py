@@ -310,6 +310,32 @@ class DFA:
 
         return to_json(self)
 
+    @classmethod
+    def from_json(cls, text: str) -> DFA:
+        """Read :meth:`to_json` text back (see :func:`automata.edges.from_json`)."""
+        from ldlf.automata.edges import from_json
+
+        return from_json(text)
+
+    def to_mona(self) -> str:
+        """MONA's external DFA format (see :func:`automata.mona.to_mona`)."""
+        from ldlf.automata.mona import to_mona
+
+        return to_mona(self)
+
+    @classmethod
+    def from_mona(cls, text: str, *, lower: bool = False) -> DFA:
+        """Read a DFA that MONA wrote (see :func:`automata.mona.from_mona`)."""
+        from ldlf.automata.mona import from_mona
+
+        return from_mona(text, lower=lower)
+
+    def to_rm(self, reward: float = 1.0, *, reward_on: str = "accepting") -> str:
+        """Reward-machine text (see :func:`automata.reward_machine.to_rm`)."""
+        from ldlf.automata.reward_machine import to_rm
+
+        return to_rm(self, reward, reward_on=reward_on)
+
     def with_atoms(self, atoms: Iterable[str]) -> DFA:
         """The same automaton over a larger alphabet (the new atoms are never read).
 

@@ -1,0 +1,167 @@
+"""Reward machines as text, in the format of the reward-machine papers' code.
+
+Toro Icarte et al. (ICML 2018, JAIR 2022) publish their learners (QRM, CRM, HRL) with reward
+machines read from text files (github: RToroIcarte/reward_machines)::
+
+    0                                          the initial state
+    [2]                                        the terminal states
+    (0,0,'!e&!n',ConstantRewardFunction(0))    (from, to, DNF over events, reward)
+    (0,1,'e&!g&!n',ConstantRewardFunction(0))
+    (1,2,'g&!n',ConstantRewardFunction(1))
+
+A DNF is ``|`` of ``&`` of literals ``p`` / ``!p`` (or ``True``/``False``), without spaces or
+parentheses.  Their loader skips the transitions leaving a terminal state; entering one ends
+the episode; a letter no DNF of the state matches also ends it, with reward 0.
+
+:func:`to_rm` writes a compiled goal in that form: one line per (state, successor) with the
+edge's guard as a sum of prime implicants; reward ``r`` on every transition into an accepting
+state (``reward_on="accepting"``, the wrapper's default: pays on every step where the goal
+holds) or only on transitions from a non-accepting into an accepting state (``"enter"``); the
+terminal states are the DFA's traps (nothing can change there any more).
+:func:`read_rm` reads such text without ``eval`` into a :class:`RewardMachine` that steps
+exactly like their loader's machine, which the tests use to check what we write.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ldlf.automata.dfa import DFA
+from ldlf.automata.guards import merge_cubes
+from ldlf.errors import AutomatonError
+
+__all__ = ["to_rm", "read_rm", "RewardMachine", "evaluate_dnf"]
+
+_EVENT = re.compile(r"[A-Za-z0-9_]+\Z")
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_LINE = re.compile(
+    rf"\(\s*(\d+)\s*,\s*(\d+)\s*,\s*'([^']*)'\s*,\s*ConstantRewardFunction\(\s*({_NUMBER})\s*\)\s*\)\Z"
+)
+
+
+def _dnf(dfa: DFA, q: int, cubes: Iterable[frozenset[tuple[int, bool]]]) -> str:
+    terms = []
+    for c in cubes:
+        if not c:
+            return "True"
+        terms.append("&".join(("" if pos else "!") + dfa.atoms[v] for v, pos in sorted(c)))
+    return "|".join(terms) if terms else "False"
+
+
+def _number(x: float) -> str:
+    return "0" if x == 0 else repr(float(x))
+
+
+def to_rm(dfa: DFA, reward: float = 1.0, *, reward_on: str = "accepting") -> str:
+    """The reward machine of a goal DFA with reward ``reward``, as reward-machine text.
+
+    Raises:
+        AutomatonError: an atom name is not a plain event name (letters, digits, ``_``),
+            or ``reward_on`` is neither ``"accepting"`` nor ``"enter"``.
+
+    Example:
+        >>> from ldlf import automata
+        >>> print(automata.compile("F(a & X F b)").to_rm(1.0), end="")
+        0 # initial state
+        [2] # terminal states
+        (0,0,'!a',ConstantRewardFunction(0))
+        (0,1,'a',ConstantRewardFunction(0))
+        (1,1,'!b',ConstantRewardFunction(0))
+        (1,2,'b',ConstantRewardFunction(1.0))
+    """
+    if reward_on not in ("accepting", "enter"):
+        raise AutomatonError(f"expected reward_on 'accepting' or 'enter', actually: {reward_on!r}")
+    bad = [a for a in dfa.atoms if not _EVENT.match(a) or a in ("True", "False")]
+    if bad:
+        raise AutomatonError(
+            f"expected atom names usable as reward-machine events (letters, digits, _), "
+            f"actually: {bad}"
+        )
+    terminal = [q for q in dfa.states if dfa.is_trap(q)]
+    lines = [
+        f"{dfa.initial} # initial state",
+        f"[{', '.join(map(str, terminal))}] # terminal states",
+    ]
+    for q in dfa.states:
+        if q in terminal:
+            continue
+        for t, cs in sorted(dfa.cubes(q).items()):
+            primes = merge_cubes({dfa._expand(q, c, t) for c in cs})
+            pays = t in dfa.accepting and (reward_on == "accepting" or q not in dfa.accepting)
+            r = _number(reward if pays else 0.0)
+            lines.append(f"({q},{t},'{_dnf(dfa, q, primes)}',ConstantRewardFunction({r}))")
+    return "\n".join(lines) + "\n"
+
+
+def evaluate_dnf(dnf: str, letter: Iterable[str]) -> bool:
+    """Whether a letter (the set of true events) satisfies a reward-machine DNF."""
+    true = set(letter)
+
+    def literal(lit: str) -> bool:
+        if lit.startswith("!"):
+            return not literal(lit[1:])
+        if lit in ("True", "False"):
+            return lit == "True"
+        return lit in true
+
+    return any(all(literal(x) for x in term.split("&")) for term in dnf.split("|"))
+
+
+@dataclass(frozen=True)
+class RewardMachine:
+    """A reward machine read from text: ``step`` follows the reference loader's rules."""
+
+    initial: int
+    terminal: frozenset[int]
+    transitions: tuple[tuple[int, int, str, float], ...]
+
+    def step(self, u: int, letter: Iterable[str]) -> tuple[int, float, bool]:
+        """``(next state, reward, done)`` on a letter; -1 is the machine's terminal state."""
+        letter = set(letter)
+        for u1, u2, dnf, r in self.transitions:
+            if u1 == u and evaluate_dnf(dnf, letter):
+                return (-1, r, True) if u2 in self.terminal else (u2, r, False)
+        return -1, 0.0, True
+
+    @property
+    def states(self) -> frozenset[int]:
+        return frozenset(x for u1, u2, _, _ in self.transitions for x in (u1, u2))
+
+
+def read_rm(text: str) -> RewardMachine:
+    """Read reward-machine text (without ``eval``).
+
+    Raises:
+        AutomatonError: a line is not of the format; the message names the line.
+    """
+    lines = [(i, ln.split("#", 1)[0].strip()) for i, ln in enumerate(text.splitlines(), 1)]
+    lines = [(i, ln) for i, ln in lines if ln]
+    if len(lines) < 2:
+        raise AutomatonError(
+            "expected an initial state and a list of terminal states, actually: too few lines"
+        )
+    (i0, first), (i1, second) = lines[0], lines[1]
+    if not first.isdigit():
+        raise AutomatonError(
+            f"line {i0}: expected the initial state (a number), actually: {first!r}"
+        )
+    m = re.fullmatch(r"\[\s*((?:\d+\s*,\s*)*\d+)?\s*,?\s*\]", second)
+    if m is None:
+        raise AutomatonError(
+            f"line {i1}: expected the terminal states as [n, ...], actually: {second!r}"
+        )
+    terminal = frozenset(int(x) for x in re.findall(r"\d+", second))
+    out = []
+    for i, ln in lines[2:]:
+        t = _LINE.match(ln)
+        if t is None:
+            raise AutomatonError(
+                f"line {i}: expected (from,to,'dnf',ConstantRewardFunction(r)), actually: {ln!r}"
+            )
+        u1, u2 = int(t[1]), int(t[2])
+        if u1 in terminal:  # as the reference loader: a terminal state has no transitions
+            continue
+        out.append((u1, u2, t[3], float(t[4])))
+    return RewardMachine(int(first), terminal, tuple(out))
