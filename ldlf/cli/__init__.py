@@ -20,6 +20,8 @@ from typing import TextIO
 
 from ldlf.cli.automata_commands import register as register_automata_commands
 from ldlf.errors import LdlfError, SourceError
+from ldlf.past import reading
+from ldlf.reader import parse
 from ldlf.spec import read_spec_text, scan_spec
 
 __all__ = ["main", "cmd_check", "format_error", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_USAGE"]
@@ -50,6 +52,9 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
 
 
 # --- ldlf check --------------------------------------------------------------------------
+_READINGS = {"past": "PPLTL", "future": "LTLf/LDLf", "propositional": "propositional"}
+
+
 def _add_check(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "check",
@@ -58,7 +63,15 @@ def _add_check(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "per line) and report every error as FILE:LINE:COL: message.",
     )
     p.add_argument(
-        "files", nargs="+", metavar="FILE", help="spec files to check ('-' for the standard input)"
+        "files", nargs="*", metavar="FILE", help="spec files to check ('-' for the standard input)"
+    )
+    p.add_argument(
+        "-e",
+        "--expr",
+        metavar="FORMULA",
+        action="append",
+        default=[],
+        help="check a formula given on the command line (may be repeated)",
     )
     p.add_argument(
         "-q",
@@ -66,17 +79,19 @@ def _add_check(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         action="store_true",
         help="print errors only (no per-file summary, no source excerpts)",
     )
-    p.set_defaults(run=cmd_check)
+    p.set_defaults(run=cmd_check, usage=p.format_usage())
 
 
 def cmd_check(
     args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
 ) -> int:
-    r"""``ldlf check FILE...``: 0 when every file parses, 1 if any has an error.
+    r"""``ldlf check [FILE...] [-e FORMULA...]``: 0 when everything parses, 1 if not.
 
     Every error of every file is printed on ``err`` as ``FILE:LINE:COL: message`` (with the
     offending line and a caret below unless ``--quiet``); a file without errors gets the
-    summary line ``FILE: N formulas OK`` on ``out``.
+    summary line ``FILE: N formulas OK`` on ``out``.  A formula given with ``-e`` is
+    reported as ``<formula>:1:COL: message``, or ``<formula>: OK (PPLTL)`` with its reading
+    (LTLf/LDLf, PPLTL, or propositional).
 
     Example:
         >>> import argparse, io, pathlib, tempfile
@@ -87,7 +102,21 @@ def cmd_check(
     """
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
+    exprs = getattr(args, "expr", [])
+    if not args.files and not exprs:
+        usage = getattr(args, "usage", "")
+        print(f"{usage}ldlf check: error: give FILE... or -e FORMULA", file=err)
+        return EXIT_USAGE
     status = EXIT_OK
+    for text in exprs:
+        try:
+            f = parse(text, filename="<formula>")
+        except SourceError as e:
+            status = EXIT_BAD_INPUT
+            print(format_error(e, excerpt=not args.quiet), file=err)
+            continue
+        if not args.quiet:
+            print(f"<formula>: OK ({_READINGS[reading(f)]})", file=out)
     for path in args.files:
         shown = "<stdin>" if path == "-" else path
         try:

@@ -35,8 +35,10 @@ from ldlf.spec import RewardSpec, read_spec_text, scan_spec
 __all__ = ["register", "cmd_compile", "cmd_sat", "cmd_equiv", "format_trace", "FORMATS"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
-#: output formats of ``compile`` and their file extensions
-FORMATS = ("dot", "json", "svg", "png")
+#: output formats of ``compile``; files are named ``<name>.<EXTENSIONS.get(fmt, fmt)>``
+FORMATS = ("dot", "json", "svg", "png", "mona", "rm")
+#: MONA's external format is a ``.dfa`` file; reward machines are text files
+EXTENSIONS = {"mona": "dfa", "rm": "txt"}
 #: a spec file with at least this many entries gets a progress indicator on stderr
 PROGRESS_MIN = 10
 FORMULA_SOURCE = "<formula>"
@@ -103,9 +105,13 @@ def format_trace(trace: Sequence[frozenset[str]]) -> str:
     return "\n".join("{" + ", ".join(atom_text(a) for a in sorted(x)) + "}" for x in trace)
 
 
-def _export(dfa: DFA, fmt: str, hide_sink: bool, name: str) -> bytes:
+def _export(dfa: DFA, fmt: str, hide_sink: bool, name: str, reward: float = 1.0) -> bytes:
     if fmt == "json":
         return dfa.to_json().encode()
+    if fmt == "mona":
+        return dfa.to_mona().encode()
+    if fmt == "rm":  # the goal's reward on every step where it holds (reward_on="accepting")
+        return dfa.to_rm(reward).encode()
     dot = dfa.to_dot(hide_sink=hide_sink, name=name)
     if fmt == "dot":
         return dot.encode()
@@ -133,7 +139,8 @@ def _add_compile(sub: SubParsers) -> None:
         "--format",
         choices=FORMATS,
         default="dot",
-        help="output format (default: dot; svg and png need Graphviz)",
+        help="output format (default: dot; svg and png need Graphviz; mona: MONA's external "
+        "DFA format, as mona -xw writes it; rm: reward-machine text with the entry's reward)",
     )
     p.add_argument(
         "--hide-sink",
@@ -248,7 +255,7 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         for error in errors:
             _report(error, err)
         return EXIT_BAD_INPUT
-    ext = args.format
+    ext = EXTENSIONS.get(args.format, args.format)
     progress = _Progress(err, len(specs), enabled=not args.quiet)
     results: list[_Compiled] = []
     for i, spec in enumerate(specs, start=1):
@@ -257,7 +264,7 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             start = time.perf_counter()
             dfa = automata.compile(spec.formula, max_states=args.max_states)
             millis = (time.perf_counter() - start) * 1000  # the compiler's time, no export
-            data = _export(dfa, ext, args.hide_sink, spec.name)
+            data = _export(dfa, args.format, args.hide_sink, spec.name, spec.reward)
         except AutomatonError as e:
             progress.done()
             print(f"{path}:{spec.line}: entry '{spec.name}': {e}", file=err)
