@@ -1,5 +1,7 @@
-"""DFAs from lists of guarded edges: our JSON read back (:func:`from_json`), and the shared
-builder behind it and the reward-machine reader (:func:`from_edges`).
+"""DFAs from lists of guarded edges: our JSON read back, and the builder behind it.
+
+:func:`from_json` reads what :func:`~ldlf.automata.export.to_json` writes; :func:`from_edges`
+builds a DFA from guarded edges (also used by the MONA reader).
 
 Guards are propositional formulas in the formula syntax (what :meth:`DFA.transitions` and
 :func:`~ldlf.automata.export.to_json` print).  Each guard becomes a decision diagram over the
@@ -168,9 +170,9 @@ def from_json(text: str) -> DFA:
     """
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as e:
+    except json.JSONDecodeError as bad:
         raise AutomatonError(
-            f"expected JSON text, actually: {e.msg} at line {e.lineno} column {e.colno}"
+            f"expected JSON text, actually: {bad.msg} at line {bad.lineno} column {bad.colno}"
         ) from None
     if not isinstance(data, dict):
         raise AutomatonError(f"expected a JSON object, actually: {type(data).__name__}")

@@ -127,6 +127,7 @@ class RewardMachine:
 
     @property
     def states(self) -> frozenset[int]:
+        """The states named by the transitions."""
         return frozenset(x for u1, u2, _, _ in self.transitions for x in (u1, u2))
 
 

@@ -348,8 +348,11 @@ class Since(_Binary):
 
 
 class Trigger(_Binary):
-    """``φ T ψ`` (past release, "triggered"): ψ held at every position up to now back to
-    and including the last position where φ held (the dual of ``S``: ``¬(¬φ S ¬ψ)``)."""
+    """``φ T ψ`` (past release, "triggered"): ψ held back to the last position where φ held.
+
+    ψ held at every position up to now back to and including the last position where φ
+    held, or at every position if φ never held (the dual of ``S``: ``¬(¬φ S ¬ψ)``).
+    """
 
     __slots__ = ()
     RANK = 37
@@ -676,24 +679,31 @@ class NodeFactory:
         return self.make(StrongRelease, a, b)
 
     def yesterday(self, f: Formula) -> Yesterday:
+        """``Y f``."""
         return self.make(Yesterday, f)
 
     def weak_yesterday(self, f: Formula) -> WeakYesterday:
+        """``WY f``."""
         return self.make(WeakYesterday, f)
 
     def once(self, f: Formula) -> Once:
+        """``O f``."""
         return self.make(Once, f)
 
     def historically(self, f: Formula) -> Historically:
+        """``H f``."""
         return self.make(Historically, f)
 
     def since(self, a: Formula, b: Formula) -> Since:
+        """``a S b``."""
         return self.make(Since, a, b)
 
     def trigger(self, a: Formula, b: Formula) -> Trigger:
+        """``a T b`` (past release)."""
         return self.make(Trigger, a, b)
 
     def start(self) -> Start:
+        """``start``."""
         return self.make(Start)
 
     def diamond(self, r: Regex, f: Formula) -> Formula:
