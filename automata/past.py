@@ -27,6 +27,7 @@ from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
 from ldlf.automata.minimize import minimize
 from ldlf.errors import AutomatonError
+from ldlf.printer import short_text
 from ldlf.traversal import subnodes
 
 __all__ = ["compile_past"]
@@ -194,7 +195,7 @@ def compile_past(f: F.Formula, *, max_states: int | None = None) -> DFA:
                 if max_states is not None and len(order) >= max_states:
                     raise AutomatonError(
                         f"expected at most {max_states} states, but the past construction "
-                        f"for {str(f)[:60]!r} reached more (raise --max-states)"
+                        f"for {short_text(f)!r} reached more (raise --max-states)"
                     )
                 number[s] = len(order)
                 order.append(s)

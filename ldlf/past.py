@@ -17,6 +17,7 @@ from typing import Literal
 
 from ldlf import formula as F
 from ldlf.errors import MixedReadingError
+from ldlf.printer import short_text
 from ldlf.traversal import fold
 
 __all__ = ["Reading", "reading", "is_past"]
@@ -65,7 +66,7 @@ def reading(f: F.Formula) -> Reading:
     if past and future:
         raise MixedReadingError(
             "expected a pure-past or a future formula, found both past and future operators "
-            f"in {str(f)[:60]!r}: a formula with a past operator is read at the current "
+            f"in {short_text(f)!r}: a formula with a past operator is read at the current "
             "position, one without at position 0"
         )
     return "past" if past else "future" if future else "propositional"

@@ -20,6 +20,7 @@ from ldlf import formula as F
 from ldlf.errors import LdlfError
 from ldlf.formula import FACTORY as M
 from ldlf.past import reading
+from ldlf.printer import short_text
 from ldlf.traversal import fold
 
 __all__ = ["to_ldlf"]
@@ -96,7 +97,7 @@ def to_ldlf(f: F.Formula) -> F.Formula:
     """
     if reading(f) == "past":
         raise LdlfError(
-            f"expected an LTLf/LDLf formula, found the pure-past formula {str(f)[:60]!r}: it "
+            f"expected an LTLf/LDLf formula, found the pure-past formula {short_text(f)!r}: it "
             "has no LDLf translation (compile it with ldlf.automata.compile)"
         )
     return fold(f, _translate)
