@@ -34,14 +34,15 @@ formula gives exactly ``automata.compile`` of it when the languages agree.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Callable
 
 from ldlf import formula as F
 from ldlf.automata.dfa import DFA
 from ldlf.automata.edges import Edge, from_edges
-from ldlf.automata.minimize import minimize
-from ldlf.automata.ops import load_into
+from ldlf.automata.flat import from_dfa
+from ldlf.automata.minimize import canonical, reachable_part, refine
 from ldlf.errors import AutomatonError
 from ldlf.formula import FACTORY
 
@@ -261,10 +262,6 @@ def from_mona(text: str, *, lower: bool = False) -> DFA:
             f"expected MONA's initial state {raw.initial} to go to one state on every "
             "symbol (M2L-Str), actually: its successor depends on the symbol"
         )
-    from ldlf.automata.bdd import MTBDD
-
-    index = {a: i for i, a in enumerate(raw.atoms)}
-    mgr = MTBDD(len(raw.atoms))
-    roots = tuple(load_into(mgr, index, raw))
-    acc = tuple(q in raw.accepting for q in raw.states)
-    return minimize(raw.atoms, mgr, roots, acc, initial=-1 - lead)
+    tables = from_dfa(raw, {a: i for i, a in enumerate(raw.atoms)})
+    start = dataclasses.replace(tables, initial=-1 - lead)
+    return canonical(raw.atoms, refine(reachable_part(start)))
