@@ -222,18 +222,29 @@ class Counterfactual:
         """The joint ids of automaton-state rows ``[N, m]`` (as in the ``"automata"`` obs).
 
         Raises:
-            ValueError: a row that is not an explored joint state.
+            ValueError: a row that is not an explored joint state; called on a
+                :meth:`concatenate`-d table (use each task's table).
         """
+        if hasattr(self, "tasks"):
+            raise ValueError("expected a single task's table, actually: a concatenated table")
         a = np.asarray(automata, dtype=np.int64).reshape(-1, self.automata.shape[1])
-        lookup = getattr(self, "_lookup", None)
-        if lookup is None:
-            lookup = self._lookup = {tuple(r): j for j, r in enumerate(self.automata.tolist())}
-        out = np.empty(len(a), dtype=np.int64)
-        for i, r in enumerate(a.tolist()):
-            j = lookup.get(tuple(r))
-            if j is None:
-                raise ValueError(f"expected explored automaton states, actually: {r}")
-            out[i] = j
+        dense = getattr(self, "_dense", None)
+        if dense is None:
+            # a dense map from the row-major index of the DFA states to the joint id
+            self._nvec = np.asarray(self.product.nvec, dtype=np.int64)
+            dense = self._dense = np.full(int(np.prod(self._nvec)), -1, dtype=np.int64)
+            dense[np.ravel_multi_index(tuple(self.automata.T), tuple(self._nvec))] = np.arange(
+                self.num_states
+            )
+        if a.size and ((a < 0).any() or (a >= self._nvec).any()):
+            raise ValueError(
+                f"expected automaton states below {self._nvec.tolist()}, actually: {a}"
+            )
+        out = dense[np.ravel_multi_index(tuple(a.T), tuple(self._nvec))]
+        if (out < 0).any():
+            raise ValueError(
+                f"expected explored automaton states, actually: {a[out < 0][0].tolist()}"
+            )
         return out
 
     def experience(self, columns: np.ndarray) -> CounterfactualBatch:

@@ -25,7 +25,8 @@ to 16 atoms (its letters index ``2**atoms`` table columns).
 After ``reset`` and every ``step``, :attr:`VectorTemporalGoalWrapper.last_columns` holds the
 letter each sub-environment's automata read, as a column of :attr:`column_masks` (the letter
 bitmasks over ``product.atoms``): what :class:`rl.counterfactual.Counterfactual` replays in
-every other automaton state.
+every other automaton state; ``last_base_terminated`` the base environment's own
+termination at the last step (the returned ``terminated`` also includes the automata's).
 
 ``info`` holds, as gymnasium vector infos, ``"automata"`` ``[num_envs, m]``,
 ``"goal_rewards"`` ``[num_envs, m]``, ``"satisfied"`` ``[num_envs, m]`` and
@@ -159,6 +160,8 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         self._nc = len(self._col_masks)
         #: the letter column each sub-environment read at the last reset or step
         self.last_columns = np.full(env.num_envs, self._nc - 1, dtype=np.int64)
+        #: whether the *base* environment terminated each sub-environment at the last step
+        self.last_base_terminated = np.zeros(env.num_envs, dtype=bool)
         n = env.num_envs
         self.single_observation_space = spaces.Dict(
             {
@@ -318,6 +321,7 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             paid[restart] = 0.0
             ended &= ~restart
         self._base_done = terminated | truncated
+        self.last_base_terminated = terminated
         terminated = terminated | ended
         self._done = terminated | truncated
         base_reward = np.asarray(reward, dtype=np.float64)

@@ -1,0 +1,295 @@
+"""What the off-policy learners share: product tasks, episode records, curves and files.
+
+A *task* is a batched product MDP (:class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`).
+The learners take one task, or several over the same base environment and labeler (the
+reward-machine papers' multi-task setting: each sub-environment keeps its task, every task
+learns from every transition with counterfactual experience).  :class:`ProductTasks` holds the
+tasks with their :class:`~rl.counterfactual.Counterfactual` tables concatenated: a joint
+state of task ``t`` has the global id ``offsets[t] + j``.
+
+Episodes are recorded as :class:`Episode` (with their task), written by
+:func:`write_episodes` as ``episodes.csv``; :func:`moving_success` and
+:func:`steps_to_threshold` turn them into the curves and figures the experiments report.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from ldlf.rl.counterfactual import Counterfactual
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+
+__all__ = [
+    "Episode",
+    "ProductTasks",
+    "EpisodeTracker",
+    "moving_success",
+    "moving_mean",
+    "steps_to_threshold",
+    "write_episodes",
+    "plot_curves",
+]
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One finished episode.
+
+    Attributes:
+        step: the learner's environment-step count when it ended.
+        task: the task index.
+        env: the sub-environment index within the task.
+        ret: the undiscounted return.
+        length: the number of transitions.
+        success: every goal satisfied at the end.
+        terminated: ended by termination (False: truncated).
+    """
+
+    step: int
+    task: int
+    env: int
+    ret: float
+    length: int
+    success: bool
+    terminated: bool
+
+
+class ProductTasks:
+    """One or several batched product MDPs with their concatenated counterfactual tables.
+
+    Args:
+        tasks: the wrappers; all over the same labeler columns and action space.
+        start_letters: the letter masks an episode can start on (``[0]``: an unlabelled
+            start, as in Sapientino and the office world); None for any letter.
+
+    Attributes:
+        tasks: the wrappers.
+        tables: the per-task :class:`Counterfactual` tables.
+        table: all tasks concatenated (global joint ids).
+        offsets: the first global id of each task.
+        acting: the global ids an agent can act in.
+        num_actions: the number of discrete actions.
+    """
+
+    def __init__(
+        self,
+        tasks: VectorTemporalGoalWrapper | Sequence[VectorTemporalGoalWrapper],
+        start_letters: Sequence[int] | None = (0,),
+    ) -> None:
+        """Build the tables (see the class docstring)."""
+        ts = [tasks] if isinstance(tasks, VectorTemporalGoalWrapper) else list(tasks)
+        if not ts or not all(isinstance(t, VectorTemporalGoalWrapper) for t in ts):
+            raise TypeError(
+                "expected one or more VectorTemporalGoalWrapper tasks, actually: "
+                f"{[type(t).__name__ for t in ts]}"
+            )
+        acts = {
+            int(t.single_action_space.n)
+            if isinstance(t.single_action_space, spaces.Discrete)
+            else -1
+            for t in ts
+        }
+        if len(acts) != 1 or -1 in acts:
+            raise ValueError(
+                f"expected tasks with the same Discrete action space, actually: "
+                f"{[t.single_action_space for t in ts]}"
+            )
+        cols = {len(t.column_masks) for t in ts}
+        if len(cols) != 1:
+            raise ValueError(
+                f"expected tasks over the same labeler columns, actually: {sorted(cols)} columns"
+            )
+        self.tasks = ts
+        self.tables = [Counterfactual.for_wrapper(t, start_letters) for t in ts]
+        self.table = Counterfactual.concatenate(self.tables)
+        self.offsets = np.asarray(self.table.offsets, dtype=np.int64)
+        self.acting = self.table.acting
+        self.num_actions = acts.pop()
+        self.num_states = self.table.num_states
+
+    def __len__(self) -> int:
+        """The number of tasks."""
+        return len(self.tasks)
+
+    def global_ids(self, task: int, automata: np.ndarray) -> np.ndarray:
+        """The global joint ids of task ``task``'s automaton observations ``[N, m]``."""
+        return self.tables[task].joint_ids(automata) + self.offsets[task]
+
+
+class EpisodeTracker:
+    """Returns and lengths of running episodes; finished ones become :class:`Episode`."""
+
+    def __init__(self, task: int, num_envs: int) -> None:
+        """Track ``num_envs`` sub-environments of task ``task``."""
+        self.task = task
+        self.ret = np.zeros(num_envs)
+        self.length = np.zeros(num_envs, dtype=np.int64)
+
+    def add(
+        self,
+        step: int,
+        valid: np.ndarray,
+        reward: np.ndarray,
+        terminated: np.ndarray,
+        truncated: np.ndarray,
+        info: dict[str, Any],
+    ) -> list[Episode]:
+        """Account one vector step (``valid``: a real transition, not an autoreset)."""
+        self.ret += np.where(valid, reward, 0.0)
+        self.length += valid
+        done = (terminated | truncated) & valid
+        out = []
+        if done.any():
+            sat = np.asarray(info["satisfied"]).all(axis=1)
+            for i in np.flatnonzero(done).tolist():
+                out.append(
+                    Episode(
+                        step,
+                        self.task,
+                        i,
+                        float(self.ret[i]),
+                        int(self.length[i]),
+                        bool(sat[i]),
+                        bool(terminated[i]),
+                    )
+                )
+            self.ret[done] = 0.0
+            self.length[done] = 0
+        return out
+
+
+def moving_mean(
+    episodes: Sequence[Episode],
+    values: np.ndarray,
+    grid: np.ndarray | Sequence[int],
+    window: int = 100,
+) -> np.ndarray:
+    """The mean of ``values`` (one per episode) over the last ``window`` episodes ended by
+    each step of ``grid``; nan before the first episode.
+
+    Example:
+        >>> eps = [Episode(s, 0, 0, 0.0, 1, ok, True) for s, ok in [(10, 0), (20, 1), (30, 1)]]
+        >>> moving_mean(eps, np.array([0.0, 1.0, 1.0]), [5, 20, 40], window=2).tolist()
+        [nan, 0.5, 1.0]
+    """
+    steps = np.array([e.step for e in episodes], dtype=np.int64)
+    v = np.asarray(values, dtype=np.float64)
+    csum = np.concatenate(([0.0], np.cumsum(v)))
+    n = np.searchsorted(steps, np.asarray(grid), side="right")
+    lo = np.maximum(0, n - int(window))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, (csum[n] - csum[lo]) / np.maximum(n - lo, 1), np.nan)
+
+
+def moving_success(
+    episodes: Sequence[Episode], grid: np.ndarray | Sequence[int], window: int = 100
+) -> np.ndarray:
+    """The success rate of the last ``window`` episodes ended by each step of ``grid``."""
+    return moving_mean(episodes, np.array([e.success for e in episodes], float), grid, window)
+
+
+def steps_to_threshold(
+    episodes: Sequence[Episode],
+    values: np.ndarray,
+    threshold: float,
+    window: int = 100,
+) -> int | None:
+    """The first step at which the moving mean of ``values`` over ``window`` episodes
+    reaches ``threshold`` (only once ``window`` episodes have ended); None if never.
+
+    Example:
+        >>> eps = [Episode(s, 0, 0, 0.0, 1, True, True) for s in (5, 9, 14)]
+        >>> steps_to_threshold(eps, np.array([0.0, 1.0, 1.0]), 0.9, window=2)
+        14
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if len(v) < window:
+        return None
+    csum = np.concatenate(([0.0], np.cumsum(v)))
+    means = (csum[window:] - csum[:-window]) / window  # window ending at episode i + window - 1
+    hit = np.flatnonzero(means >= threshold - 1e-12)
+    return None if hit.size == 0 else int(episodes[int(hit[0]) + window - 1].step)
+
+
+def write_episodes(episodes: Sequence[Episode], path: Path, window: int = 100) -> None:
+    """One row per episode: step, task, env, return, length, success, terminated, moving
+    success rate over ``window`` episodes."""
+    steps = [e.step for e in episodes]
+    rate = moving_success(episodes, steps, window) if episodes else []
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(
+            ["step", "task", "env", "return", "length", "success", "terminated"]
+            + [f"success_rate_{window}"]
+        )
+        for e, r in zip(episodes, rate, strict=True):
+            w.writerow(
+                [
+                    e.step,
+                    e.task,
+                    e.env,
+                    f"{e.ret:.6g}",
+                    e.length,
+                    int(e.success),
+                    int(e.terminated),
+                    f"{r:.4f}",
+                ]
+            )
+
+
+def plot_curves(
+    curves: dict[str, np.ndarray],
+    grid: np.ndarray,
+    path: Path,
+    *,
+    title: str = "",
+    ylabel: str = "success rate",
+    threshold: float | None = 0.9,
+    log_x: bool = False,
+) -> str | None:
+    """A PNG of one curve per label (``[runs, len(grid)]``: median with a min-max band).
+
+    Returns:
+        None when written, else why not (matplotlib missing).
+    """
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        return f"matplotlib not available ({e})"
+    import warnings
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
+    for label, ys in curves.items():
+        y = np.atleast_2d(np.asarray(ys, dtype=np.float64))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", category=RuntimeWarning)
+            mid = np.nanmedian(y, axis=0)
+            lo, hi = np.nanmin(y, axis=0), np.nanmax(y, axis=0)
+        n = y.shape[0]
+        (line,) = ax.plot(grid, mid, label=f"{label} (median of {n})" if n > 1 else label)
+        if n > 1:
+            ax.fill_between(grid, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+    if threshold is not None:
+        ax.axhline(threshold, color="grey", linestyle=":", linewidth=1)
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return None

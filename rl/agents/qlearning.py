@@ -1,0 +1,328 @@
+"""Tabular Q-learning over the product MDP, with or without counterfactual experience (CRM).
+
+The table is ``Q[s, q, a]``: ``s`` the index of the (discrete) base observation, ``q`` the
+global joint automaton state of :class:`~rl.agents.offpolicy.ProductTasks`, ``a`` the action.
+Every vector step of every task is one batch of transitions ``(s, q, a, r, s', q')``; the
+update is one-step Q-learning (Watkins 1989)::
+
+    Q[s, q, a] += α (r + γ (1 - terminated) max_b Q[s', q', b] - Q[s, q, a])
+
+Truncated steps (a time limit) are bootstrapped; terminated ones are not.  With
+``counterfactual=True`` (CRM, Toro Icarte et al. JAIR 2022, Sec. 5.1) each transition updates
+``Q[s, q_k, a]`` for *every* acting automaton state ``q_k`` of every task, with the successor,
+reward and termination the wrapper's rules give from ``q_k`` on the same letter
+(:class:`~rl.counterfactual.Counterfactual`).  Entries that several sub-environments update in
+the same step move by the mean of their errors (a batch of identical states must not
+overshoot).
+
+Exploration is ε-greedy with ties broken at random, the table starts at ``q_init`` (the
+papers' optimistic 2.0).  Seeded: the environments' first reset and the one numpy generator
+of the action choices.
+
+Observations are indexed by :class:`RoundedIndex`: coordinates on an integer grid (cells,
+headings as cos/sin of multiples of 90 degrees), e.g. ``RoundedIndex.for_space(space)``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from gymnasium import spaces
+
+from ldlf.rl.agents.offpolicy import Episode, EpisodeTracker, ProductTasks
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+
+__all__ = ["QLearningConfig", "TabularQ", "RoundedIndex", "QProgress"]
+
+
+@dataclass(frozen=True)
+class QLearningConfig:
+    """Tabular Q-learning settings (defaults: the reward-machine papers' tabular runs).
+
+    Attributes:
+        learning_rate: α.
+        gamma: discount factor.
+        epsilon: probability of a uniformly random action.
+        q_init: the initial value of every entry (optimism explores).
+        counterfactual: learn from every acting automaton state (CRM).
+    """
+
+    learning_rate: float = 0.5
+    gamma: float = 0.9
+    epsilon: float = 0.1
+    q_init: float = 2.0
+    counterfactual: bool = True
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        if not 0.0 < self.learning_rate <= 1.0:
+            raise ValueError(f"expected learning_rate in (0, 1], actually: {self.learning_rate}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"expected gamma in [0, 1], actually: {self.gamma}")
+        if not 0.0 <= self.epsilon <= 1.0:
+            raise ValueError(f"expected epsilon in [0, 1], actually: {self.epsilon}")
+
+
+@dataclass(frozen=True)
+class QProgress:
+    """What :meth:`TabularQ.learn` reports every ``log_every`` steps.
+
+    Attributes:
+        step: environment steps so far (all tasks and sub-environments).
+        episodes: episodes finished so far.
+        success_rate: over the last 100 episodes (nan before any).
+        updates: table entries updated so far.
+        cpu_seconds: process CPU time spent in ``learn``.
+    """
+
+    step: int
+    episodes: int
+    success_rate: float
+    updates: int
+    cpu_seconds: float
+
+
+class RoundedIndex:
+    """Discrete observations: every coordinate rounded to an integer in ``[low, high]``.
+
+    Args:
+        low, high: integer bounds of each coordinate.
+
+    Raises:
+        ValueError: (when called) an observation off the integer grid or out of bounds.
+
+    Example:
+        >>> ix = RoundedIndex([0, 0, -1, -1], [9, 6, 1, 1])   # Sapientino: x, y, cos, sin
+        >>> ix.size, ix(np.array([[0.0, 0.0, -1.0, 0.0], [1.0, 0.0, 6e-17, 1.0]])).tolist()
+        (630, [1, 68])
+    """
+
+    def __init__(self, low: Sequence[float], high: Sequence[float]) -> None:
+        """Set up the grid (see the class docstring)."""
+        lo = np.asarray(low, dtype=np.float64).ravel()
+        hi = np.asarray(high, dtype=np.float64).ravel()
+        if lo.shape != hi.shape or not lo.size or (hi < lo).any():
+            raise ValueError(f"expected bounds low <= high, actually: {lo}, {hi}")
+        if (np.round(lo) != lo).any() or (np.round(hi) != hi).any():
+            raise ValueError(f"expected integer bounds, actually: {lo}, {hi}")
+        self.low = lo.astype(np.int64)
+        self.dims = (hi - lo).astype(np.int64) + 1
+        self.size = int(np.prod(self.dims))
+        self._strides = np.array(
+            [int(np.prod(self.dims[i + 1 :])) for i in range(len(self.dims))], dtype=np.int64
+        )
+
+    @classmethod
+    def for_space(cls, space: spaces.Box) -> RoundedIndex:
+        """The grid of a ``Box`` with finite bounds, rounded outwards."""
+        if not isinstance(space, spaces.Box) or not space.is_bounded():
+            raise ValueError(f"expected a bounded Box observation space, actually: {space}")
+        return cls(np.floor(space.low + 0.5), np.ceil(space.high - 0.5))
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """The index of each observation row ``[N, d]`` -> ``[N]``."""
+        x = np.asarray(obs, dtype=np.float64).reshape(-1, len(self.dims))
+        r = np.round(x)
+        if np.abs(x - r).max(initial=0.0) > 1e-4:
+            raise ValueError(
+                "expected observations on an integer grid for a tabular learner, actually: "
+                f"{x[np.abs(x - r).max(axis=1) > 1e-4][0].tolist()}"
+            )
+        k = r.astype(np.int64) - self.low
+        if (k < 0).any() or (k >= self.dims).any():
+            raise ValueError(f"expected observations within the bounds, actually: {x[0].tolist()}")
+        return k @ self._strides
+
+
+class TabularQ:
+    """Tabular Q-learning over one or several product tasks (see the module docstring).
+
+    Args:
+        tasks: a :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper` or several over the
+            same base environment kind (see :class:`~rl.agents.offpolicy.ProductTasks`).
+        config: the settings.
+        seed: seeds the first reset of every task and the action choices.
+        index: the observation index; default ``RoundedIndex.for_space`` of the base
+            observation space.
+        start_letters: passed to :class:`~rl.agents.offpolicy.ProductTasks`.
+
+    Example:
+        >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula
+        >>> from ldlf.rl.labelers import IndexLabeler
+        >>> base = SapientinoVectorEnv(4, max_episode_steps=50)
+        >>> env = VectorTemporalGoalWrapper(base, [(order_formula(base.colors), 1.0)],
+        ...                                 IndexLabeler("beep_color_index", base.map_colors))
+        >>> agent = TabularQ(env, QLearningConfig(), seed=0)
+        >>> agent.q.shape, agent.learn(400)[-1].step
+        ((630, 4, 5), 400)
+    """
+
+    def __init__(
+        self,
+        tasks: VectorTemporalGoalWrapper | Sequence[VectorTemporalGoalWrapper],
+        config: QLearningConfig | None = None,
+        *,
+        seed: int = 0,
+        index: Callable[[np.ndarray], np.ndarray] | None = None,
+        start_letters: Sequence[int] | None = (0,),
+    ) -> None:
+        """Build the table and reset the tasks."""
+        self.config = QLearningConfig() if config is None else config
+        self.product = ProductTasks(tasks, start_letters)
+        self.seed = int(seed)
+        first = self.product.tasks[0]
+        obs_space = first.single_observation_space["obs"]
+        self.index = RoundedIndex.for_space(obs_space) if index is None else index
+        size = getattr(self.index, "size", None)
+        if size is None:
+            raise ValueError("expected an observation index with a .size (number of indices)")
+        self.num_obs = int(size)
+        A = self.product.num_actions
+        self.q = np.full((self.num_obs, self.product.num_states, A), self.config.q_init)
+        self.rng = np.random.default_rng(self.seed)
+        self.global_step = 0
+        self.num_updates = 0
+        self.episodes: list[Episode] = []
+        self._trackers = [EpisodeTracker(t, w.num_envs) for t, w in enumerate(self.product.tasks)]
+        self._state = []
+        for t, w in enumerate(self.product.tasks):
+            obs, _ = w.reset(seed=self.seed + 1000 * t)
+            self._state.append(
+                (
+                    self.index(obs["obs"]),
+                    self.product.global_ids(t, obs["automata"]),
+                    np.zeros(w.num_envs, dtype=bool),  # the next step is an autoreset
+                )
+            )
+
+    # -- acting ---------------------------------------------------------------------------
+    def act(self, s: np.ndarray, q: np.ndarray, greedy: bool = False) -> np.ndarray:
+        """ε-greedy (or greedy) actions for states ``s`` [N] and joint ids ``q`` [N]."""
+        values = self.q[s, q]
+        noise = self.rng.random(values.shape) * 1e-9  # random tie-breaking
+        best = np.argmax(values + noise, axis=1)
+        if greedy or self.config.epsilon == 0.0:
+            return best
+        explore = self.rng.random(len(s)) < self.config.epsilon
+        rand = self.rng.integers(0, values.shape[1], size=len(s))
+        return np.where(explore, rand, best)
+
+    # -- learning -------------------------------------------------------------------------
+    def update(
+        self,
+        s: np.ndarray,
+        q: np.ndarray,
+        a: np.ndarray,
+        r: np.ndarray,
+        s2: np.ndarray,
+        q2: np.ndarray,
+        term: np.ndarray,
+    ) -> None:
+        """One Q-learning step on flat arrays of transitions ``(s, q, a, r, s', q', term)``.
+
+        Entries that occur several times move by ``α`` times the mean of their errors.
+        """
+        c = self.config
+        A = self.q.shape[2]
+        target = r + c.gamma * np.where(term, 0.0, self.q[s2, q2].max(axis=1))
+        flat = (s * self.q.shape[1] + q) * A + a
+        qf = self.q.reshape(-1)
+        delta = target - qf[flat]
+        uniq, inv = np.unique(flat, return_inverse=True)
+        if len(uniq) == len(flat):
+            qf[flat] += c.learning_rate * delta
+        else:
+            mean = np.bincount(inv, weights=delta) / np.bincount(inv)
+            qf[uniq] += c.learning_rate * mean
+        self.num_updates += len(flat)
+
+    def step(self) -> list[Episode]:
+        """One vector step of every task, and the updates; returns the episodes that ended."""
+        ended: list[Episode] = []
+        table = self.product.table
+        acting = self.product.acting
+        for t, w in enumerate(self.product.tasks):
+            s, q, resetting = self._state[t]
+            a = self.act(s, q)
+            obs, reward, term, trunc, info = w.step(a)
+            s2 = self.index(obs["obs"])
+            q2 = self.product.global_ids(t, obs["automata"])
+            valid = ~resetting
+            n_valid = int(valid.sum())
+            if n_valid:
+                if self.config.counterfactual:
+                    cols = w.last_columns[valid]
+                    base_r = np.asarray(info["base_reward"], dtype=np.float64)[valid]
+                    base_term = w.last_base_terminated[valid]
+                    k = len(acting)
+                    nxt = table.next[acting[None, :], cols[:, None]]  # [n, K]
+                    rew = table.rewards[acting[None, :], cols[:, None]] + base_r[:, None]
+                    ter = table.terminated[acting[None, :], cols[:, None]] | base_term[:, None]
+                    self.update(
+                        np.repeat(s[valid], k),
+                        np.tile(acting, n_valid),
+                        np.repeat(a[valid], k),
+                        rew.reshape(-1),
+                        np.repeat(s2[valid], k),
+                        nxt.reshape(-1),
+                        ter.reshape(-1),
+                    )
+                else:
+                    self.update(
+                        s[valid],
+                        q[valid],
+                        a[valid],
+                        np.asarray(reward, dtype=np.float64)[valid],
+                        s2[valid],
+                        q2[valid],
+                        np.asarray(term, dtype=bool)[valid],
+                    )
+            self.global_step += n_valid
+            ended += self._trackers[t].add(
+                self.global_step, valid, np.asarray(reward, float), term, trunc, info
+            )
+            self._state[t] = (s2, q2, term | trunc)
+        self.episodes += ended
+        return ended
+
+    def learn(
+        self,
+        total_steps: int,
+        callback: Callable[[TabularQ, QProgress], bool | None] | None = None,
+        log_every: int = 10_000,
+    ) -> list[QProgress]:
+        """Train until :attr:`global_step` reaches ``total_steps`` (or the callback says
+        False); ``callback(agent, progress)`` every ``log_every`` steps and at the end."""
+        if total_steps < 0:
+            raise ValueError(f"expected total_steps >= 0, actually: {total_steps}")
+        out: list[QProgress] = []
+        cpu0 = time.process_time()
+        next_log = self.global_step + log_every
+        while self.global_step < total_steps:
+            self.step()
+            last = self.global_step >= total_steps
+            if self.global_step >= next_log or last:
+                next_log += log_every
+                recent = self.episodes[-100:]
+                rate = float(np.mean([e.success for e in recent])) if recent else float("nan")
+                p = QProgress(
+                    self.global_step,
+                    len(self.episodes),
+                    rate,
+                    self.num_updates,
+                    time.process_time() - cpu0,
+                )
+                out.append(p)
+                if callback is not None and callback(self, p) is False:
+                    break
+        return out
+
+    def save(self, path: str | Path) -> None:
+        """Write the table (``.npz``: ``q``, ``offsets``, ``acting``)."""
+        np.savez_compressed(
+            path, q=self.q, offsets=self.product.offsets, acting=self.product.acting
+        )
