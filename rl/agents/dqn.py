@@ -1,0 +1,401 @@
+"""DQN over the product MDP: replay buffer, target network, one Q-head per automaton state,
+with or without counterfactual experience (CRM).
+
+The loop follows Mnih et al. (2015) as cleanrl's ``dqn.py`` writes it: ε-greedy actions
+(ε decays linearly from ``epsilon_start`` to ``epsilon_end`` over ``exploration_fraction`` of
+the run), every vector step's transitions into a replay buffer, from ``learning_starts`` on a
+gradient step every ``train_freq`` vector steps on a uniform minibatch, and the target
+network copied from the online one every ``target_update`` environment steps.  The loss
+(:func:`dqn_loss`) is the Huber loss between ``Q(s, q, a)`` and
+``r + γ (1 - terminated) max_b Q_target(s', q', b)`` (``double``: the online network picks
+``b``, Van Hasselt et al. 2016); truncated steps are bootstrapped.
+
+The buffer stores environment transitions with their letter column and base reward, so
+that with ``counterfactual=True`` each sampled transition is replayed in *every* acting
+automaton state at training time (:class:`~rl.counterfactual.Counterfactual`): a minibatch
+of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
+deep Q-learning.  The heads are the global joint-state ids of
+:class:`~rl.agents.offpolicy.ProductTasks`; the networks are those of
+:mod:`rl.agents.qnetworks` (shared, separate, flat).
+
+Seeded: the environments' first reset, the buffer sampling and ε draws (one numpy
+generator), the weights (``make_q_network(seed=...)``).
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import torch
+from torch import nn
+
+from ldlf.rl.agents.offpolicy import Episode, EpisodeTracker, ProductTasks
+from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+
+__all__ = ["DQNConfig", "DQN", "DQNProgress", "ReplayBuffer", "QBatch", "dqn_loss"]
+
+
+@dataclass(frozen=True)
+class DQNConfig:
+    """DQN settings.
+
+    Attributes:
+        network: ``"shared"``, ``"separate"`` or ``"flat"``.
+        hidden: hidden layer sizes.
+        learning_rate: Adam step size.
+        gamma: discount factor.
+        buffer_size: replay capacity (transitions).
+        batch_size: transitions per minibatch (x the acting states with CRM).
+        learning_starts: environment steps before the first update.
+        train_freq: vector steps between gradient steps.
+        target_update: environment steps between target-network copies.
+        epsilon_start, epsilon_end, exploration_fraction: the linear ε schedule.
+        max_grad_norm: clip the gradient norm (``<= 0``: no clipping).
+        double: double DQN targets.
+        counterfactual: replay every transition in every acting automaton state (CRM).
+    """
+
+    network: str = "shared"
+    hidden: tuple[int, ...] = (64, 64)
+    learning_rate: float = 1e-3
+    gamma: float = 0.99
+    buffer_size: int = 100_000
+    batch_size: int = 64
+    learning_starts: int = 1_000
+    train_freq: int = 1
+    target_update: int = 2_000
+    epsilon_start: float = 1.0
+    epsilon_end: float = 0.05
+    exploration_fraction: float = 0.2
+    max_grad_norm: float = 10.0
+    double: bool = True
+    counterfactual: bool = True
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        for name in ("buffer_size", "batch_size", "train_freq", "target_update"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"expected {name} >= 1, actually: {getattr(self, name)}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"expected gamma in [0, 1], actually: {self.gamma}")
+        if not 0.0 <= self.epsilon_end <= self.epsilon_start <= 1.0:
+            raise ValueError(
+                f"expected 0 <= epsilon_end <= epsilon_start <= 1, actually: "
+                f"{self.epsilon_end}, {self.epsilon_start}"
+            )
+        if not self.learning_rate > 0:
+            raise ValueError(f"expected learning_rate > 0, actually: {self.learning_rate}")
+
+
+class QBatch(NamedTuple):
+    """A minibatch of Q-learning samples: ``K`` automaton states per transition.
+
+    Attributes:
+        obs, next_obs: ``[B, d]`` float tensors.
+        actions: ``[B]`` long.
+        heads, next_heads: ``[B, K]`` long, the joint state before and after.
+        rewards: ``[B, K]`` float.
+        terminated: ``[B, K]`` bool (no bootstrap).
+    """
+
+    obs: torch.Tensor
+    next_obs: torch.Tensor
+    actions: torch.Tensor
+    heads: torch.Tensor
+    next_heads: torch.Tensor
+    rewards: torch.Tensor
+    terminated: torch.Tensor
+
+
+def dqn_loss(
+    online: QNetwork, target: QNetwork, batch: QBatch, gamma: float, double: bool = True
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """The Huber loss of a batch and the online values ``Q(s, q_k, a)`` ``[B, K]``.
+
+    Example:
+        >>> from ldlf.rl.agents.qnetworks import make_q_network
+        >>> net = make_q_network("shared", 2, 3, 2, hidden=(4,), seed=0)
+        >>> z = torch.zeros(1, 2)
+        >>> b = QBatch(z, z, torch.tensor([1]), torch.tensor([[0]]), torch.tensor([[1]]),
+        ...            torch.tensor([[1.0]]), torch.tensor([[True]]))
+        >>> loss, q = dqn_loss(net, net, b, 0.9)
+        >>> bool(torch.isclose(loss, torch.nn.functional.smooth_l1_loss(q, b.rewards)))
+        True
+    """
+    q_all = online.values(batch.obs, batch.heads)  # [B, K, A]
+    k = batch.heads.shape[1]
+    act = batch.actions.long().view(-1, 1, 1).expand(-1, k, 1)
+    q = q_all.gather(2, act).squeeze(2)
+    with torch.no_grad():
+        nxt = target.values(batch.next_obs, batch.next_heads)  # [B, K, A]
+        if double:
+            pick = online.values(batch.next_obs, batch.next_heads).argmax(dim=2, keepdim=True)
+            best = nxt.gather(2, pick).squeeze(2)
+        else:
+            best = nxt.max(dim=2).values
+        y = batch.rewards + gamma * (~batch.terminated).float() * best
+    return nn.functional.smooth_l1_loss(q, y), q
+
+
+class ReplayBuffer:
+    """Environment transitions of the product, with what counterfactuals need.
+
+    Stores per transition: observation, action, next observation, the actual joint states
+    before and after, the actual reward and termination, the base reward and base
+    termination, and the letter column.
+    """
+
+    def __init__(self, capacity: int, obs_dim: int) -> None:
+        """An empty buffer of ``capacity`` transitions."""
+        self.capacity, self.size, self._pos = int(capacity), 0, 0
+        c = self.capacity
+        self.obs = np.zeros((c, obs_dim), dtype=np.float32)
+        self.next_obs = np.zeros((c, obs_dim), dtype=np.float32)
+        self.actions = np.zeros(c, dtype=np.int64)
+        self.heads = np.zeros(c, dtype=np.int64)
+        self.next_heads = np.zeros(c, dtype=np.int64)
+        self.rewards = np.zeros(c, dtype=np.float32)
+        self.terminated = np.zeros(c, dtype=bool)
+        self.base_rewards = np.zeros(c, dtype=np.float32)
+        self.base_terminated = np.zeros(c, dtype=bool)
+        self.columns = np.zeros(c, dtype=np.int64)
+
+    def add(self, **arrays: np.ndarray) -> None:
+        """Append a batch of transitions (keyword arrays named as the attributes)."""
+        n = len(arrays["actions"])
+        idx = (self._pos + np.arange(n)) % self.capacity
+        for name, value in arrays.items():
+            getattr(self, name)[idx] = value
+        self._pos = int((self._pos + n) % self.capacity)
+        self.size = min(self.capacity, self.size + n)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` uniform indices of stored transitions."""
+        return rng.integers(0, self.size, size=n)
+
+
+@dataclass(frozen=True)
+class DQNProgress:
+    """What :meth:`DQN.learn` reports every ``log_every`` steps.
+
+    Attributes:
+        step: environment steps so far.
+        episodes: episodes finished so far.
+        success_rate: over the last 100 episodes (nan before any).
+        epsilon: the current ε.
+        loss: the mean loss since the last report (nan before learning starts).
+        cpu_seconds: process CPU time spent in ``learn``.
+    """
+
+    step: int
+    episodes: int
+    success_rate: float
+    epsilon: float
+    loss: float
+    cpu_seconds: float
+
+
+class DQN:
+    """Deep Q-learning over one or several product tasks (see the module docstring).
+
+    Example:
+        >>> import torch; torch.set_num_threads(1)
+        >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula
+        >>> from ldlf.rl.labelers import IndexLabeler
+        >>> base = SapientinoVectorEnv(4, max_episode_steps=50)
+        >>> env = VectorTemporalGoalWrapper(base, [(order_formula(base.colors), 1.0)],
+        ...                                 IndexLabeler("beep_color_index", base.map_colors))
+        >>> agent = DQN(env, DQNConfig(learning_starts=64, batch_size=8), seed=0)
+        >>> agent.learn(400)[-1].step, agent.network.kind, agent.network.num_heads
+        (400, 'shared', 4)
+    """
+
+    def __init__(
+        self,
+        tasks: VectorTemporalGoalWrapper | Sequence[VectorTemporalGoalWrapper],
+        config: DQNConfig | None = None,
+        *,
+        seed: int = 0,
+        start_letters: Sequence[int] | None = (0,),
+    ) -> None:
+        """Build the networks, the buffer and reset the tasks."""
+        self.config = c = DQNConfig() if config is None else config
+        self.product = ProductTasks(tasks, start_letters)
+        self.seed = int(seed)
+        space = self.product.tasks[0].single_observation_space["obs"]
+        obs_dim = int(np.prod(space.shape))
+        self.network = make_q_network(
+            c.network,
+            obs_dim,
+            self.product.num_actions,
+            self.product.num_states,
+            hidden=c.hidden,
+            obs_low=np.asarray(space.low, float).ravel(),
+            obs_high=np.asarray(space.high, float).ravel(),
+            seed=self.seed,
+        )
+        self.target = copy.deepcopy(self.network)
+        for p in self.target.parameters():
+            p.requires_grad_(False)
+        self.optimizer = torch.optim.Adam(self.network.parameters(), lr=c.learning_rate)
+        self.buffer = ReplayBuffer(c.buffer_size, obs_dim)
+        self.rng = np.random.default_rng(self.seed)
+        self.global_step = 0
+        self.num_updates = 0
+        self.episodes: list[Episode] = []
+        self._total = 1
+        self._since_target = 0
+        self._vector_steps = 0
+        self._losses: list[float] = []
+        self._trackers = [EpisodeTracker(t, w.num_envs) for t, w in enumerate(self.product.tasks)]
+        self._state = []
+        for t, w in enumerate(self.product.tasks):
+            obs, _ = w.reset(seed=self.seed + 1000 * t)
+            self._state.append(
+                (
+                    np.asarray(obs["obs"], np.float32).reshape(w.num_envs, -1),
+                    self.product.global_ids(t, obs["automata"]),
+                    np.zeros(w.num_envs, dtype=bool),
+                )
+            )
+
+    @property
+    def epsilon(self) -> float:
+        """The current ε of the linear schedule."""
+        c = self.config
+        span = max(1.0, c.exploration_fraction * self._total)
+        frac = min(1.0, self.global_step / span)
+        return c.epsilon_start + frac * (c.epsilon_end - c.epsilon_start)
+
+    def act(self, obs: np.ndarray, heads: np.ndarray, epsilon: float) -> np.ndarray:
+        """ε-greedy actions for observations ``[N, d]`` in joint states ``[N]``."""
+        with torch.no_grad():
+            q = self.network(torch.from_numpy(obs), torch.from_numpy(heads))
+        best = q.argmax(dim=1).numpy()
+        explore = self.rng.random(len(best)) < epsilon
+        return np.where(explore, self.rng.integers(0, q.shape[1], size=len(best)), best)
+
+    def batch(self, idx: np.ndarray) -> QBatch:
+        """The Q-learning samples of stored transitions ``idx`` (all acting states with CRM)."""
+        b = self.buffer
+        if self.config.counterfactual:
+            table, acting = self.product.table, self.product.acting
+            cols = b.columns[idx][:, None]
+            heads = np.broadcast_to(acting, (len(idx), len(acting)))
+            nxt = table.next[acting[None, :], cols]
+            rew = table.rewards[acting[None, :], cols] + b.base_rewards[idx][:, None]
+            term = table.terminated[acting[None, :], cols] | b.base_terminated[idx][:, None]
+        else:
+            heads, nxt = b.heads[idx][:, None], b.next_heads[idx][:, None]
+            rew, term = b.rewards[idx][:, None], b.terminated[idx][:, None]
+        return QBatch(
+            torch.from_numpy(b.obs[idx]),
+            torch.from_numpy(b.next_obs[idx]),
+            torch.from_numpy(b.actions[idx]),
+            torch.from_numpy(np.ascontiguousarray(heads)),
+            torch.from_numpy(np.ascontiguousarray(nxt)),
+            torch.from_numpy(np.asarray(rew, dtype=np.float32)),
+            torch.from_numpy(np.ascontiguousarray(term)),
+        )
+
+    def train_step(self) -> float:
+        """One gradient step on a uniform minibatch; returns the loss."""
+        c = self.config
+        batch = self.batch(self.buffer.sample(self.rng, c.batch_size))
+        loss, _ = dqn_loss(self.network, self.target, batch, c.gamma, c.double)
+        self.optimizer.zero_grad()
+        loss.backward()
+        if c.max_grad_norm > 0:
+            nn.utils.clip_grad_norm_(self.network.parameters(), c.max_grad_norm)
+        self.optimizer.step()
+        self.num_updates += 1
+        return float(loss.item())
+
+    def step(self) -> list[Episode]:
+        """One vector step of every task, into the buffer, then the scheduled updates."""
+        c = self.config
+        ended: list[Episode] = []
+        eps = self.epsilon
+        for t, w in enumerate(self.product.tasks):
+            x, q, resetting = self._state[t]
+            a = self.act(x, q, eps)
+            obs, reward, term, trunc, info = w.step(a)
+            x2 = np.asarray(obs["obs"], np.float32).reshape(w.num_envs, -1)
+            q2 = self.product.global_ids(t, obs["automata"])
+            valid = ~resetting
+            if valid.any():
+                self.buffer.add(
+                    obs=x[valid],
+                    next_obs=x2[valid],
+                    actions=a[valid],
+                    heads=q[valid],
+                    next_heads=q2[valid],
+                    rewards=np.asarray(reward, np.float32)[valid],
+                    terminated=np.asarray(term, bool)[valid],
+                    base_rewards=np.asarray(info["base_reward"], np.float32)[valid],
+                    base_terminated=w.last_base_terminated[valid],
+                    columns=w.last_columns[valid],
+                )
+            n_valid = int(valid.sum())
+            self.global_step += n_valid
+            self._since_target += n_valid
+            ended += self._trackers[t].add(
+                self.global_step, valid, np.asarray(reward, float), term, trunc, info
+            )
+            self._state[t] = (x2, q2, term | trunc)
+        self._vector_steps += 1
+        if self.global_step >= c.learning_starts and self._vector_steps % c.train_freq == 0:
+            self._losses.append(self.train_step())
+        if self._since_target >= c.target_update:
+            self._since_target = 0
+            self.target.load_state_dict(self.network.state_dict())
+        self.episodes += ended
+        return ended
+
+    def learn(
+        self,
+        total_steps: int,
+        callback: Callable[[DQN, DQNProgress], bool | None] | None = None,
+        log_every: int = 10_000,
+    ) -> list[DQNProgress]:
+        """Train until :attr:`global_step` reaches ``total_steps`` (ε decays over this
+        budget); ``callback(agent, progress)`` every ``log_every`` steps and at the end
+        (returning False stops)."""
+        if total_steps < 0:
+            raise ValueError(f"expected total_steps >= 0, actually: {total_steps}")
+        self._total = max(1, int(total_steps))
+        out: list[DQNProgress] = []
+        cpu0 = time.process_time()
+        next_log = self.global_step + log_every
+        while self.global_step < total_steps:
+            self.step()
+            last = self.global_step >= total_steps
+            if self.global_step >= next_log or last:
+                next_log += log_every
+                recent = self.episodes[-100:]
+                rate = float(np.mean([e.success for e in recent])) if recent else float("nan")
+                loss = float(np.mean(self._losses)) if self._losses else float("nan")
+                self._losses = []
+                p = DQNProgress(
+                    self.global_step,
+                    len(self.episodes),
+                    rate,
+                    self.epsilon,
+                    loss,
+                    time.process_time() - cpu0,
+                )
+                out.append(p)
+                if callback is not None and callback(self, p) is False:
+                    break
+        return out
+
+    def save(self, path: str | Path) -> None:
+        """Write the online network's ``state_dict`` (``model.pt``)."""
+        torch.save(self.network.state_dict(), path)

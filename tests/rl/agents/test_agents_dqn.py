@@ -1,0 +1,177 @@
+"""DQN over the product: the loss on a hand-computed batch, counterfactual minibatches,
+the multi-head Q-networks, seeded runs and a short learning run (slow)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from ldlf.rl.agents.dqn import DQN, DQNConfig, QBatch, dqn_loss
+from ldlf.rl.agents.offpolicy import steps_to_threshold
+from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
+from ldlf.rl.envs import OFFICE_ATOMS, OfficeVectorEnv, SapientinoVectorEnv, order_formula
+from ldlf.rl.labelers import IndexLabeler
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+
+torch.set_num_threads(1)
+
+
+class TableQ(QNetwork):
+    """Q(s, q, a) = table[q, a], whatever the observation (for hand computation)."""
+
+    kind = "table"
+
+    def __init__(self, table: list[list[float]]) -> None:
+        t = torch.tensor(table)
+        super().__init__(1, t.shape[1], t.shape[0])
+        self.table = torch.nn.Parameter(t)
+
+    def forward(self, obs: torch.Tensor, head: torch.Tensor) -> torch.Tensor:
+        return self.table[head.long()]
+
+
+def hand_batch() -> QBatch:
+    z = torch.zeros(2, 1)
+    return QBatch(
+        obs=z,
+        next_obs=z,
+        actions=torch.tensor([0, 1]),
+        heads=torch.tensor([[0, 1], [1, 1]]),
+        next_heads=torch.tensor([[1, 2], [2, 0]]),
+        rewards=torch.tensor([[0.0, 1.0], [0.5, 0.0]]),
+        terminated=torch.tensor([[False, True], [False, False]]),
+    )
+
+
+ONLINE = [[1.0, 2.0], [0.5, -1.0], [3.0, 0.0]]
+TARGET = [[0.0, 4.0], [2.0, 1.0], [1.0, 5.0]]
+
+
+def test_dqn_loss_by_hand() -> None:
+    online, target = TableQ(ONLINE), TableQ(TARGET)
+    loss, q = dqn_loss(online, target, hand_batch(), gamma=0.5, double=False)
+    # Q(s, q_k, a): sample 0 action 0 in heads 0, 1; sample 1 action 1 in heads 1, 1
+    assert q.tolist() == [[1.0, 0.5], [-1.0, -1.0]]
+    # targets: r + 0.5 * max_b target[q', b] (none for the terminated one)
+    y = [[0.0 + 0.5 * 2.0, 1.0], [0.5 + 0.5 * 5.0, 0.0 + 0.5 * 4.0]]
+    flat_q = [v for row in q.tolist() for v in row]
+    errors = [yy - qq for yy, qq in zip([v for row in y for v in row], flat_q, strict=True)]
+    huber = [0.5 * e * e if abs(e) < 1 else abs(e) - 0.5 for e in errors]
+    assert loss.item() == pytest.approx(sum(huber) / 4)
+
+
+def test_double_dqn_loss_by_hand() -> None:
+    online, target = TableQ(ONLINE), TableQ(TARGET)
+    loss, _ = dqn_loss(online, target, hand_batch(), gamma=0.5, double=True)
+    # the online network picks b at q' (head 1: action 0, head 2: action 0, head 0: action 1)
+    y = [[0.0 + 0.5 * 2.0, 1.0], [0.5 + 0.5 * 1.0, 0.0 + 0.5 * 4.0]]
+    q = [[1.0, 0.5], [-1.0, -1.0]]
+    errors = [a - b for ya, qa in zip(y, q, strict=True) for a, b in zip(ya, qa, strict=True)]
+    huber = [0.5 * e * e if abs(e) < 1 else abs(e) - 0.5 for e in errors]
+    assert loss.item() == pytest.approx(sum(huber) / 4)
+
+
+def test_loss_gradient_reaches_only_the_selected_entries() -> None:
+    online, target = TableQ(ONLINE), TableQ(TARGET)
+    loss, _ = dqn_loss(online, target, hand_batch(), gamma=0.5, double=False)
+    loss.backward()
+    g = online.table.grad
+    assert g is not None
+    assert g[2].abs().sum() == 0 and g[0, 1] == 0 and g[1, 0] != 0 and g[1, 1] != 0
+
+
+@pytest.mark.parametrize("kind", ["shared", "separate", "flat"])
+def test_values_of_several_heads_match_one_head_at_a_time(kind: str) -> None:
+    net = make_q_network(kind, 3, 4, 5, hidden=(8, 8), seed=0)
+    obs = torch.randn(6, 3, generator=torch.Generator().manual_seed(0))
+    heads = torch.tensor([[0, 4, 2]] * 6)
+    many = net.values(obs, heads)
+    for k in range(3):
+        one = net(obs, heads[:, k])
+        assert torch.allclose(many[:, k], one, atol=1e-6)
+
+
+def office(n: int = 2) -> VectorTemporalGoalWrapper:
+    return VectorTemporalGoalWrapper(
+        OfficeVectorEnv(n, max_episode_steps=1000),
+        "examples/office/coffee.ltlf",
+        IndexLabeler("object_index", OFFICE_ATOMS),
+    )
+
+
+def test_counterfactual_minibatch_replays_each_transition_in_every_acting_state() -> None:
+    agent = DQN(office(), DQNConfig(learning_starts=10**9), seed=0)
+    for _ in range(50):
+        agent.step()
+    idx = np.arange(agent.buffer.size)
+    batch = agent.batch(idx)
+    table, acting = agent.product.table, agent.product.acting
+    assert batch.heads.shape == (len(idx), len(acting))
+    cols = agent.buffer.columns[idx]
+    np.testing.assert_array_equal(
+        batch.next_heads.numpy(), table.next[acting[None, :], cols[:, None]]
+    )
+    # the actual transition is one of the counterfactual ones, with the same outcome
+    for i in idx.tolist():
+        k = int(np.flatnonzero(acting == agent.buffer.heads[i])[0])
+        assert int(batch.next_heads[i, k]) == agent.buffer.next_heads[i]
+        assert float(batch.rewards[i, k]) == pytest.approx(agent.buffer.rewards[i])
+        assert bool(batch.terminated[i, k]) == agent.buffer.terminated[i]
+    plain = DQN(office(), DQNConfig(learning_starts=10**9, counterfactual=False), seed=0)
+    for _ in range(5):
+        plain.step()
+    assert plain.batch(np.arange(4)).heads.shape == (4, 1)
+
+
+def test_epsilon_decays_linearly() -> None:
+    agent = DQN(office(), DQNConfig(exploration_fraction=0.5, epsilon_end=0.1), seed=0)
+    agent._total = 1000
+    agent.global_step = 250
+    assert agent.epsilon == pytest.approx(1.0 - 0.5 * 0.9)
+    agent.global_step = 900
+    assert agent.epsilon == pytest.approx(0.1)
+
+
+def test_seeded_runs_repeat() -> None:
+    def run() -> tuple[list[int], list[torch.Tensor]]:
+        agent = DQN(office(), DQNConfig(learning_starts=100, batch_size=8), seed=1)
+        agent.learn(600)
+        return [e.step for e in agent.episodes], list(agent.network.parameters())
+
+    (e1, p1), (e2, p2) = run(), run()
+    assert e1 == e2 and all(torch.equal(a, b) for a, b in zip(p1, p2, strict=True))
+
+
+def test_bad_config() -> None:
+    with pytest.raises(ValueError, match="expected batch_size >= 1"):
+        DQNConfig(batch_size=0)
+    with pytest.raises(ValueError, match="expected a network kind"):
+        DQN(office(), DQNConfig(network="wide"))
+
+
+@pytest.mark.slow
+def test_counterfactual_dqn_learns_two_colours() -> None:
+    """Measured: see README ("Learning from the automaton: off-policy")."""
+    base = SapientinoVectorEnv(8, "examples/maps/two_colors.txt", max_episode_steps=400)
+    env = VectorTemporalGoalWrapper(
+        base, [(order_formula(base.colors), 1.0)], IndexLabeler("beep_color_index", base.map_colors)
+    )
+    agent = DQN(env, DQNConfig(), seed=0)
+    agent.learn(150_000, lambda a, p: not p.success_rate >= 0.95, log_every=5_000)
+    ok = np.array([e.success for e in agent.episodes], float)
+    n = steps_to_threshold(agent.episodes, ok, 0.9)
+    assert n is not None and not math.isnan(n)
+
+
+def test_docstring_examples() -> None:
+    import doctest
+
+    import ldlf.rl.agents.dqn as dqn
+    import ldlf.rl.agents.qnetworks as qnetworks
+
+    for module in (dqn, qnetworks):
+        result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+        assert result.attempted > 0 and result.failed == 0
