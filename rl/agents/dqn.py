@@ -1,6 +1,6 @@
-"""DQN over the product MDP: replay buffer, target network, one Q-head per automaton state,
-with or without counterfactual experience (CRM).
+"""DQN over the product MDP, with or without counterfactual experience (CRM).
 
+A replay buffer, a target network and one Q-head per automaton state.
 The loop follows Mnih et al. (2015) as cleanrl's ``dqn.py`` writes it: ε-greedy actions
 (ε decays linearly from ``epsilon_start`` to ``epsilon_end`` over ``exploration_fraction`` of
 the run), every vector step's transitions into a replay buffer, from ``learning_starts`` on a
@@ -229,7 +229,7 @@ class DQN:
         self.config = c = DQNConfig() if config is None else config
         self.product = ProductTasks(tasks, start_letters)
         self.seed = int(seed)
-        space = self.product.tasks[0].single_observation_space["obs"]
+        space = self.product.tasks[0].single_observation_space["obs"]  # type: ignore[index]
         obs_dim = int(np.prod(space.shape))
         self.network = make_q_network(
             c.network,
@@ -365,9 +365,11 @@ class DQN:
         callback: Callable[[DQN, DQNProgress], bool | None] | None = None,
         log_every: int = 10_000,
     ) -> list[DQNProgress]:
-        """Train until :attr:`global_step` reaches ``total_steps`` (ε decays over this
-        budget); ``callback(agent, progress)`` every ``log_every`` steps and at the end
-        (returning False stops)."""
+        """Train until :attr:`global_step` reaches ``total_steps`` (ε decays over this budget).
+
+        ``callback(agent, progress)`` every ``log_every`` steps and at the end (returning
+        False stops).
+        """
         if total_steps < 0:
             raise ValueError(f"expected total_steps >= 0, actually: {total_steps}")
         self._total = max(1, int(total_steps))

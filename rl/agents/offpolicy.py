@@ -147,7 +147,7 @@ class EpisodeTracker:
         done = (terminated | truncated) & valid
         out = []
         if done.any():
-            sat = np.asarray(info["satisfied"]).all(axis=1)
+            sat = np.asarray(np.asarray(info["satisfied"]).all(axis=1), dtype=bool)
             for i in np.flatnonzero(done).tolist():
                 out.append(
                     Episode(
@@ -171,8 +171,9 @@ def moving_mean(
     grid: np.ndarray | Sequence[int],
     window: int = 100,
 ) -> np.ndarray:
-    """The mean of ``values`` (one per episode) over the last ``window`` episodes ended by
-    each step of ``grid``; nan before the first episode.
+    """The mean of ``values`` (one per episode) over the last ``window`` episodes.
+
+    At each step of ``grid``, over the episodes ended by then; nan before the first one.
 
     Example:
         >>> eps = [Episode(s, 0, 0, 0.0, 1, ok, True) for s, ok in [(10, 0), (20, 1), (30, 1)]]
@@ -201,8 +202,10 @@ def steps_to_threshold(
     threshold: float,
     window: int = 100,
 ) -> int | None:
-    """The first step at which the moving mean of ``values`` over ``window`` episodes
-    reaches ``threshold`` (only once ``window`` episodes have ended); None if never.
+    """The first step at which the moving mean of ``values`` reaches ``threshold``.
+
+    The mean is over the last ``window`` episodes (so only once ``window`` have ended);
+    None if never.
 
     Example:
         >>> eps = [Episode(s, 0, 0, 0.0, 1, True, True) for s in (5, 9, 14)]
@@ -219,10 +222,13 @@ def steps_to_threshold(
 
 
 def write_episodes(episodes: Sequence[Episode], path: Path, window: int = 100) -> None:
-    """One row per episode: step, task, env, return, length, success, terminated, moving
-    success rate over ``window`` episodes."""
+    """Write one row per episode to ``path``.
+
+    Columns: step, task, env, return, length, success, terminated, and the moving success
+    rate over ``window`` episodes.
+    """
     steps = [e.step for e in episodes]
-    rate = moving_success(episodes, steps, window) if episodes else []
+    rate: list[float] = moving_success(episodes, steps, window).tolist() if episodes else []
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(

@@ -175,7 +175,7 @@ class TabularQ:
         self.product = ProductTasks(tasks, start_letters)
         self.seed = int(seed)
         first = self.product.tasks[0]
-        obs_space = first.single_observation_space["obs"]
+        obs_space = first.single_observation_space["obs"]  # type: ignore[index]
         self.index = RoundedIndex.for_space(obs_space) if index is None else index
         size = getattr(self.index, "size", None)
         if size is None:
@@ -295,8 +295,11 @@ class TabularQ:
         callback: Callable[[TabularQ, QProgress], bool | None] | None = None,
         log_every: int = 10_000,
     ) -> list[QProgress]:
-        """Train until :attr:`global_step` reaches ``total_steps`` (or the callback says
-        False); ``callback(agent, progress)`` every ``log_every`` steps and at the end."""
+        """Train until :attr:`global_step` reaches ``total_steps`` (or the callback stops).
+
+        ``callback(agent, progress)`` every ``log_every`` steps and at the end; returning
+        False stops.
+        """
         if total_steps < 0:
             raise ValueError(f"expected total_steps >= 0, actually: {total_steps}")
         out: list[QProgress] = []

@@ -49,6 +49,8 @@ class QNetwork(nn.Module):
     """
 
     kind = ""
+    obs_center: torch.Tensor
+    obs_scale: torch.Tensor
 
     def __init__(
         self,
@@ -211,7 +213,11 @@ class FlatQ(QNetwork):
         return self.out(self.body(torch.cat([self.scale(obs), one_hot], dim=1)))
 
 
-_KINDS: dict[str, type[QNetwork]] = {"shared": SharedQ, "separate": SeparateQ, "flat": FlatQ}
+_KINDS: dict[str, type[SharedQ] | type[SeparateQ] | type[FlatQ]] = {
+    "shared": SharedQ,
+    "separate": SeparateQ,
+    "flat": FlatQ,
+}
 
 
 def make_q_network(
