@@ -3,7 +3,8 @@ and without counterfactual experience (CRM), as in the reward-machine papers (JA
 
 Settings are the papers' tabular ones: α 0.5, γ 0.9, ε 0.1, Q initialised to 2, 1000-step
 episodes.  *Multi-task* (the papers' ``Office-v0``): the four tasks of ``examples/office``,
-one sub-environment each, every task learning from every transition under CRM.
+one sub-environment each, run round-robin (one episode of each task in turn; ``--schedule
+parallel`` steps all four at once), every task learning from every transition under CRM.
 *Single-task* (``Office-single-v0``): coffee and mail.
 
 Normalised reward (the papers' measure): an episode's reward per step, divided by that of the
@@ -109,6 +110,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--steps", type=int, default=100_000)
+    ap.add_argument("--schedule", default="round_robin", choices=["round_robin", "parallel"])
     ap.add_argument("--out", default="examples/office/results")
     args = ap.parse_args()
     out = Path(args.out)
@@ -127,6 +129,7 @@ def main() -> None:
                     [make_task(t) for t in tasks],
                     QLearningConfig(counterfactual=crm, gamma=GAMMA, epsilon=EPSILON),
                     seed=seed,
+                    schedule=args.schedule,
                 )
                 agent.learn(args.steps, log_every=args.steps)
                 norm = normalised(agent.episodes, [arps[t] for t in tasks])

@@ -149,6 +149,9 @@ class TabularQ:
         index: the observation index; default ``RoundedIndex.for_space`` of the base
             observation space.
         start_letters: passed to :class:`~rl.agents.offpolicy.ProductTasks`.
+        schedule: with several tasks, ``"parallel"`` steps every task's sub-environments at
+            every step; ``"round_robin"`` steps one task at a time and moves to the next one
+            when an episode ends (the papers' multi-task runs, one environment per task).
 
     Example:
         >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula
@@ -169,8 +172,15 @@ class TabularQ:
         seed: int = 0,
         index: Callable[[np.ndarray], np.ndarray] | None = None,
         start_letters: Sequence[int] | None = (0,),
+        schedule: str = "parallel",
     ) -> None:
         """Build the table and reset the tasks."""
+        if schedule not in ("parallel", "round_robin"):
+            raise ValueError(
+                f"expected schedule 'parallel' or 'round_robin', actually: {schedule!r}"
+            )
+        self.schedule = schedule
+        self._active = 0
         self.config = QLearningConfig() if config is None else config
         self.product = ProductTasks(tasks, start_letters)
         self.seed = int(seed)
@@ -245,7 +255,10 @@ class TabularQ:
         ended: list[Episode] = []
         table = self.product.table
         acting = self.product.acting
-        for t, w in enumerate(self.product.tasks):
+        tasks = list(enumerate(self.product.tasks))
+        if self.schedule == "round_robin":
+            tasks = [tasks[self._active]]
+        for t, w in tasks:
             s, q, resetting = self._state[t]
             a = self.act(s, q)
             obs, reward, term, trunc, info = w.step(a)
@@ -286,6 +299,8 @@ class TabularQ:
                 self.global_step, valid, np.asarray(reward, float), term, trunc, info
             )
             self._state[t] = (s2, q2, term | trunc)
+            if self.schedule == "round_robin" and bool(((term | trunc) & valid).any()):
+                self._active = (self._active + 1) % len(self.product.tasks)
         self.episodes += ended
         return ended
 
