@@ -78,11 +78,11 @@ def to_json(dfa: DFA) -> str:
     return json.dumps(data, indent=2) + "\n"
 
 
-def render(dot_text: str, fmt: str = "svg") -> bytes:
-    """Run Graphviz ``dot`` on DOT text.
+def graphviz_dot(fmt: str = "svg") -> str:
+    """The path of Graphviz's ``dot``, needed to write ``fmt`` (SVG, PNG).
 
     Raises:
-        AutomatonError: Graphviz is not installed, or it failed.
+        AutomatonError: Graphviz is not installed.
     """
     exe = shutil.which("dot")
     if exe is None:
@@ -90,6 +90,16 @@ def render(dot_text: str, fmt: str = "svg") -> bytes:
             f"expected Graphviz 'dot' on PATH to write {fmt.upper()} "
             "(apt-get install graphviz), actually: not found"
         )
+    return exe
+
+
+def render(dot_text: str, fmt: str = "svg") -> bytes:
+    """Run Graphviz ``dot`` on DOT text.
+
+    Raises:
+        AutomatonError: Graphviz is not installed, or it failed.
+    """
+    exe = graphviz_dot(fmt)
     proc = subprocess.run(
         [exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, check=False
     )

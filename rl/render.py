@@ -1,67 +1,48 @@
-"""Pure-NumPy raster drawing and a minimal PNG writer (zlib only, no imaging dependency).
+"""Pure-NumPy raster drawing, and PNG files written through matplotlib's image module.
 
 Images are ``uint8`` arrays of shape ``(height, width, 3)`` (RGB).  The primitives draw in
 place with pixel coordinates ``(x, y)``, x to the right and y downwards, and clip to the
-image.
+image.  Encoding is left to a maintained library, Pillow (installed with matplotlib).
 """
 
 from __future__ import annotations
 
-import struct
-import zlib
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["encode_png", "write_png", "fill_rect", "fill_disc", "draw_segment"]
+__all__ = ["write_png", "fill_rect", "fill_disc", "draw_segment"]
 
 RGB = tuple[int, int, int]
 
 
-def _chunk(kind: bytes, data: bytes) -> bytes:
-    body = kind + data
-    return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
-
-
-def encode_png(image: np.ndarray) -> bytes:
-    r"""Encode an image as PNG bytes (8-bit grey, RGB or RGBA, no interlacing).
+def write_png(path: str | Path, image: np.ndarray) -> None:
+    """Write an image to ``path`` as a PNG file, pixel for pixel.
 
     Args:
+        path: the file to write.
         image: ``(h, w)`` grey, ``(h, w, 3)`` RGB or ``(h, w, 4)`` RGBA ``uint8`` array.
-
-    Returns:
-        The PNG file contents.
 
     Raises:
         ValueError: the array has the wrong dtype or shape.
 
     Example:
-        >>> encode_png(np.zeros((2, 3, 3), dtype=np.uint8))[:8]
-        b'\x89PNG\r\n\x1a\n'
+        >>> import tempfile
+        >>> from PIL import Image
+        >>> path = Path(tempfile.mkdtemp()) / "dot.png"
+        >>> write_png(path, np.full((2, 3, 3), 200, dtype=np.uint8))
+        >>> Image.open(path).size, Image.open(path).mode
+        ((3, 2), 'RGB')
     """
     if image.dtype != np.uint8:
         raise ValueError(f"expected a uint8 image, actually: {image.dtype}")
-    if image.ndim == 2:
-        image = image[:, :, None]
-    if image.ndim != 3 or image.shape[2] not in (1, 3, 4) or 0 in image.shape[:2]:
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
         raise ValueError(f"expected shape (h, w), (h, w, 3) or (h, w, 4), actually: {image.shape}")
-    h, w, channels = image.shape
-    color_type = {1: 0, 3: 2, 4: 6}[channels]
-    # every scanline starts with filter byte 0 (no filter)
-    raw = np.zeros((h, 1 + w * channels), dtype=np.uint8)
-    raw[:, 1:] = image.reshape(h, w * channels)
-    header = struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0)
-    return (
-        b"\x89PNG\r\n\x1a\n"
-        + _chunk(b"IHDR", header)
-        + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 9))
-        + _chunk(b"IEND", b"")
-    )
+    if 0 in image.shape[:2]:
+        raise ValueError(f"expected a non-empty image, actually: {image.shape}")
+    from PIL import Image  # here: drawing alone needs no imaging library
 
-
-def write_png(path: str | Path, image: np.ndarray) -> None:
-    """Write ``image`` (see :func:`encode_png`) to ``path`` as a PNG file."""
-    Path(path).write_bytes(encode_png(image))
+    Image.fromarray(np.ascontiguousarray(image)).save(Path(path), format="PNG")
 
 
 def fill_rect(image: np.ndarray, x0: int, y0: int, x1: int, y1: int, color: RGB) -> None:

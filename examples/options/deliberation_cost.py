@@ -114,7 +114,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=1500)
     parser.add_argument("--last", type=int, default=300, help="episodes in the final window")
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [(c, s, args.episodes) for s in args.seeds for c in args.costs]

@@ -42,7 +42,8 @@ from ldlf.rl.options.interruption import evaluate_interruption  # noqa: E402
 def main() -> None:
     """Evaluates both policies with and without interruption; prints and plots the gains."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     env = FourRoomsEnv(goal=(9, 7), gamma=0.9)

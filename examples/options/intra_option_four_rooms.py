@@ -162,7 +162,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--every", type=int, default=50_000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     runs = [run(seed, args.steps, args.every) for seed in args.seeds]

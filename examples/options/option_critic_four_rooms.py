@@ -207,7 +207,8 @@ def main() -> None:
         help="softmax temperature of every agent's policies",
     )
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     parser.add_argument("--tag", default="", help="suffix of the output file names")
     parser.add_argument(
         "--from-runs",

@@ -124,7 +124,8 @@ def main() -> None:
     """Runs both planning tasks, prints the sweep counts and saves the figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gamma", type=float, default=0.9)
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     results = [run_task((9, 7), args.gamma), run_task((9, 9), args.gamma)]

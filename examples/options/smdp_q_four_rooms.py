@@ -64,7 +64,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=1000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    # not the tracked figures/ folder by default (pass --out to refresh those)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     runs = []

@@ -24,7 +24,7 @@ from typing import TextIO, TypeAlias
 
 from ldlf import automata
 from ldlf.automata import DFA
-from ldlf.automata.export import render
+from ldlf.automata.export import graphviz_dot, render
 from ldlf.cli.outputs import OutputError, write_all
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
@@ -196,7 +196,21 @@ def _usage(args: argparse.Namespace, err: TextIO, message: str) -> int:
     return EXIT_USAGE
 
 
+def _graphviz_missing(args: argparse.Namespace, err: TextIO) -> bool:
+    """Report up front (not as the first entry's failure) that SVG/PNG needs Graphviz."""
+    if args.format not in ("svg", "png"):
+        return False
+    try:
+        graphviz_dot(args.format)
+    except AutomatonError as e:
+        print(f"ldlf compile: --format {args.format}: {e}", file=err)
+        return True
+    return False
+
+
 def _compile_expr(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    if _graphviz_missing(args, err):
+        return EXIT_BAD_INPUT
     f = _parse_formula(args.expr, err)
     if f is None:
         return EXIT_BAD_INPUT
@@ -255,6 +269,11 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         for error in errors:
             _report(error, err)
         return EXIT_BAD_INPUT
+    if _graphviz_missing(args, err):
+        print(f"ldlf compile: nothing written to {args.output}", file=err)
+        return EXIT_BAD_INPUT
+    if not specs:
+        print(f"ldlf compile: warning: {path} has no formulas; no automata written", file=err)
     ext = EXTENSIONS.get(args.format, args.format)
     progress = _Progress(err, len(specs), enabled=not args.quiet)
     results: list[_Compiled] = []
@@ -356,8 +375,9 @@ def _add_equiv(sub: SubParsers) -> None:
         "the two formulas and which one.  Exit status like cmp: 0 equivalent, "
         "1 not equivalent, 2 trouble (a formula that does not parse, bad usage).",
     )
-    p.add_argument("left", metavar="F")
-    p.add_argument("right", metavar="G")
+    # not F and G: those are operators (ldlf equiv "G F p" "F G p")
+    p.add_argument("left", metavar="LEFT", help="the first formula")
+    p.add_argument("right", metavar="RIGHT", help="the second formula")
     p.add_argument(
         "--max-states",
         type=_positive_int,
@@ -373,7 +393,7 @@ EQUIV_SAME, EQUIV_DIFFERENT, EQUIV_TROUBLE = 0, 1, 2
 def cmd_equiv(
     args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None
 ) -> int:
-    """``ldlf equiv F G``: 0 and ``equivalent``, or 1 and a distinguishing trace.
+    """``ldlf equiv LEFT RIGHT``: 0 and ``equivalent``, or 1 and a distinguishing trace.
 
     Example:
         >>> import argparse
@@ -398,7 +418,7 @@ def cmd_equiv(
     if trace is None:
         print("equivalent", file=out)
         return EQUIV_SAME
-    which, other = ("F", "G") if a.accepts(trace) else ("G", "F")
-    print(f"not equivalent: this trace satisfies {which} but not {other}", file=out)
+    which, other = ("first", "second") if a.accepts(trace) else ("second", "first")
+    print(f"not equivalent: this trace satisfies the {which} formula, not the {other}", file=out)
     print(format_trace(trace), file=out)
     return EQUIV_DIFFERENT

@@ -2,8 +2,9 @@
 
 The environment of the seed paper "Policy Network for Non-Markovian Reinforcement
 Learning" (Sec. 3.1).  The raw environment is Markovian and reward-free (reward 0, never
-terminates, no step limit); the temporal goal is the formula :func:`order_formula` over
-the atoms emitted by :class:`SapientinoLabeler`, added by the product-MDP wrapper.
+terminates; truncated after ``max_episode_steps``, 400 by default as registered); the
+temporal goal is the formula :func:`order_formula` over the atoms emitted by
+:class:`SapientinoLabeler`, added by the product-MDP wrapper.
 
 Coordinates: ``x`` is the column, ``y`` the row, ``(0, 0)`` the centre of the top-left cell,
 and the robot stands on cell ``(floor(x + 0.5), floor(y + 0.5))``: cells are centred on
@@ -17,6 +18,7 @@ robot beeped on in this step, or ``None`` (no beep, or a beep on an empty cell).
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -30,7 +32,17 @@ from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics, make_dynamics
 from ldlf.rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
 
-__all__ = ["SapientinoCase", "SapientinoLabeler", "order_formula", "resolve_map"]
+__all__ = [
+    "SapientinoCase",
+    "SapientinoLabeler",
+    "order_formula",
+    "resolve_map",
+    "registered_sapientino",
+    "MAX_EPISODE_STEPS",
+]
+
+#: the seed paper's episode length; the constructor's default and the registered limit
+MAX_EPISODE_STEPS = 400
 
 _ATOM = re.compile(r"[a-z_][a-z0-9_]*")
 _KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end"})
@@ -145,6 +157,8 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             custom parameters.
         render_mode: None, ``"rgb_array"`` or ``"ansi"``.
         cell_pixels: cell side in pixels for ``"rgb_array"``.
+        max_episode_steps: episodes are truncated after this many steps (None: never), so
+            a directly built environment is bounded like the registered id.
 
     ``reset`` options: ``{"random_start": True}`` starts on a uniformly random empty cell
     with a random axis heading (drawn from the seeded ``np_random``); by default the robot
@@ -161,8 +175,19 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         dynamics: str | Dynamics = "discrete",
         render_mode: str | None = None,
         cell_pixels: int = 24,
+        max_episode_steps: int | None = MAX_EPISODE_STEPS,
     ) -> None:
         """Build the environment (see the class docstring)."""
+        if max_episode_steps is not None and (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, numbers.Integral)
+            or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps!r}"
+            )
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self._elapsed = 0
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"expected render_mode in {self.metadata['render_modes']} or "
@@ -259,6 +284,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             self._set_state(c, r, k)
         else:
             self._set_state(*self._start, self._k0)
+        self._elapsed = 0
         return self._obs(), {"beep_color": None}
 
     def _try_move(self, dx: float, dy: float) -> bool:
@@ -270,7 +296,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         return False
 
     def step(self, action: np.int64 | int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Apply ``action``; reward 0, never terminated or truncated (see module docs)."""
+        """Apply ``action``; reward 0, never terminated, truncated at ``max_episode_steps``."""
         a = int(action)
         beep = False
         if self._continuous:
@@ -301,7 +327,10 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             raise ValueError(f"expected an action in 0..4, actually: {action!r}")
         self._beep = beep
         color = self._color_name[self._r * self._w + self._c] if beep else None
-        return self._obs(), 0.0, False, False, {"beep_color": color}
+        self._elapsed += 1
+        limit = self.max_episode_steps
+        truncated = limit is not None and self._elapsed >= limit
+        return self._obs(), 0.0, False, truncated, {"beep_color": color}
 
     def render(self) -> np.ndarray | str | None:
         """An RGB ``uint8`` image, a text picture, or None, according to ``render_mode``."""
@@ -315,3 +344,15 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         return render_rgb(
             self.map, self._x, self._y, hx, hy, self.cell_pixels, background=self._background
         )
+
+
+def registered_sapientino(**kwargs: Any) -> SapientinoCase:
+    """The entry point of ``ldlf/SapientinoCase-v0``: gymnasium's ``TimeLimit`` owns the limit.
+
+    ``gymnasium.make`` wraps the environment in a ``TimeLimit`` of the registered 400 steps
+    or of its own ``max_episode_steps`` argument; the environment's own limit is therefore
+    off unless ``max_episode_steps`` is given here explicitly, so that
+    ``gymnasium.make(ENV_ID, max_episode_steps=1000)`` really runs 1000 steps.
+    """
+    kwargs.setdefault("max_episode_steps", None)
+    return SapientinoCase(**kwargs)

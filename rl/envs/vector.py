@@ -8,7 +8,7 @@ Differences from a ``SyncVectorEnv`` of single environments:
 
 * ``info`` holds ``"beep_color_index"``: an int16 array, the legend index (into
   :attr:`SapientinoVectorEnv.map_colors`) of the colour beeped on in this step, or -1.
-* An optional ``max_episode_steps`` truncates episodes (the registered id passes 400);
+* ``max_episode_steps`` truncates episodes (400 by default, as the registered id);
   finished sub-environments are reset on the following ``step`` call, whose action for
   them is ignored (gymnasium's ``NEXT_STEP`` autoreset mode, as ``SyncVectorEnv``).
 * ``reset(options={"reset_mask": mask})`` resets only the masked sub-environments.
@@ -27,7 +27,7 @@ from gymnasium.vector.utils import batch_space
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
-from ldlf.rl.envs.sapientino import SapientinoCase
+from ldlf.rl.envs.sapientino import MAX_EPISODE_STEPS, SapientinoCase
 
 __all__ = ["SapientinoVectorEnv"]
 
@@ -59,7 +59,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         colors: list[str] | tuple[str, ...] | None = None,
         *,
         dynamics: str | Dynamics = "discrete",
-        max_episode_steps: int | None = None,
+        max_episode_steps: int | None = MAX_EPISODE_STEPS,
         render_mode: str | None = None,
         cell_pixels: int = 24,
     ) -> None:
@@ -71,7 +71,12 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps}"
             )
         proto = SapientinoCase(
-            map_file, colors, dynamics=dynamics, render_mode=render_mode, cell_pixels=cell_pixels
+            map_file,
+            colors,
+            dynamics=dynamics,
+            render_mode=render_mode,
+            cell_pixels=cell_pixels,
+            max_episode_steps=None,
         )
         self._proto = proto
         self.map: SapientinoMap = proto.map

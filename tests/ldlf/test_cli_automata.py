@@ -171,16 +171,6 @@ def test_compile_missing_file(tmp_path: Path) -> None:
 
 
 @needs_dot
-def test_compile_graphviz_missing_writes_nothing(
-    spec: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(shutil, "which", lambda _name: None)
-    status, _, err = run(["compile", str(spec), "-o", str(tmp_path / "o"), "--format", "svg"])
-    assert status == 1
-    assert "Graphviz" in err and "'rgb'" in err
-    assert not (tmp_path / "o").exists()
-
-
 def test_compile_output_is_a_file(spec: Path, tmp_path: Path) -> None:
     target = tmp_path / "taken"
     target.write_text("a file, not a folder")
@@ -194,10 +184,29 @@ def test_compile_output_is_a_file(spec: Path, tmp_path: Path) -> None:
 def test_compile_empty_spec(tmp_path: Path) -> None:
     p = tmp_path / "empty.ltlf"
     p.write_text("# nothing yet\n\n")
-    status, out, _ = run(["compile", str(p), "-o", str(tmp_path / "o")])
+    status, out, err = run(["compile", str(p), "-o", str(tmp_path / "o")])
     assert status == 0
+    assert err == f"ldlf compile: warning: {p} has no formulas; no automata written\n"
     assert out.split() == ["name", "states", "transitions", "atoms", "time", "ms"]
     assert list((tmp_path / "o").iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["svg", "png"])
+def test_compile_without_graphviz_blames_graphviz_not_an_entry(
+    spec: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, fmt: str
+) -> None:
+    monkeypatch.setenv("PATH", str(tmp_path / "no-such-bin"))
+    out_dir = tmp_path / "o"
+    status, out, err = run(["compile", str(spec), "-o", str(out_dir), "--format", fmt])
+    assert status == 1 and out == "" and not out_dir.exists()
+    assert err.splitlines() == [
+        f"ldlf compile: --format {fmt}: expected Graphviz 'dot' on PATH to write "
+        f"{fmt.upper()} (apt-get install graphviz), actually: not found",
+        f"ldlf compile: nothing written to {out_dir}",
+    ]
+    assert "entry" not in err
+    status, _, err = run(["compile", "-e", "F a", "--format", fmt])
+    assert status == 1 and "expected Graphviz 'dot'" in err
 
 
 def test_progress_lines_for_many_formulas(tmp_path: Path) -> None:
@@ -333,12 +342,26 @@ def test_equiv_not_equivalent(left: str, right: str) -> None:
     status, out, err = run(["equiv", left, right])
     assert status == 1 and err == ""
     head, _, rest = out.partition("\n")
-    m = re.fullmatch(r"not equivalent: this trace satisfies (F|G) but not (F|G)", head)
+    m = re.fullmatch(
+        r"not equivalent: this trace satisfies the (first|second) formula, not the (first|second)",
+        head,
+    )
     assert m is not None and m[1] != m[2]
     trace = parse_trace(rest)
     f, g = parse(left), parse(right)
-    assert evaluate(f, trace) == (m[1] == "F")
-    assert evaluate(g, trace) == (m[1] == "G")
+    assert evaluate(f, trace) == (m[1] == "first")
+    assert evaluate(g, trace) == (m[1] == "second")
+
+
+def test_equiv_names_its_arguments_apart_from_the_operators(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, out, _ = run(["equiv", "G F p", "F G p"])
+    assert status == 1
+    assert out.startswith("not equivalent: this trace satisfies the first formula, not the second")
+    assert run(["equiv", "a"])[0] == 2
+    usage = capsys.readouterr().err
+    assert "LEFT RIGHT" in usage and "required: RIGHT" in usage
 
 
 def test_equiv_parse_errors_are_trouble() -> None:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import importlib
-import struct
-import zlib
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import PIL.Image
 import pytest
 from gymnasium.utils.env_checker import check_env
 
@@ -21,7 +20,7 @@ from ldlf.rl.envs import (
     SapientinoLabeler,
     parse_map,
 )
-from ldlf.rl.render import encode_png
+from ldlf.rl.render import write_png
 
 MAPS = Path(__file__).resolve().parents[3] / "examples" / "maps"
 # discrete actions
@@ -222,20 +221,20 @@ def test_rendering() -> None:
         SapientinoCase(render_mode="human")
 
 
-def test_png_encoding() -> None:
-    img = np.zeros((3, 5, 3), dtype=np.uint8)
-    img[1, 2] = (10, 20, 30)
-    data = encode_png(img)
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    w, h = struct.unpack(">II", data[16:24])
-    assert (w, h) == (5, 3)
-    length = struct.unpack(">I", data[33:37])[0]
-    assert data[37:41] == b"IDAT"
-    raw = np.frombuffer(zlib.decompress(data[41 : 41 + length]), dtype=np.uint8)
-    rows = raw.reshape(3, 1 + 5 * 3)
-    assert (rows[:, 0] == 0).all()
-    np.testing.assert_array_equal(rows[:, 1:].reshape(3, 5, 3), img)
-    crc = struct.unpack(">I", data[41 + length : 45 + length])[0]
-    assert crc == zlib.crc32(data[37 : 41 + length])
-    with pytest.raises(ValueError, match="uint8"):
-        encode_png(img.astype(np.float32))
+@pytest.mark.parametrize("channels", [None, 3, 4])
+def test_png_written_pixel_for_pixel(tmp_path: Path, channels: int | None) -> None:
+    shape = (3, 5) if channels is None else (3, 5, channels)
+    img = np.random.default_rng(0).integers(0, 256, size=shape, dtype=np.uint8)
+    path = tmp_path / "img.png"
+    write_png(path, img)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with PIL.Image.open(path) as back:
+        pixels = np.asarray(back)
+    np.testing.assert_array_equal(pixels, img)
+
+
+def test_png_rejects_bad_arrays(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="expected a uint8 image, actually: float32"):
+        write_png(tmp_path / "x.png", np.zeros((2, 2, 3), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"expected shape .*actually: \(2, 2, 2\)"):
+        write_png(tmp_path / "x.png", np.zeros((2, 2, 2), dtype=np.uint8))

@@ -184,12 +184,14 @@ def test_import_registers_nothing_and_does_not_load_torch() -> None:
     import subprocess
     import sys
 
-    # Only what rl.options itself adds is checked (the parent package is not ours).
+    # Only what rl.options itself adds is checked (the parent package is not ours).  The id
+    # itself is registered on gymnasium's import by the installed hook (test_registration).
     code = (
-        "import sys, gymnasium as gym, rl\n"
+        "import sys, gymnasium as gym, ldlf.rl\n"
         "torch_before = 'torch' in sys.modules\n"
-        "import rl.options\n"
-        "assert 'ldlf/FourRooms-v0' not in gym.registry\n"
+        "ids_before = set(gym.registry)\n"
+        "import ldlf.rl.options\n"
+        "assert set(gym.registry) == ids_before\n"
         "assert torch_before or 'torch' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=str(Path(__file__).parents[3]))
