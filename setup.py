@@ -19,10 +19,12 @@ class BuildPyWithPth(build_py):
     """``build_py`` that also copies the ``.pth`` file into the root of the build."""
 
     def run(self) -> None:
+        """Build the packages, then copy the ``.pth`` file."""
         super().run()
         self.copy_file(PTH, str(Path(self.build_lib) / PTH), preserve_mode=False)
 
     def get_outputs(self, include_bytecode: bool = True) -> list[str]:
+        """The files built, the ``.pth`` file included (so the wheel's RECORD lists it)."""
         return [*super().get_outputs(include_bytecode), str(Path(self.build_lib) / PTH)]
 
 

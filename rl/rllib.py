@@ -1,5 +1,7 @@
-"""Ray RLlib as a client: the product MDP as an RLlib env, the multi-head actor-critic as an
-RLlib ``RLModule``, and a PPO configuration with several env runners.
+"""Ray RLlib as a client of the product MDP, with the multi-head actor-critic as an RLModule.
+
+The product MDP is registered as an RLlib env, the actor-critic becomes an RLlib
+``RLModule``, and :func:`ppo_config` trains it with RLlib PPO and several env runners.
 
 Needs the ``ray`` extra (``pip install ".[ray]"``); nothing else in ``ldlf`` imports this
 module.  The same configuration trains on one machine or on a Ray cluster: RLlib places its
@@ -87,11 +89,9 @@ class MultiHeadRLModule(TorchRLModule, ValueFunctionAPI):
     def setup(self) -> None:
         """Build the network from the spaces and ``model_config``."""
         space = self.observation_space
-        if not (
-            isinstance(space, gym.spaces.Dict)
-            and isinstance(space.get("obs"), gym.spaces.Box)
-            and isinstance(space.get("automata"), gym.spaces.MultiDiscrete)
-        ):
+        box = space.get("obs") if isinstance(space, gym.spaces.Dict) else None
+        states = space.get("automata") if isinstance(space, gym.spaces.Dict) else None
+        if not (isinstance(box, gym.spaces.Box) and isinstance(states, gym.spaces.MultiDiscrete)):
             raise ValueError(
                 "expected the product observation space Dict(obs=Box, automata=MultiDiscrete), "
                 f"actually: {space}"
@@ -102,12 +102,11 @@ class MultiHeadRLModule(TorchRLModule, ValueFunctionAPI):
         kind = config.get("network", "shared")
         if kind not in NETWORK_KINDS:
             raise ValueError(f"expected network in {NETWORK_KINDS}, actually: {kind!r}")
-        box = space["obs"]
         self.net: ActorCritic = make_network(
             kind,
             int(np.prod(box.shape)),
             int(self.action_space.n),
-            space["automata"].nvec,
+            states.nvec,
             hidden=tuple(config.get("hidden", (64, 64))),
             obs_low=box.low.reshape(-1),
             obs_high=box.high.reshape(-1),
@@ -155,7 +154,10 @@ def ppo_config(
         network: ``separate``, ``shared`` or ``flat``.
         seed: seeds RLlib (env runners, sampling) and the weight initialisation.
         env_config: see :func:`make_product_env`.
-        train_batch_size, minibatch_size, num_epochs, lr: PPO's training settings.
+        train_batch_size: env steps per PPO iteration (per learner).
+        minibatch_size: SGD minibatch size.
+        num_epochs: passes over each iteration's batch.
+        lr: Adam learning rate.
         hidden: hidden layer sizes of the network.
     """
     if network not in NETWORK_KINDS:

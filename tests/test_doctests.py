@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import importlib.util
 import pkgutil
 import re
 from pathlib import Path
@@ -18,6 +19,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+#: modules of an optional extra -> the package they need (left out where it is missing)
+OPTIONAL = {"ldlf.rl.rllib": "ray"}
 
 
 def _installed_packages() -> list[str]:
@@ -34,9 +37,13 @@ def _modules() -> list[str]:
         names.add(package)
         path = importlib.import_module(package).__path__
         for info in pkgutil.iter_modules(path, package + "."):
-            if not info.ispkg:
+            # ldlf's path includes the checkout root (ldlf/__init__): its files (setup.py,
+            # _ldlf_gymnasium.py) are not modules of the package
+            at_root = Path(getattr(info.module_finder, "path", "")).resolve() == ROOT
+            if not info.ispkg and not at_root:
                 names.add(info.name)
-    return sorted(n for n in names if n.rsplit(".", 1)[-1] != "__main__")
+    missing = {m for m, needs in OPTIONAL.items() if importlib.util.find_spec(needs) is None}
+    return sorted(n for n in names - missing if n.rsplit(".", 1)[-1] != "__main__")
 
 
 MODULES = _modules()

@@ -178,10 +178,9 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         max_episode_steps: int | None = MAX_EPISODE_STEPS,
     ) -> None:
         """Build the environment (see the class docstring)."""
-        if max_episode_steps is not None and (
-            isinstance(max_episode_steps, bool)
-            or not isinstance(max_episode_steps, numbers.Integral)
-            or max_episode_steps < 1
+        limit: object = max_episode_steps  # checked as given, whatever its type
+        if limit is not None and (
+            isinstance(limit, bool) or not isinstance(limit, numbers.Integral) or int(limit) < 1
         ):
             raise ValueError(
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps!r}"

@@ -14,6 +14,7 @@ import importlib.util
 import os
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import gymnasium as gym
@@ -82,9 +83,8 @@ def test_hook_can_be_switched_off(tmp_path: Path) -> None:
 
 
 def test_installed_wheel_registers_without_any_ldlf_import(tmp_path: Path) -> None:
-    dist = importlib.metadata.distribution("ldlf")
-    files = {str(f) for f in dist.files or ()}
-    if PTH not in files:
+    site_dirs = {sysconfig.get_path("purelib"), sysconfig.get_path("platlib")}
+    if not any((Path(d) / PTH).is_file() for d in site_dirs):
         pytest.skip(f"ldlf is not installed from a wheel here (no {PTH}: editable or checkout)")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LDLF_NO_GYMNASIUM_HOOK")}
     done = _run(MAKE_BOTH, tmp_path, env)
