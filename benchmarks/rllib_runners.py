@@ -2,9 +2,9 @@
 
 Starts a local Ray instance, builds ``ldlf.rl.rllib.ppo_config`` for each runner count,
 runs a warm-up iteration and then ``--iterations`` timed ones, and prints a table: sampled
-env steps per wall second of the whole iteration (sampling + PPO update) and of the
-sampling phase alone (RLlib's ``env_runner_sampling_timer``).  Wall time, not CPU time: the
-runners are separate processes.  Needs the ``ray`` extra.
+env steps per wall second of the whole iteration (sampling + PPO update).  Wall time, not
+CPU time: the runners are separate processes.  (RLlib's own ``env_runner_sampling_timer`` is
+a smoothed mean that still holds the warm-up, so it is not used.)  Needs the ``ray`` extra.
 
     python benchmarks/rllib_runners.py --runners 1 2 --iterations 5
 """
@@ -27,8 +27,8 @@ import torch  # noqa: E402
 from ldlf.rl.rllib import ppo_config  # noqa: E402
 
 
-def measure(runners: int, envs: int, batch: int, iterations: int) -> tuple[float, float]:
-    """(steps/s over whole iterations, steps/s while sampling) for ``runners`` runners."""
+def measure(runners: int, envs: int, batch: int, iterations: int) -> float:
+    """Env steps per wall second over whole iterations with ``runners`` env runners."""
     config = ppo_config(
         num_env_runners=runners,
         num_envs_per_env_runner=envs,
@@ -38,15 +38,14 @@ def measure(runners: int, envs: int, batch: int, iterations: int) -> tuple[float
     )
     algo = config.build_algo()
     algo.train()  # warm-up: actor start, first weights broadcast
-    steps = wall = sampling = 0.0
+    steps = wall = 0.0
     for _ in range(iterations):
         start = time.perf_counter()
         result = algo.train()
         wall += time.perf_counter() - start
         steps += result["env_runners"]["num_env_steps_sampled"]
-        sampling += result["timers"]["env_runner_sampling_timer"]
     algo.stop()
-    return steps / wall, steps / sampling
+    return steps / wall
 
 
 def main() -> int:
@@ -66,16 +65,15 @@ def main() -> int:
     )
     try:
         rows = [
-            (n, *measure(n, args.envs_per_runner, args.batch, args.iterations))
-            for n in args.runners
+            (n, measure(n, args.envs_per_runner, args.batch, args.iterations)) for n in args.runners
         ]
     finally:
         ray.shutdown()
     print(f"os.cpu_count() = {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
-    print("| env runners | envs/runner | env steps/s (iteration) | env steps/s (sampling) |")
-    print("|--:|--:|--:|--:|")
-    for n, whole, sampling in rows:
-        print(f"| {n} | {args.envs_per_runner} | {whole:,.0f} | {sampling:,.0f} |")
+    print("| env runners | envs/runner | env steps/s (sampling + PPO update) |")
+    print("|--:|--:|--:|")
+    for n, rate in rows:
+        print(f"| {n} | {args.envs_per_runner} | {rate:,.0f} |")
     return 0
 
 

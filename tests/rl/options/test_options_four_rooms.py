@@ -184,10 +184,11 @@ def test_import_registers_nothing_and_does_not_load_torch() -> None:
     import subprocess
     import sys
 
-    # Only what rl.options itself adds is checked (the parent package is not ours).  The id
-    # itself is registered on gymnasium's import by the installed hook (test_registration).
+    # Only what rl.options itself adds is checked (ldlf.rl and ldlf.rl.envs, which it uses,
+    # are not ours).  The ids themselves are registered on gymnasium's import by the
+    # installed hook, or by ldlf.rl.envs (tests/rl/envs/test_registration.py).
     code = (
-        "import sys, gymnasium as gym, ldlf.rl\n"
+        "import sys, gymnasium as gym, ldlf.rl, ldlf.rl.envs\n"
         "torch_before = 'torch' in sys.modules\n"
         "ids_before = set(gym.registry)\n"
         "import ldlf.rl.options\n"
