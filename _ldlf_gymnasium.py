@@ -1,9 +1,9 @@
 """Registers ldlf's gymnasium ids whenever gymnasium is imported, without importing ldlf.
 
 Gymnasium up to 0.29 loaded third-party environments from the ``gymnasium.envs``
-entry-point group; the wheel declares :func:`register_envs` there.  Gymnasium 1.0 removed
-that plugin system, so the wheel also installs ``_ldlf_gymnasium.pth``, whose one line
-calls :func:`install` at interpreter start.  :func:`install` only puts a finder on
+entry-point group; gymnasium 1.0 removed that plugin system (ldlf needs gymnasium >= 1.1), so
+the wheel installs ``_ldlf_gymnasium.pth`` instead, whose one line calls :func:`install` at
+interpreter start.  :func:`install` only puts a finder on
 ``sys.meta_path``; nothing is imported until gymnasium itself is.  Once ``gymnasium.envs``
 has run, the ids below are registered with string entry points, so ldlf, torch and the
 environment modules load only when an id is made.  Set ``LDLF_NO_GYMNASIUM_HOOK=1`` to
@@ -48,8 +48,6 @@ def register_envs() -> None:
     from gymnasium.envs.registration import register, registry
 
     for env_id, kwargs in ENV_SPECS.items():
-        # inside gymnasium 0.29's plugin loader the namespace is the entry point's name,
-        # "ldlf", the same as the id's
         if env_id not in registry:
             register(id=env_id, **kwargs)
 

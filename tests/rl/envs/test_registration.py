@@ -9,7 +9,6 @@ is run as well.
 
 from __future__ import annotations
 
-import importlib.metadata
 import importlib.util
 import os
 import subprocess
@@ -89,8 +88,6 @@ def test_installed_wheel_registers_without_any_ldlf_import(tmp_path: Path) -> No
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LDLF_NO_GYMNASIUM_HOOK")}
     done = _run(MAKE_BOTH, tmp_path, env)
     assert done.returncode == 0, done.stderr
-    eps = importlib.metadata.entry_points(group="gymnasium.envs")
-    assert [e.value for e in eps if e.name == "ldlf"] == ["_ldlf_gymnasium:register_envs"]
 
 
 def test_hook_table_agrees_with_the_package_registration() -> None:
