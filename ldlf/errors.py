@@ -9,6 +9,7 @@ __all__ = [
     "SpecError",
     "AutomatonError",
     "MixedReadingError",
+    "ConfigError",
 ]
 
 
@@ -88,3 +89,7 @@ class MixedReadingError(LdlfError, ValueError):
 
     Parsed text reports the same as a located :class:`ParseError`.
     """
+
+
+class ConfigError(LdlfError, ValueError):
+    """A setting or argument out of range or inconsistent (e.g. a training config value)."""

@@ -1,18 +1,21 @@
-"""Train an A2C agent on SapientinoCase with a temporal goal: arguments, run, curves, files.
+"""Train an agent on SapientinoCase with a temporal goal: run, curves, files.
 
-A thin, typed layer over :mod:`rl.agents` in cleanrl's style: an :class:`Args` dataclass
-holds every setting, :func:`train` builds the product-MDP vector environment, the network
-and the agent, runs :meth:`~rl.agents.A2C.learn`, and returns a :class:`TrainResult` with the
-learning curve (one row per finished episode).  With ``out_dir`` set, it writes
-``episodes.csv`` (the curve), ``model.pt`` (the network's ``state_dict``), ``args.json`` and,
-when matplotlib is installed, ``learning_curve.png``.
+A thin, typed layer over :mod:`rl.agents` in cleanrl's style: the settings are one
+:class:`~rl.config.Args` (the run's fields, ``agent`` the trainer's config; the command line
+is generated from them), :func:`train` builds the product-MDP vector environment and the
+agent of ``args.algo`` (the :class:`~rl.config.Algorithm`'s ``build`` factory, e.g.
+:func:`build_a2c`, :func:`build_ppo`), runs its ``learn``, and returns a
+:class:`TrainResult` with the learning curve (one row per finished episode).  With
+``args.out`` set, it writes ``episodes.csv`` (the curve), ``model.pt`` (the network's
+``state_dict``), ``args.json`` and, when matplotlib is installed, ``learning_curve.png``.
 
 Nothing is printed here: pass ``callback(agent, stats)`` to report progress (the command
 line and the example scripts do).
 
 Example:
     >>> import torch; torch.set_num_threads(1)
-    >>> res = train(Args(total_steps=256, num_envs=2, n_steps=8, seed=0))
+    >>> from ldlf.rl.config import A2CConfig
+    >>> res = train(Args(steps=256, num_envs=2, agent=A2CConfig(n_steps=8), seed=0))
     >>> res.steps >= 256, res.network.kind
     (True, 'shared')
 """
@@ -20,31 +23,34 @@ Example:
 from __future__ import annotations
 
 import csv
+import importlib
 import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium.vector import SyncVectorEnv, VectorEnv
+from torch import nn
 
 from ldlf.automata import DFA
+from ldlf.errors import ConfigError
 from ldlf.rl.agents import (
     A2C,
-    NETWORK_KINDS,
-    A2CConfig,
-    ActorCritic,
+    PPO,
     EpisodeRecord,
-    UpdateStats,
+    RolloutAgent,
     make_network,
     product_spaces,
 )
+from ldlf.rl.agents.checkpoint import load_into
 from ldlf.rl.agents.shaping import AutomatonPotential
+from ldlf.rl.config import VECTOR_KINDS, Args, algorithm_of
 from ldlf.rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.goals import Goals, resolve_goals
@@ -54,102 +60,43 @@ from ldlf.rl.wrapper import TemporalGoalWrapper
 
 __all__ = [
     "Args",
+    "Agent",
+    "AgentFactory",
     "TrainResult",
     "train",
+    "build_a2c",
+    "build_ppo",
     "make_vector_env",
     "make_goals",
+    "goals_of",
     "success_curve",
     "write_csv",
     "plot_curves",
     "VECTOR_KINDS",
 ]
 
-#: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
-#: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
-VECTOR_KINDS = ("sync", "batched")
+
+class Agent(Protocol):
+    """What :func:`train` needs of an agent (A2C, PPO, and any registered trainer)."""
+
+    #: every finished episode, in order
+    episodes: list[EpisodeRecord]
+    #: environment steps made
+    global_step: int
+    #: updates made
+    num_updates: int
+    #: the learned weights (saved as ``model.pt``)
+    network: nn.Module
+
+    def learn(self, total_steps: int, callback: Any = None) -> list[Any]:
+        """Train until ``total_steps`` environment steps; ``callback(agent, stats)``."""
+        ...
 
 
-@dataclass
-class Args:
-    """Every setting of a training run.
+AC = TypeVar("AC", bound=RolloutAgent)
 
-    Attributes:
-        map: the SapientinoCase map file; None for the built-in two-colour map (the same as
-            ``examples/maps/two_colors.txt``).
-        colors: the goal's colour order (default: the map legend's order); ignored when
-            ``spec`` is given.
-        spec: a reward-spec file whose formulas are over the map's colour atoms (a beep on a
-            colour makes its atom true); replaces the order goal.
-        network: ``"shared"``, ``"separate"`` or ``"flat"`` (see :mod:`rl.agents.networks`).
-        hidden: hidden layer sizes.
-        total_steps: environment steps (all sub-environments together).
-        num_envs: parallel sub-environments.
-        n_steps: rollout length per update.
-        learning_rate, gamma, gae_lambda, ent_coef, vf_coef, max_grad_norm, optimizer,
-        normalize_advantage, anneal_lr: A2C settings (:class:`~rl.agents.A2CConfig`).
-        max_episode_steps: the episode step limit (truncation; the paper's 400).
-        vector: ``"sync"`` or ``"batched"`` (see :data:`VECTOR_KINDS`).
-        seed: seeds the weights, the environments and the action sampling.
-        out_dir: where to write the files (None: write nothing).
-        window: episodes in the moving success rate of the curve and the summary.
-        init_from: a ``model.pt`` of an earlier run with the same network shape, to start from
-            its weights (the seed paper's transfer experiments).
-        shaping: scale of the automaton-distance potential shaping
-            (:class:`~rl.agents.shaping.AutomatonPotential`); 0 turns it off (the default).
-    """
-
-    map: str | None = None
-    colors: tuple[str, ...] | None = None
-    spec: str | None = None
-    network: str = "shared"
-    hidden: tuple[int, ...] = (64, 64)
-    total_steps: int = 1_500_000
-    num_envs: int = 128
-    n_steps: int = 8
-    learning_rate: float = 1e-2
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    ent_coef: float = 0.01
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    optimizer: str = "rmsprop"
-    normalize_advantage: bool = False
-    anneal_lr: bool = False
-    max_episode_steps: int = 400
-    vector: str = "batched"
-    seed: int = 0
-    out_dir: str | None = None
-    window: int = 100
-    init_from: str | None = None
-    shaping: float = 0.0
-
-    def __post_init__(self) -> None:
-        """Validate what the library below would report less clearly."""
-        if self.network not in NETWORK_KINDS:
-            raise ValueError(f"expected network in {NETWORK_KINDS}, actually: {self.network!r}")
-        if self.vector not in VECTOR_KINDS:
-            raise ValueError(f"expected vector in {VECTOR_KINDS}, actually: {self.vector!r}")
-        for name in ("total_steps", "num_envs", "n_steps", "max_episode_steps", "window"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"expected {name} >= 1, actually: {getattr(self, name)}")
-        if self.colors is not None:
-            self.colors = tuple(self.colors)
-        self.hidden = tuple(int(h) for h in self.hidden)
-
-    def a2c_config(self) -> A2CConfig:
-        """The :class:`~rl.agents.A2CConfig` of these arguments."""
-        return A2CConfig(
-            n_steps=self.n_steps,
-            gamma=self.gamma,
-            gae_lambda=self.gae_lambda,
-            ent_coef=self.ent_coef,
-            vf_coef=self.vf_coef,
-            max_grad_norm=self.max_grad_norm,
-            learning_rate=self.learning_rate,
-            optimizer=self.optimizer,
-            normalize_advantage=self.normalize_advantage,
-            anneal_lr=self.anneal_lr,
-        )
+#: ``build(envs, args) -> Agent``: what an :class:`~rl.config.Algorithm`'s ``build`` names
+AgentFactory = Callable[[VectorEnv, Args], Agent]
 
 
 @dataclass
@@ -170,7 +117,7 @@ class TrainResult:
 
     args: Args
     episodes: list[EpisodeRecord]
-    network: ActorCritic
+    network: nn.Module
     steps: int
     updates: int
     wall_time: float
@@ -195,20 +142,23 @@ def make_goals(args: Args) -> tuple[Goals, tuple[str, ...]]:
     """The goals of a run and the environment's colour order.
 
     Raises:
-        ValueError / ldlf.LdlfError: unknown colours, a bad spec file, or spec atoms that
+        ldlf.LdlfError: unknown colours, a bad spec file, or spec atoms that
             are not colours of the map (nothing could ever make them true).
     """
     grid = resolve_map(args.map)
     if args.spec is None:
         colors = tuple(args.colors) if args.colors else grid.colors
         for c in colors:
-            grid.color_of(c)
+            if c not in grid.colors:
+                raise ConfigError(
+                    f"expected one of the map's colours {list(grid.colors)}, actually: {c!r}"
+                )
         return [(order_formula(colors), 1.0)], colors
     goals = resolve_goals(args.spec)
     atoms = sorted({a for g in goals for a in g.dfa.atoms})
     unknown = [a for a in atoms if a not in grid.colors]
     if unknown:
-        raise ValueError(
+        raise ConfigError(
             f"expected the spec's atoms among the map's colours "
             f"{list(grid.colors)}, actually: {unknown}"
         )
@@ -240,7 +190,7 @@ def make_vector_env(args: Args) -> VectorEnv:
     return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index", base.map_colors))
 
 
-def _goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[float, ...]]:
+def goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[float, ...]]:
     """Goal names, DFAs and rewards of a batched wrapper or a vector of wrappers."""
     if hasattr(envs, "dfas"):
         src: Any = envs
@@ -249,10 +199,50 @@ def _goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[
     return tuple(src.goal_names), tuple(src.dfas), tuple(src.goal_rewards)
 
 
-def train(
-    args: Args,
-    callback: Callable[[A2C, UpdateStats], bool | None] | None = None,
-) -> TrainResult:
+def build_a2c(envs: VectorEnv, args: Args) -> A2C:
+    """The :class:`~rl.agents.A2C` agent of ``args`` on ``envs`` (``--algo a2c``)."""
+    return _actor_critic(A2C, envs, args)
+
+
+def build_ppo(envs: VectorEnv, args: Args) -> PPO:
+    """The :class:`~rl.agents.PPO` agent of ``args`` on ``envs`` (``--algo ppo``)."""
+    return _actor_critic(PPO, envs, args)
+
+
+def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
+    """An actor-critic agent of class ``cls``.
+
+    The network of ``args.network`` (seeded by ``args.seed``, weights from
+    ``args.init_from`` if set) and the shaping of ``args.shaping`` / ``args.shaping_kind``.
+    """
+    obs_dim, nvec, low, high = product_spaces(envs.single_observation_space)
+    net = make_network(
+        args.network,
+        obs_dim,
+        int(envs.single_action_space.n),  # type: ignore[attr-defined]
+        nvec,
+        hidden=args.hidden,
+        obs_low=low,
+        obs_high=high,
+        seed=args.seed,
+    )
+    if args.init_from is not None:
+        load_into(net, args.init_from)
+    _, dfas, rewards = goals_of(envs)
+    potential = (
+        AutomatonPotential(dfas, rewards, args.shaping, kind=args.shaping_kind)
+        if args.shaping
+        else None
+    )
+    return cls(envs, net, args.agent, seed=args.seed, potential=potential)
+
+
+def _factory(args: Args) -> AgentFactory:
+    module, _, name = algorithm_of(args.agent).build.partition(":")
+    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+
+
+def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None) -> TrainResult:
     """Run one training (see the module docstring).
 
     Args:
@@ -260,41 +250,27 @@ def train(
         callback: ``callback(agent, stats)`` after every update (progress, early stop).
 
     Returns:
-        The :class:`TrainResult`; its ``files`` lists what was written to ``args.out_dir``.
+        The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
     """
     start = time.perf_counter()
     envs = make_vector_env(args)
     try:
-        obs_dim, nvec, low, high = product_spaces(envs.single_observation_space)
-        net = make_network(
-            args.network,
-            obs_dim,
-            int(envs.single_action_space.n),
-            nvec,
-            hidden=args.hidden,
-            obs_low=low,
-            obs_high=high,
-            seed=args.seed,
-        )
-        if args.init_from is not None:
-            net.load_state_dict(torch.load(args.init_from, map_location="cpu", weights_only=True))
-        names, dfas, rewards = _goals_of(envs)
-        potential = AutomatonPotential(dfas, rewards, args.shaping) if args.shaping else None
-        agent = A2C(envs, net, args.a2c_config(), seed=args.seed, potential=potential)
-        agent.learn(args.total_steps, callback)
+        agent = _factory(args)(envs, args)
+        names = goals_of(envs)[0]
+        agent.learn(args.steps, callback)
     finally:
         envs.close()
     result = TrainResult(
         args,
         list(agent.episodes),
-        net,
+        agent.network,
         agent.global_step,
         agent.num_updates,
         time.perf_counter() - start,
         names,
     )
-    if args.out_dir is not None:
-        _write_outputs(result, Path(args.out_dir))
+    if args.out is not None:
+        _write_outputs(result, Path(args.out))
     return result
 
 
@@ -398,7 +374,7 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
     torch.save(result.network.state_dict(), files["model"])
     files["args"] = out / "args.json"
     meta = {
-        **asdict(a),
+        **a.to_dict(),
         "steps": result.steps,
         "updates": result.updates,
         "wall_time_s": round(result.wall_time, 2),
@@ -410,11 +386,12 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
     grid = np.linspace(0, result.steps, 101)
     curve = success_curve(result.episodes, grid, a.window)
     png = out / "learning_curve.png"
+    where = Path(a.map).name if a.map else "two colours"
     why = plot_curves(
         {a.network: curve},
         grid,
         png,
-        title=f"A2C {a.network} on {Path(a.map).name if a.map else 'two colours'}, seed {a.seed}",
+        title=f"{a.algo.upper()} {a.network} on {where}, seed {a.seed}",
     )
     if why is None:
         files["png"] = png

@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
-from ldlf.rl.agents import EpisodeRecord  # noqa: E402
+from ldlf.rl.agents import A2CConfig, EpisodeRecord  # noqa: E402
 from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv  # noqa: E402
 
 
@@ -48,10 +48,10 @@ def _run(job: tuple[Args, bool]) -> tuple[str, int, list[tuple[int, bool]], int,
 
     torch.set_num_threads(1)
     start = time.perf_counter()
-    assert args.out_dir is not None
-    res = train(replace(args, out_dir=None))  # no model files
+    assert args.out is not None
+    res = train(replace(args, out=None))  # no model files
     if keep_runs:
-        runs = Path(args.out_dir) / "runs"
+        runs = Path(args.out) / "runs"
         runs.mkdir(exist_ok=True)
         write_csv(res.episodes, runs / f"{args.network}_seed{args.seed}.csv", args.window)
     eps = [(e.step, bool(e.success)) for e in res.episodes]
@@ -172,10 +172,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--kinds", nargs="+", default=["shared", "separate", "flat"])
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     p.add_argument("--steps", type=int, default=300_000)
-    p.add_argument("--num-envs", type=int, default=128)
-    p.add_argument("--n-steps", type=int, default=8)
-    p.add_argument("--lr", type=float, default=1e-2)
-    p.add_argument("--gae-lambda", type=float, default=0.95)
+    p.add_argument("--num-envs", type=int, default=Args().num_envs)
+    p.add_argument("--n-steps", type=int, default=A2CConfig().n_steps)
+    p.add_argument("--lr", type=float, default=A2CConfig().learning_rate)
+    p.add_argument("--gae-lambda", type=float, default=A2CConfig().gae_lambda)
     p.add_argument(
         "--anneal-lr",
         action="store_true",
@@ -187,8 +187,8 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="automaton-distance potential shaping scale (0: off)",
     )
-    p.add_argument("--ent-coef", type=float, default=0.01)
-    p.add_argument("--max-episode-steps", type=int, default=400)
+    p.add_argument("--ent-coef", type=float, default=A2CConfig().ent_coef)
+    p.add_argument("--max-episode-steps", type=int, default=Args().max_episode_steps)
     p.add_argument("--window", type=int, default=100)
     p.add_argument("--vector", default="batched", choices=["sync", "batched"])
     p.add_argument("--jobs", type=int, default=2)
@@ -208,18 +208,20 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     base = Args(
         map=ns.map,
-        total_steps=ns.steps,
+        steps=ns.steps,
         num_envs=ns.num_envs,
-        n_steps=ns.n_steps,
-        learning_rate=ns.lr,
-        gae_lambda=ns.gae_lambda,
-        ent_coef=ns.ent_coef,
+        agent=A2CConfig(
+            n_steps=ns.n_steps,
+            learning_rate=ns.lr,
+            gae_lambda=ns.gae_lambda,
+            ent_coef=ns.ent_coef,
+            anneal_lr=ns.anneal_lr,
+        ),
         max_episode_steps=ns.max_episode_steps,
         window=ns.window,
         vector=ns.vector,
         shaping=ns.shaping,
-        anneal_lr=ns.anneal_lr,
-        out_dir=str(out),
+        out=str(out),
     )
     if ns.replot:
         _summarise(_load_runs(out), ns, out)

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
-from ldlf.rl.agents import EpisodeRecord  # noqa: E402
+from ldlf.rl.agents import A2CConfig, EpisodeRecord  # noqa: E402
 from ldlf.rl.train import Args, TrainResult, plot_curves, success_curve, train  # noqa: E402
 
 
@@ -69,13 +69,13 @@ def main(argv: list[str] | None = None) -> int:
         num_envs=ns.num_envs,
         window=ns.window,
         vector=ns.vector,
-        anneal_lr=ns.anneal_lr,
+        agent=A2CConfig(anneal_lr=ns.anneal_lr),
     )
     base = train(
         replace(
             common,
             map=str(ROOT / "examples/maps/two_colors.txt"),
-            total_steps=ns.base_steps,
+            steps=ns.base_steps,
             seed=0,
         )
     )
@@ -91,9 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     for target in ns.targets:
         for seed in ns.seeds:
             for how, init in (("scratch", None), ("transfer", str(model))):
-                res = train(
-                    replace(common, map=target, total_steps=ns.steps, seed=seed, init_from=init)
-                )
+                res = train(replace(common, map=target, steps=ns.steps, seed=seed, init_from=init))
                 runs.append((Path(target).stem, how, seed, res))
                 print(
                     f"{Path(target).stem:>18} {how:>8} seed {seed}: success "

@@ -1,247 +1,228 @@
-"""``ldlf train``: train an A2C agent on a SapientinoCase map with a temporal goal.
+"""``ldlf train``: train an agent on a SapientinoCase map with a temporal goal.
 
 Plugged into the ``ldlf`` command line by one line in :mod:`ldlf.cli`'s parser builder::
 
     from ldlf.cli.train_command import register; register(sub)
 
-``register`` adds the ``train`` subparser with ``run=cmd_train``.  Progress goes to standard
-error every ``--log-every`` updates; the final summary (success rate and mean return over
-the last ``--window`` episodes, files written) goes to standard output.  Exit status: 0 on
-success, 1 on bad input (unreadable map or spec, unknown colours, bad values) with a one-line
-message and no traceback, 2 on bad usage (argparse).
+The flags are *generated* from the config dataclasses of :mod:`ldlf.rl.config` (no table
+here): one flag per field of :class:`~ldlf.rl.config.Args` and one per field of every
+registered trainer's config (``--algo`` picks the trainer), named ``--`` plus the field
+name with ``-`` for ``_``; help, choices and defaults come from the fields.  A setting that
+several trainers share is one flag whose default depends on ``--algo``; a flag of another
+trainer than the chosen one is a usage error.  Two flags are the command's own:
+``--log-every`` and ``--threads``.
+
+Progress goes to standard error every ``--log-every`` updates; the final summary (success
+rate and mean return over the last ``--window`` episodes, files written) goes to standard
+output.  Exit status: 0 on success, 1 on bad input (unreadable map or spec, unknown colours,
+bad values) with a one-line message and no traceback, 2 on bad usage (argparse).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
-from typing import TYPE_CHECKING, TextIO
+import types
+import typing
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TextIO
 
 from ldlf.errors import LdlfError
+from ldlf.rl.config import ALGORITHMS, Args
 
 if TYPE_CHECKING:  # torch is imported when the command runs, not when the parser is built
-    from ldlf.rl.agents import A2C, UpdateStats
-    from ldlf.rl.train import Args
+    from ldlf.rl.agents import UpdateStats
 
-__all__ = ["register", "cmd_train", "args_from_namespace", "DEFAULTS", "NETWORKS", "VECTORS"]
-
-#: the defaults shown by ``--help``: those of :class:`rl.train.Args` (a test keeps them equal;
-#: they are repeated here so that building the ``ldlf`` parser does not import torch)
-DEFAULTS: dict[str, object] = {
-    "map": None,
-    "network": "shared",
-    "hidden": (64, 64),
-    "total_steps": 1_500_000,
-    "num_envs": 128,
-    "n_steps": 8,
-    "learning_rate": 1e-2,
-    "gamma": 0.99,
-    "gae_lambda": 0.95,
-    "ent_coef": 0.01,
-    "optimizer": "rmsprop",
-    "max_episode_steps": 400,
-    "vector": "batched",
-    "seed": 0,
-    "window": 100,
-    "shaping": 0.0,
-}
-#: ``rl.agents.NETWORK_KINDS`` and ``rl.train.VECTOR_KINDS`` (kept equal by a test)
-NETWORKS = ("separate", "shared", "flat")
-VECTORS = ("sync", "batched")
+__all__ = ["register", "cmd_train", "args_from_namespace", "flag_of", "run_fields", "agent_fields"]
 
 
-def _colors(text: str) -> tuple[str, ...]:
-    cols = tuple(c.strip() for c in text.split(",") if c.strip())
-    if not cols:
-        raise argparse.ArgumentTypeError(f"expected comma-separated colours, actually: {text!r}")
-    return cols
+def flag_of(name: str) -> str:
+    """The flag of a config field: ``num_envs`` -> ``--num-envs``."""
+    return "--" + name.replace("_", "-")
 
 
-def _hidden(text: str) -> tuple[int, ...]:
-    try:
-        sizes = tuple(int(h) for h in text.split(","))
-    except ValueError:
-        sizes = ()
-    if not sizes or min(sizes) < 1:
-        raise argparse.ArgumentTypeError(
-            f"expected comma-separated positive sizes, actually: {text!r}"
-        )
-    return sizes
+def run_fields() -> list[dataclasses.Field[Any]]:
+    """The fields of :class:`~ldlf.rl.config.Args` that are flags (all but ``agent``)."""
+    return [f for f in dataclasses.fields(Args) if not f.metadata.get("agent")]
 
 
-class _Defaults(argparse.HelpFormatter):
-    """Append "(default: ...)" to help texts, except for None and flag defaults."""
+def agent_fields() -> dict[str, dict[str, dataclasses.Field[Any]]]:
+    """Every trainer-config field name -> ``{algo: field}`` of the trainers that have it."""
+    out: dict[str, dict[str, dataclasses.Field[Any]]] = {}
+    for name, algo in ALGORITHMS.items():
+        for f in dataclasses.fields(algo.config):
+            out.setdefault(f.name, {})[name] = f
+    return out
 
-    def _get_help_string(self, action: argparse.Action) -> str:
-        text = action.help or ""
-        if action.default in (None, False, argparse.SUPPRESS) or "%(default)" in text:
-            return text
-        d = action.default
-        shown = ",".join(map(str, d)) if isinstance(d, tuple) else "%(default)s"
-        return f"{text} (default: {shown})"
+
+def _split_optional(tp: Any) -> tuple[Any, bool]:
+    """``X | None`` -> ``(X, True)``; other types -> ``(type, False)``."""
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if len(args) == 1 and len(typing.get_args(tp)) == 2:
+            return args[0], True
+    return tp, False
+
+
+def _comma_list(item: type, what: str) -> Callable[[str], tuple[Any, ...]]:
+    def parse(text: str) -> tuple[Any, ...]:
+        try:
+            values = tuple(item(x.strip()) for x in text.split(",") if x.strip())
+        except ValueError:
+            values = ()
+        if not values or (item is int and min(values) < 1):
+            raise argparse.ArgumentTypeError(f"expected comma-separated {what}, actually: {text!r}")
+        return values
+
+    return parse
+
+
+def _kwargs(tp: Any, f: dataclasses.Field[Any]) -> dict[str, Any]:
+    """Argparse keyword arguments (type/action, choices, metavar) for a field of type ``tp``."""
+    base, _ = _split_optional(tp)
+    kw: dict[str, Any] = {}
+    if base is bool:
+        kw["action"] = argparse.BooleanOptionalAction
+    elif typing.get_origin(base) is tuple:
+        item = typing.get_args(base)[0]
+        kw["type"] = _comma_list(item, "positive sizes" if item is int else "names")
+    elif base in (int, float, str):
+        kw["type"] = base
+    else:
+        raise TypeError(f"expected a config field of a flag type, actually: {f.name}: {tp}")
+    if f.metadata.get("choices") is not None:
+        kw["choices"] = f.metadata["choices"]
+    if f.metadata.get("metavar") is not None:
+        kw["metavar"] = f.metadata["metavar"]
+    return kw
+
+
+def _shown(value: Any) -> str:
+    return ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
+
+
+def _default_of(f: dataclasses.Field[Any]) -> Any:
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    factory: Callable[[], Any] = f.default_factory  # type: ignore[assignment]
+    return factory()
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``train`` subcommand (``run=cmd_train``) to ``subparsers``."""
-    d = DEFAULTS
+    algos = ", ".join(f"{a.name} ({a.summary})" for a in ALGORITHMS.values())
     p = subparsers.add_parser(
         "train",
-        help="train an A2C agent on a SapientinoCase map with a temporal goal",
-        formatter_class=_Defaults,
-        description="Train a multi-head A2C agent on the product of a SapientinoCase map and "
-        "its temporal goal (the colour order, or the formulas of a spec file).",
+        help="train an agent on a SapientinoCase map with a temporal goal",
+        description="Train a multi-head agent on the product of a SapientinoCase map and its "
+        f"temporal goal (the colour order, or the formulas of a spec file). Trainers: {algos}.",
     )
-    p.add_argument(
-        "--map",
-        default=d["map"],
-        help="map file (default: the built-in two-colour map, the same as "
-        "examples/maps/two_colors.txt)",
+    hints = typing.get_type_hints(Args)
+    run = p.add_argument_group("run")
+    run.add_argument(
+        "--algo", choices=tuple(ALGORITHMS), default="a2c", help="the trainer (default: a2c)"
     )
-    p.add_argument(
-        "--colors",
-        type=_colors,
-        default=None,
-        help="goal colour order, comma-separated (default: the map legend order)",
-    )
-    p.add_argument(
-        "--spec",
-        default=None,
-        metavar="FILE",
-        help="reward-spec file over the map's colour atoms (replaces --colors)",
-    )
-    p.add_argument(
-        "--network", choices=NETWORKS, default=d["network"], help="actor-critic architecture"
-    )
-    p.add_argument(
-        "--hidden", type=_hidden, default=d["hidden"], help="hidden sizes, comma-separated"
-    )
-    p.add_argument("--steps", type=int, default=d["total_steps"], help="environment steps")
-    p.add_argument("--num-envs", type=int, default=d["num_envs"], help="sub-environments")
-    p.add_argument("--n-steps", type=int, default=d["n_steps"], help="rollout length")
-    p.add_argument("--lr", type=float, default=d["learning_rate"], help="learning rate")
-    p.add_argument("--gamma", type=float, default=d["gamma"], help="discount")
-    p.add_argument(
-        "--gae-lambda", type=float, default=d["gae_lambda"], help="GAE lambda (1: n-step returns)"
-    )
-    p.add_argument("--ent-coef", type=float, default=d["ent_coef"], help="entropy bonus")
-    p.add_argument(
-        "--optimizer", choices=("rmsprop", "adam"), default=d["optimizer"], help="optimiser"
-    )
-    p.add_argument(
-        "--anneal-lr",
-        action="store_true",
-        help="decay the learning rate linearly to 0 over the run",
-    )
-    p.add_argument(
-        "--max-episode-steps",
-        type=int,
-        default=d["max_episode_steps"],
-        help="truncate episodes after this many steps",
-    )
-    p.add_argument(
-        "--vector",
-        choices=VECTORS,
-        default=d["vector"],
-        help="sync: SyncVectorEnv of wrapped envs; batched: numpy batch",
-    )
-    p.add_argument(
-        "--init-from",
-        default=None,
-        metavar="MODEL",
-        help="start from the weights of an earlier run's model.pt",
-    )
-    p.add_argument(
-        "--shaping",
-        type=float,
-        default=d["shaping"],
-        metavar="SCALE",
-        help="automaton-distance potential shaping scale (0: off)",
-    )
-    p.add_argument("--seed", type=int, default=d["seed"], help="seed of everything random")
-    p.add_argument(
-        "--out",
-        default=None,
-        metavar="DIR",
-        help="write episodes.csv, model.pt, args.json, learning_curve.png here",
-    )
-    p.add_argument(
-        "--window", type=int, default=d["window"], help="episodes in the success-rate summary"
-    )
-    p.add_argument(
+    for f in run_fields():
+        d = _default_of(f)
+        text = f.metadata["help"] + ("" if d is None or d is False else f" (default: {_shown(d)})")
+        run.add_argument(
+            flag_of(f.name), dest=f.name, default=d, help=text, **_kwargs(hints[f.name], f)
+        )
+    group = p.add_argument_group("trainer settings (defaults per --algo)")
+    for name, by_algo in agent_fields().items():
+        first = next(iter(by_algo.values()))
+        hint = typing.get_type_hints(ALGORITHMS[next(iter(by_algo))].config)[name]
+        defaults = {a: _default_of(f) for a, f in by_algo.items()}
+        if len(set(map(repr, defaults.values()))) == 1 and len(by_algo) == len(ALGORITHMS):
+            shown = f"default: {_shown(next(iter(defaults.values())))}"
+        else:
+            shown = "default " + ", ".join(f"{a}: {_shown(v)}" for a, v in defaults.items())
+        group.add_argument(
+            flag_of(name),
+            dest=name,
+            default=None,
+            help=f"{first.metadata['help']} ({shown})",
+            **_kwargs(hint, first),
+        )
+    own = p.add_argument_group("this command")
+    own.add_argument(
         "--log-every",
         type=int,
         default=50,
         metavar="K",
-        help="progress line on stderr every K updates (0: none)",
+        help="progress line on stderr every K updates, 0: none (default: 50)",
     )
-    p.add_argument("--threads", type=int, default=1, help="torch threads")
-    p.set_defaults(run=cmd_train)
+    own.add_argument("--threads", type=int, default=1, help="torch threads (default: 1)")
+    p.set_defaults(run=cmd_train, _parser=p)
 
 
 def args_from_namespace(ns: argparse.Namespace) -> Args:
-    """The :class:`~rl.train.Args` of parsed ``train`` arguments (validated)."""
-    from ldlf.rl.train import Args
+    """The :class:`~ldlf.rl.config.Args` of parsed ``train`` arguments (validated).
 
-    return Args(
-        map=ns.map,
-        colors=ns.colors,
-        spec=ns.spec,
-        network=ns.network,
-        hidden=ns.hidden,
-        total_steps=ns.steps,
-        num_envs=ns.num_envs,
-        n_steps=ns.n_steps,
-        learning_rate=ns.lr,
-        gamma=ns.gamma,
-        gae_lambda=ns.gae_lambda,
-        ent_coef=ns.ent_coef,
-        optimizer=ns.optimizer,
-        anneal_lr=ns.anneal_lr,
-        max_episode_steps=ns.max_episode_steps,
-        vector=ns.vector,
-        seed=ns.seed,
-        out_dir=ns.out,
-        window=ns.window,
-        init_from=ns.init_from,
-        shaping=ns.shaping,
-    )
+    Raises:
+        ldlf.errors.ConfigError: a value out of range.
+        argparse.ArgumentError: a flag of another trainer than ``--algo``'s (a usage error).
+    """
+    algo = ALGORITHMS[ns.algo]
+    names = {f.name for f in dataclasses.fields(algo.config)}
+    others = [
+        flag_of(k) for k in agent_fields() if k not in names and getattr(ns, k, None) is not None
+    ]
+    if others:
+        raise argparse.ArgumentError(
+            None, f"{', '.join(others)}: not a setting of --algo {ns.algo}"
+        )
+    agent = algo.config(**{k: getattr(ns, k) for k in names if getattr(ns, k) is not None})
+    return Args(**{f.name: getattr(ns, f.name) for f in run_fields()}, agent=agent)
 
 
 def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None) -> int:
     """``ldlf train``: 0 after training, 1 on bad input (message on ``err``, no traceback)."""
-    import torch
-
-    from ldlf.rl.agents.checkpoint import load_state
-    from ldlf.rl.train import train
-
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
     if ns.threads < 1:
         print(f"ldlf train: expected --threads >= 1, actually: {ns.threads}", file=err)
         return 1
+    try:
+        args = args_from_namespace(ns)
+    except argparse.ArgumentError as e:
+        parser = getattr(ns, "_parser", None)
+        if parser is not None:
+            parser.error(str(e))  # exits 2 with the usage line
+        print(f"ldlf train: {e}", file=err)
+        return 2
+    except LdlfError as e:
+        print(f"ldlf train: {e}", file=err)
+        return 1
+
+    import torch
+
+    from ldlf.rl.agents.checkpoint import load_state
+    from ldlf.rl.train import train
+
     torch.set_num_threads(ns.threads)
     start = time.perf_counter()
-    window = max(1, ns.window)
+    window = max(1, args.window)
 
-    def progress(agent: A2C, stats: UpdateStats) -> None:
+    def progress(agent: Any, stats: UpdateStats) -> None:
         if ns.log_every > 0 and stats.update % ns.log_every == 0:
             eps = agent.episodes[-window:]
             rate = sum(bool(e.success) for e in eps) / len(eps) if eps else float("nan")
             print(
                 f"step {stats.step:>9}  episodes {len(agent.episodes):>6}  "
-                f"success@{window} {rate:5.2f}  entropy {stats.entropy:.3f}  "
-                f"value_loss {stats.value_loss:.4f}  {time.perf_counter() - start:6.1f}s",
+                f"success@{window} {rate:5.2f}  {stats.progress()}  "
+                f"{time.perf_counter() - start:6.1f}s",
                 file=err,
                 flush=True,
             )
 
     try:
-        args = args_from_namespace(ns)
         if args.init_from is not None:  # fail early, before building environments
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
         result = train(args, progress)
-    except (LdlfError, OSError, ValueError, TypeError, RuntimeError) as e:
+    except (LdlfError, OSError) as e:
         msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
         name = getattr(e, "filename", None)
         if isinstance(e, OSError) and name:
@@ -250,8 +231,8 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
         return 1
     n = min(window, len(result.episodes))
     print(
-        f"trained {result.args.network} for {result.steps} steps ({result.updates} updates, "
-        f"{len(result.episodes)} episodes) in {result.wall_time:.1f}s; goals "
+        f"trained {args.algo} {args.network} for {result.steps} steps ({result.updates} "
+        f"updates, {len(result.episodes)} episodes) in {result.wall_time:.1f}s; goals "
         f"{', '.join(result.goal_names)}",
         file=out,
     )

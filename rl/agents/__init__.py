@@ -1,7 +1,7 @@
-"""Agents over the product MDP: multi-head actor-critic networks and synchronous A2C.
+"""Agents over the product MDP: multi-head actor-critic networks, A2C and PPO.
 
 The seed paper's two architectures (one expert network per automaton state, or shared
-layers with one output head per automaton state) and a flat baseline, trained by A2C on a
+layers with one output head per automaton state) and a flat baseline, trained by A2C or PPO on a
 vector of :class:`~rl.wrapper.TemporalGoalWrapper` environments.
 
 Example:
@@ -10,15 +10,8 @@ Example:
     4
 """
 
-from ldlf.rl.agents.a2c import (
-    A2C,
-    A2CConfig,
-    Callback,
-    EpisodeRecord,
-    UpdateStats,
-    compute_gae,
-    product_spaces,
-)
+from ldlf.rl.agents.a2c import A2C, A2CConfig
+from ldlf.rl.agents.counterfactual_critic import CounterfactualBatch, CounterfactualCritic
 from ldlf.rl.agents.networks import (
     NETWORK_KINDS,
     ActorCritic,
@@ -30,11 +23,30 @@ from ldlf.rl.agents.networks import (
     layer_init,
     make_network,
 )
-from ldlf.rl.agents.shaping import AutomatonPotential, acceptance_distances
+from ldlf.rl.agents.ppo import PPO, PPOConfig, ppo_loss
+from ldlf.rl.agents.rollout import (
+    Callback,
+    EpisodeRecord,
+    Potential,
+    Rollout,
+    RolloutAgent,
+    UpdateStats,
+    compute_gae,
+    product_spaces,
+)
+from ldlf.rl.agents.shaping import SHAPING_KINDS, AutomatonPotential, acceptance_distances
 
 __all__ = [
     "A2C",
     "A2CConfig",
+    "PPO",
+    "PPOConfig",
+    "ppo_loss",
+    "RolloutAgent",
+    "Rollout",
+    "Potential",
+    "CounterfactualCritic",
+    "CounterfactualBatch",
     "Callback",
     "EpisodeRecord",
     "UpdateStats",
@@ -51,4 +63,5 @@ __all__ = [
     "make_network",
     "AutomatonPotential",
     "acceptance_distances",
+    "SHAPING_KINDS",
 ]

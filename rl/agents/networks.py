@@ -37,6 +37,8 @@ import torch
 from torch import nn
 from torch.distributions import Categorical
 
+from ldlf.rl.config import NETWORK_KINDS  # the accepted ``kind`` values of make_network
+
 __all__ = [
     "ActorCritic",
     "SeparateExperts",
@@ -51,8 +53,6 @@ __all__ = [
 ]
 
 NetworkKind = Literal["separate", "shared", "flat"]
-#: the accepted ``kind`` values of :func:`make_network`
-NETWORK_KINDS: tuple[str, ...] = ("separate", "shared", "flat")
 
 
 def layer_init(layer: nn.Linear, std: float = math.sqrt(2.0), bias: float = 0.0) -> nn.Linear:

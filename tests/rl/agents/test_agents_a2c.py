@@ -96,25 +96,25 @@ def _chain_agent(mode: AutoresetMode, n_steps: int = 8) -> A2C:
 def test_rollout_next_step_mode_masks_the_reset_call_and_bootstraps_truncation() -> None:
     agent = _chain_agent(AutoresetMode.NEXT_STEP)
     r = agent.collect()
-    assert r["obs"][:, 0, 0].tolist() == [0, 1, 2, 3, 0, 1, 2, 3]
-    assert r["valid"][:, 0].tolist() == [True] * 3 + [False] + [True] * 3 + [False]
-    assert r["dones"][:, 0].tolist() == [False, False, True, False] * 2
-    assert not r["terminated"].any()
-    assert r["rewards"][:, 0].tolist() == [1, 1, 1, 0] * 2
+    assert r.obs[:, 0, 0].tolist() == [0, 1, 2, 3, 0, 1, 2, 3]
+    assert r.valid[:, 0].tolist() == [True] * 3 + [False] + [True] * 3 + [False]
+    assert r.dones[:, 0].tolist() == [False, False, True, False] * 2
+    assert not r.terminated.any()
+    assert r.rewards[:, 0].tolist() == [1, 1, 1, 0] * 2
     v_final = agent.network.get_value(torch.tensor([[3.0]]), torch.zeros(1, 1, dtype=torch.long))
-    torch.testing.assert_close(r["next_values"][2, 0], v_final.detach()[0])
+    torch.testing.assert_close(r.next_values[2, 0], v_final.detach()[0])
     assert agent.global_step == 6
     assert [(e.length, e.ret, e.terminated, e.success) for e in agent.episodes] == [
         (3, 3.0, False, None)
     ] * 2
     # the truncated step's target: r + γ V(final state)
     _, ret = compute_gae(
-        r["rewards"],
-        r["values"],
-        r["next_values"],
-        r["terminated"],
-        r["dones"],
-        r["valid"],
+        r.rewards,
+        r.values,
+        r.next_values,
+        r.terminated,
+        r.dones,
+        r.valid,
         0.9,
         1.0,
     )
@@ -124,12 +124,12 @@ def test_rollout_next_step_mode_masks_the_reset_call_and_bootstraps_truncation()
 def test_rollout_same_step_mode_reads_final_obs() -> None:
     agent = _chain_agent(AutoresetMode.SAME_STEP)
     r = agent.collect()
-    assert r["obs"][:, 0, 0].tolist() == [0, 1, 2, 0, 1, 2, 0, 1]
-    assert r["valid"].all()
-    assert r["dones"][:, 0].tolist() == [False, False, True] * 2 + [False, False]
+    assert r.obs[:, 0, 0].tolist() == [0, 1, 2, 0, 1, 2, 0, 1]
+    assert r.valid.all()
+    assert r.dones[:, 0].tolist() == [False, False, True] * 2 + [False, False]
     v_final = agent.network.get_value(torch.tensor([[3.0]]), torch.zeros(1, 1, dtype=torch.long))
-    torch.testing.assert_close(r["next_values"][2, 0], v_final.detach()[0])
-    torch.testing.assert_close(r["next_values"][5, 0], v_final.detach()[0])
+    torch.testing.assert_close(r.next_values[2, 0], v_final.detach()[0])
+    torch.testing.assert_close(r.next_values[5, 0], v_final.detach()[0])
     assert agent.global_step == 8
     assert [(e.length, e.ret) for e in agent.episodes] == [(3, 3.0)] * 2
 
@@ -139,17 +139,8 @@ def test_both_autoreset_modes_give_the_same_targets() -> None:
     rets = []
     for agent in (nxt, same):
         r = agent.collect()
-        _, ret = compute_gae(
-            r["rewards"],
-            r["values"],
-            r["next_values"],
-            r["terminated"],
-            r["dones"],
-            r["valid"],
-            0.9,
-            1.0,
-        )
-        rets.append(ret[r["valid"]])
+        _, ret = agent.advantages(r)
+        rets.append(ret[r.valid])
     # the last two targets bootstrap at the rollout's end; the first episode's are exact
     torch.testing.assert_close(rets[0][:3], rets[1][:3])
 
@@ -167,9 +158,9 @@ def test_termination_success_and_goal_reward_are_recorded() -> None:
     )
     agent = A2C(envs, net, A2CConfig(n_steps=6), seed=0)
     r = agent.collect()
-    assert r["terminated"][:, 0].tolist() == [False, True, False, False, True, False]
-    assert r["rewards"][1, 0] == 11.0  # base reward 1 + goal reward 10
-    assert r["automata"][:, 0, 0].tolist() == [0, 0, 1, 0, 0, 1]  # the final obs is accepting
+    assert r.terminated[:, 0].tolist() == [False, True, False, False, True, False]
+    assert r.rewards[1, 0] == 11.0  # base reward 1 + goal reward 10
+    assert r.automata[:, 0, 0].tolist() == [0, 0, 1, 0, 0, 1]  # the final obs is accepting
     assert {(e.length, e.ret, e.terminated, e.success) for e in agent.episodes} == {
         (2, 12.0, True, True)
     }

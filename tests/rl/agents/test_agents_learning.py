@@ -37,7 +37,7 @@ def test_shared_heads_learn_the_two_colour_order() -> None:
         Args(
             map=str(ROOT / "examples/maps/two_colors.txt"),
             network="shared",
-            total_steps=STEPS,
+            steps=STEPS,
             seed=0,
         ),
         stop_when_learned,

@@ -75,7 +75,41 @@ def test_shaped_rewards_in_a_rollout() -> None:
     r = agent.collect()
     # potentials: d = 2, 1, 0 -> 1, 2, 3 (r = 3, far = 3); the trace reaches acceptance at
     # t = 2, a terminal step: Φ(q') counts 0 there
-    assert r["automata"][:3, 0, 0].tolist() == [0, 1, 2]
+    assert r.automata[:3, 0, 0].tolist() == [0, 1, 2]
     expected = [0.5 * 2.0 - 1.0, 3.0 + 0.0 - 2.0, 0.0]  # the third step is the reset call
-    torch.testing.assert_close(r["rewards"][:3, 0], torch.tensor(expected))
+    torch.testing.assert_close(r.rewards[:3, 0], torch.tensor(expected))
     assert [e.ret for e in agent.episodes] == [3.0]  # the environment's return
+
+
+def test_potential_shaping_takes_progress_back_at_the_sink_and_progress_shaping_does_not() -> None:
+    # two colours: 0 (d 2) -red-> 1 (d 1) -green-> 3 (accepting); a wrong beep -> 2 (sink)
+    dfa = automata.compile(order_formula(["red", "green"]))
+    q, q2 = torch.tensor([[0], [1], [1], [0]]), torch.tensor([[1], [2], [3], [0]])
+    ends = torch.tensor([False, True, True, False])
+    pot = AutomatonPotential([dfa], [1.0], kind="potential")
+    # Φ = 1/3, 2/3, 0, 1 and 0 after a terminal step
+    torch.testing.assert_close(
+        pot.shaping(q, q2, ends, 0.9),
+        torch.tensor([0.9 * 2 / 3 - 1 / 3, -2 / 3, -2 / 3, 0.9 / 3 - 1 / 3]),
+    )
+    prog = AutomatonPotential([dfa], [1.0], kind="progress")
+    # each stage paid once, when entered; the sink and standing still pay nothing
+    torch.testing.assert_close(
+        prog.shaping(q, q2, ends, 0.9), torch.tensor([1 / 3, 0.0, 1 / 3, 0.0])
+    )
+    # over an episode "red, then a wrong beep": progress shaping keeps the 1/3 it paid; the
+    # potential nets -Φ(q0) = -1/3 (undiscounted), as it does whatever progress was made
+    assert float(prog.shaping(q[:2], q2[:2], ends[:2], 1.0).sum()) > 0
+    torch.testing.assert_close(
+        pot.shaping(q[:2], q2[:2], ends[:2], 1.0).sum(), torch.tensor(-1 / 3)
+    )
+
+
+def test_distances_use_the_successors_not_the_guard_text() -> None:
+    # a parity-like goal: long guards, a small diagram
+    dfa = automata.compile("F(a0 & a1 & a2 & a3 & a4 & a5)")
+    assert acceptance_distances(dfa).tolist() == [1, 0]
+    import pytest
+
+    with pytest.raises(ValueError, match="kind in"):
+        AutomatonPotential([dfa], [1.0], kind="stage")

@@ -17,7 +17,7 @@ import pytest
 import torch
 
 from ldlf.cli.train_command import cmd_train, register
-from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.agents import A2CConfig, EpisodeRecord
 from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv
 
 torch.set_num_threads(1)
@@ -43,12 +43,12 @@ def test_train_smoke_writes_files(tmp_path: Path) -> None:
     args = Args(
         map=TWO,
         network="separate",
-        total_steps=400,
+        steps=400,
         num_envs=4,
-        n_steps=10,
+        agent=A2CConfig(n_steps=10),
         max_episode_steps=20,
         seed=1,
-        out_dir=str(tmp_path),
+        out=str(tmp_path),
         window=5,
     )
     res = train(args)
@@ -70,7 +70,7 @@ def test_train_smoke_writes_files(tmp_path: Path) -> None:
 
 def test_train_same_seed_same_curve() -> None:
     kw: dict[str, Any] = dict(
-        map=TWO, total_steps=600, num_envs=2, n_steps=10, max_episode_steps=30, seed=5
+        map=TWO, steps=600, num_envs=2, agent=A2CConfig(n_steps=10), max_episode_steps=30, seed=5
     )
     a, b = train(Args(**kw)), train(Args(**kw))
     assert a.episodes == b.episodes
@@ -80,7 +80,7 @@ def test_train_same_seed_same_curve() -> None:
 
 def test_batched_vector_env_trains_like_the_sync_vector() -> None:
     kw: dict[str, Any] = dict(
-        map=TWO, total_steps=480, num_envs=3, n_steps=8, max_episode_steps=25, seed=2
+        map=TWO, steps=480, num_envs=3, agent=A2CConfig(n_steps=8), max_episode_steps=25, seed=2
     )
     sync, batched = train(Args(**kw, vector="sync")), train(Args(**kw, vector="batched"))
     assert batched.episodes == sync.episodes
@@ -95,11 +95,11 @@ def test_train_with_a_spec_file_and_transfer(tmp_path: Path) -> None:
         Args(
             map=TWO,
             spec=str(spec),
-            total_steps=200,
+            steps=200,
             num_envs=2,
-            n_steps=10,
+            agent=A2CConfig(n_steps=10),
             shaping=0.5,
-            out_dir=str(tmp_path / "a"),
+            out=str(tmp_path / "a"),
         )
     )
     assert res.goal_names == ("first", "both")
@@ -108,9 +108,9 @@ def test_train_with_a_spec_file_and_transfer(tmp_path: Path) -> None:
         Args(
             map=TWO,
             spec=str(spec),
-            total_steps=20,
+            steps=20,
             num_envs=2,
-            n_steps=10,
+            agent=A2CConfig(n_steps=10),
             init_from=str(res.files["model"]),
         )
     )
@@ -174,7 +174,7 @@ def test_cli_train_smoke(tmp_path: Path) -> None:
         ]
     )
     assert status == 0, err
-    assert "success rate over the last" in out and "trained flat for 3" in out
+    assert "success rate over the last" in out and "trained a2c flat for 3" in out
     assert err.count("step ") == 2  # 10 or 11 updates, a progress line every 5
     assert (tmp_path / "episodes.csv").exists() and (tmp_path / "model.pt").exists()
 
@@ -184,7 +184,8 @@ def test_cli_train_smoke(tmp_path: Path) -> None:
     [
         (["--map", "no/such/map.txt"], "no/such/map.txt: No such file"),
         (["--colors", "red,blue"], "actually: 'blue'"),
-        (["--steps", "0"], "total_steps >= 1"),
+        (["--steps", "0"], "steps >= 1"),
+        (["--n-steps", "0"], "n_steps >= 1"),
         (["--spec", "no/such.ltlf"], "no/such.ltlf"),
         (["--init-from", "no/such/model.pt"], "no/such/model.pt"),
         (["--threads", "0"], "--threads >= 1"),
@@ -266,18 +267,37 @@ def test_compare_networks_example_smoke(
     assert (tmp_path / "curves.csv").exists() and (tmp_path / "runs/flat_seed0.csv").exists()
 
 
-def test_cli_defaults_are_those_of_args() -> None:
-    from ldlf.cli.train_command import DEFAULTS, NETWORKS, VECTORS
-    from ldlf.rl.agents import NETWORK_KINDS
-    from ldlf.rl.train import VECTOR_KINDS
+def test_cli_train_ppo_with_counterfactual_critics(tmp_path: Path) -> None:
+    status, out, err = _run(
+        [
+            "train",
+            "--algo",
+            "ppo",
+            "--counterfactual",
+            "--n-steps",
+            "8",
+            "--num-envs",
+            "4",
+            "--steps",
+            "256",
+            "--log-every",
+            "2",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert status == 0, err
+    assert "trained ppo shared for 256 steps (8 updates" in out
+    assert "cf_value_loss" in err and "kl" in err
+    meta = json.loads((tmp_path / "args.json").read_text())
+    assert meta["algo"] == "ppo" and meta["agent"]["counterfactual"] is True
+    assert Args.from_dict(meta).agent.counterfactual is True
 
-    args = Args()
-    assert {k: getattr(args, k) for k in DEFAULTS} == DEFAULTS
-    assert NETWORKS == NETWORK_KINDS and VECTORS == VECTOR_KINDS
-    ns = _parser().parse_args(["train"])
-    from ldlf.cli.train_command import args_from_namespace
 
-    assert args_from_namespace(ns) == args
+def test_cli_flag_of_another_trainer_is_a_usage_error() -> None:
+    with pytest.raises(SystemExit) as e:
+        _run(["train", "--algo", "a2c", "--clip-coef", "0.1"])
+    assert e.value.code == 2
 
 
 def test_building_the_parser_does_not_import_torch() -> None:

@@ -1,0 +1,297 @@
+"""Training settings: the run's :class:`Args` and one frozen config dataclass per trainer.
+
+These dataclasses are the single source of every training setting and its default: the
+``ldlf train`` command line is *generated* from them (cleanrl's ``Args`` idea), one flag
+per field, ``--`` plus the field name with ``_`` written ``-`` (``num_envs`` is
+``--num-envs``), the help text and choices from the field's :func:`setting` metadata, the
+default from the field's default.  Nothing here imports torch, so building the parser is
+cheap.
+
+* :class:`Args` -- what every run has: the map and goal, the network kind, the budget, the
+  vector environment, seed, outputs, shaping -- and ``agent``, the config of the trainer.
+* one config per trainer, registered in :data:`ALGORITHMS` under its ``--algo`` name:
+  :class:`A2CConfig` (``a2c``) and :class:`PPOConfig` (``ppo``).  Settings that several
+  trainers share (``learning_rate``, ``gamma``, ``counterfactual``...) are one flag whose
+  default depends on ``--algo``.
+
+To add a trainer: write its config dataclass here with :func:`setting` fields and register an
+:class:`Algorithm` whose ``build`` names (as ``"module:function"``) the function that makes
+the agent (see ``rl.train.AgentFactory``); ``/work/notes/config-api.md`` has the details.
+
+Example:
+    >>> a = Args(agent=PPOConfig(clip_coef=0.1), steps=1000)
+    >>> a.algo, a.agent.clip_coef, a.agent.learning_rate == PPOConfig().learning_rate
+    ('ppo', 0.1, True)
+    >>> Args().agent == A2CConfig()
+    True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ldlf.errors import ConfigError
+
+__all__ = [
+    "Args",
+    "A2CConfig",
+    "PPOConfig",
+    "ActorCriticConfig",
+    "Algorithm",
+    "ALGORITHMS",
+    "ConfigError",
+    "NETWORK_KINDS",
+    "VECTOR_KINDS",
+    "OPTIMIZERS",
+    "SHAPING_KINDS",
+    "setting",
+    "algorithm_of",
+]
+
+#: the network kinds of ``rl.agents.networks.make_network``
+NETWORK_KINDS: tuple[str, ...] = ("separate", "shared", "flat")
+#: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
+#: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
+VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
+#: ``Args.shaping_kind`` values (see rl.agents.shaping)
+SHAPING_KINDS: tuple[str, ...] = ("potential", "progress")
+#: the optimisers of the actor-critic trainers
+OPTIMIZERS: tuple[str, ...] = ("rmsprop", "adam")
+
+
+def setting(
+    default: Any,
+    help: str,
+    *,
+    choices: tuple[Any, ...] | None = None,
+    metavar: str | None = None,
+) -> Any:
+    """A dataclass field with the metadata the command line is generated from.
+
+    Args:
+        default: the default (immutable: tuples, not lists).
+        help: the flag's help text (without the default: it is added).
+        choices: the allowed values, if any (checked by the parser and by the config).
+        metavar: the flag's value name in ``--help``.
+    """
+    return field(default=default, metadata={"help": help, "choices": choices, "metavar": metavar})
+
+
+def _check_choices(obj: object) -> None:
+    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
+        choices = f.metadata.get("choices")
+        value = getattr(obj, f.name)
+        if choices is not None and value is not None and value not in choices:
+            raise ConfigError(f"expected {f.name} in {choices}, actually: {value!r}")
+
+
+def _check_positive(obj: object, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not value >= 1:
+            raise ConfigError(f"expected {name} >= 1, actually: {value}")
+
+
+@dataclass(frozen=True)
+class ActorCriticConfig:
+    """The settings A2C and PPO share (their defaults are set by each subclass).
+
+    Attributes: see the ``help`` of each field (``ldlf train --help``).
+    """
+
+    n_steps: int = setting(8, "rollout length per sub-environment and update")
+    gamma: float = setting(0.99, "discount factor")
+    gae_lambda: float = setting(0.95, "lambda of GAE (1: n-step returns)")
+    ent_coef: float = setting(0.01, "weight of the entropy bonus")
+    vf_coef: float = setting(0.5, "weight of the value loss")
+    max_grad_norm: float = setting(0.5, "clip the gradient norm to this (<= 0: no clipping)")
+    learning_rate: float = setting(1e-2, "optimiser step size")
+    optimizer: str = setting("rmsprop", "optimiser", choices=OPTIMIZERS)
+    eps: float = setting(1e-5, "the optimiser's epsilon")
+    normalize_advantage: bool = setting(False, "standardise the advantages of each batch")
+    anneal_lr: bool = setting(False, "decay the learning rate linearly to 0 over the run")
+    counterfactual: bool = setting(
+        False,
+        "every critic head also learns from the counterfactual transitions: the same "
+        "step read from every other automaton state",
+    )
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        _check_choices(self)
+        _check_positive(self, "n_steps")
+        if not 0.0 <= self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
+            raise ConfigError(
+                f"expected gamma and gae_lambda in [0, 1], actually: "
+                f"{self.gamma}, {self.gae_lambda}"
+            )
+        if not self.learning_rate > 0:
+            raise ConfigError(f"expected learning_rate > 0, actually: {self.learning_rate}")
+
+
+@dataclass(frozen=True)
+class A2CConfig(ActorCriticConfig):
+    """Synchronous advantage actor-critic (``rl.agents.A2C``): one gradient step per rollout.
+
+    Defaults measured on the two-colour map (``examples/train``): 8-step rollouts, GAE 0.95,
+    RMSprop at 1e-2.
+    """
+
+
+@dataclass(frozen=True)
+class PPOConfig(ActorCriticConfig):
+    """Proximal policy optimisation (``rl.agents.PPO``): clipped surrogate, several epochs.
+
+    Attributes: the shared ones (:class:`ActorCriticConfig`) and the PPO ones below.
+    """
+
+    n_steps: int = setting(16, "rollout length per sub-environment and update")
+    learning_rate: float = setting(1e-3, "optimiser step size")
+    optimizer: str = setting("adam", "optimiser", choices=OPTIMIZERS)
+    normalize_advantage: bool = setting(True, "standardise the advantages of each batch")
+    clip_coef: float = setting(0.2, "PPO: clip the probability ratio to 1 +- this")
+    update_epochs: int = setting(4, "PPO: passes over each rollout")
+    num_minibatches: int = setting(4, "PPO: minibatches per pass")
+    clip_vloss: bool = setting(True, "PPO: clip the value update like the policy's")
+    target_kl: float | None = setting(
+        None, "PPO: stop an update's epochs once the approximate KL exceeds this"
+    )
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        super().__post_init__()
+        _check_positive(self, "update_epochs", "num_minibatches")
+        if not self.clip_coef > 0:
+            raise ConfigError(f"expected clip_coef > 0, actually: {self.clip_coef}")
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A trainer that ``ldlf train --algo NAME`` can run.
+
+    Attributes:
+        name: the ``--algo`` value.
+        config: its config dataclass (frozen, :func:`setting` fields, all with defaults).
+        build: ``"module:function"`` of the agent factory (imported when a run starts, so
+            that the parser needs no torch); see ``rl.train.AgentFactory``.
+        summary: one line for ``--help``.
+    """
+
+    name: str
+    config: type
+    build: str
+    summary: str
+
+
+#: the trainers by ``--algo`` name, in the order ``--help`` lists them
+ALGORITHMS: dict[str, Algorithm] = {
+    a.name: a
+    for a in (
+        Algorithm("a2c", A2CConfig, "ldlf.rl.train:build_a2c", "synchronous A2C"),
+        Algorithm("ppo", PPOConfig, "ldlf.rl.train:build_ppo", "PPO, clipped"),
+    )
+}
+
+
+def algorithm_of(config: object) -> Algorithm:
+    """The registered :class:`Algorithm` whose config class is ``type(config)``."""
+    for a in ALGORITHMS.values():
+        if type(config) is a.config:
+            return a
+    raise ConfigError(
+        f"expected an agent config among {[a.config.__name__ for a in ALGORITHMS.values()]}, "
+        f"actually: {type(config).__name__}"
+    )
+
+
+@dataclass(frozen=True)
+class Args:
+    """Every setting of a training run (``ldlf train``'s flags are its fields).
+
+    ``agent`` is the trainer's config; its class picks the trainer (:attr:`algo`).  The
+    other fields are the run's: see the ``help`` of each field (``ldlf train --help``).
+    """
+
+    map: str | None = setting(
+        None,
+        "SapientinoCase map file (default: the built-in two-colour map, the same as "
+        "examples/maps/two_colors.txt)",
+        metavar="FILE",
+    )
+    colors: tuple[str, ...] | None = setting(
+        None, "goal colour order, comma-separated (default: the map legend's order)"
+    )
+    spec: str | None = setting(
+        None, "reward-spec file over the map's colour atoms (replaces --colors)", metavar="FILE"
+    )
+    network: str = setting(
+        "shared", "network: heads per automaton state or flat", choices=NETWORK_KINDS
+    )
+    hidden: tuple[int, ...] = setting((64, 64), "hidden layer sizes, comma-separated")
+    steps: int = setting(1_500_000, "environment steps (all sub-environments together)")
+    num_envs: int = setting(128, "parallel sub-environments")
+    max_episode_steps: int = setting(400, "truncate episodes after this many steps")
+    vector: str = setting(
+        "batched",
+        "sync: SyncVectorEnv of wrapped envs; batched: the numpy batch",
+        choices=VECTOR_KINDS,
+    )
+    seed: int = setting(0, "seeds the weights, the environments and the action sampling")
+    out: str | None = setting(
+        None,
+        "write episodes.csv, model.pt, args.json and learning_curve.png here",
+        metavar="DIR",
+    )
+    window: int = setting(100, "episodes in the moving success rate")
+    init_from: str | None = setting(
+        None, "start from the weights of an earlier run's model.pt", metavar="MODEL"
+    )
+    shaping: float = setting(
+        0.0, "scale of the automaton-distance shaping (0: off)", metavar="SCALE"
+    )
+    shaping_kind: str = setting(
+        "potential",
+        "potential: gamma*phi(q')-phi(q), optimal policies unchanged, a sink takes back the "
+        "progress; progress: each stage paid once when entered, never taken back",
+        choices=SHAPING_KINDS,
+    )
+    agent: Any = field(default_factory=A2CConfig, metadata={"agent": True})
+
+    def __post_init__(self) -> None:
+        """Validate what the library below would report less clearly."""
+        _check_choices(self)
+        _check_positive(self, "steps", "num_envs", "max_episode_steps", "window")
+        algorithm_of(self.agent)
+        if self.colors is not None:
+            object.__setattr__(self, "colors", tuple(self.colors))
+        hidden = tuple(int(h) for h in self.hidden)
+        if any(h < 1 for h in hidden):
+            raise ConfigError(f"expected positive hidden sizes, actually: {list(hidden)}")
+        object.__setattr__(self, "hidden", hidden)
+
+    @property
+    def algo(self) -> str:
+        """The ``--algo`` name of :attr:`agent`."""
+        return algorithm_of(self.agent).name
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (for ``args.json``): the run's fields, ``algo`` and ``agent``."""
+        d = dataclasses.asdict(self)
+        return {"algo": self.algo, **d}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Args:
+        """The inverse of :meth:`to_dict` (extra keys, e.g. results, are ignored)."""
+        algo = ALGORITHMS.get(str(d.get("algo", "a2c")))
+        if algo is None:
+            raise ConfigError(f"expected algo in {tuple(ALGORITHMS)}, actually: {d.get('algo')!r}")
+        names = {f.name for f in dataclasses.fields(algo.config)}
+        agent = algo.config(**{k: v for k, v in dict(d.get("agent", {})).items() if k in names})
+        run = {f.name for f in dataclasses.fields(cls)} - {"agent"}
+        kw: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run
+        }
+        return cls(**kw, agent=agent)
