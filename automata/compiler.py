@@ -25,15 +25,16 @@ from typing import Literal
 
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
-from ldlf.automata.construct import explore, short_text
+from ldlf.automata.construct import explore
 from ldlf.automata.dfa import DFA
 from ldlf.automata.flat import Flat
 from ldlf.automata.minimize import canonical, refine
 from ldlf.automata.ops import combine
 from ldlf.automata.past import compile_past
 from ldlf.delta import prepare
-from ldlf.errors import AutomatonError
+from ldlf.errors import StateLimitError
 from ldlf.past import reading
+from ldlf.printer import short_text
 from ldlf.reader import parse
 
 __all__ = ["compile", "Strategy"]
@@ -60,7 +61,7 @@ def compile(
 
     Raises:
         ParseError: the text does not parse.
-        AutomatonError: the state limit was exceeded.
+        StateLimitError: the state limit was exceeded (an :class:`ldlf.AutomatonError`).
 
     Example:
         >>> from ldlf import automata
@@ -109,10 +110,9 @@ def _build(core: F.Formula, atoms: tuple[str, ...], max_states: int | None, labe
     heapq.heapify(heap)
     tick = len(heap)
 
-    def exceeded() -> AutomatonError:
-        return AutomatonError(
-            f"expected at most {max_states} states, but a product for "
-            f"{label} reached more (raise --max-states)"
+    def exceeded() -> StateLimitError:
+        return StateLimitError(
+            f"expected at most {max_states} states, but a product for {label} reached more"
         )
 
     while len(heap) > 1:

@@ -27,11 +27,12 @@ from ldlf.delta import (
     prepare,
     successor_dnf,
 )
-from ldlf.errors import AutomatonError
+from ldlf.errors import StateLimitError
 from ldlf.implication import Implication
+from ldlf.printer import short_text
 from ldlf.traversal import fold
 
-__all__ = ["SymbolicLetters", "explore", "short_text"]
+__all__ = ["SymbolicLetters", "explore"]
 
 
 class SymbolicLetters:
@@ -149,7 +150,7 @@ def explore(
 
     Args:
         formula: any LTLf/LDLf formula.
-        max_states: stop with :class:`AutomatonError` when more DFA states are reached.
+        max_states: stop with :class:`ldlf.StateLimitError` when more DFA states are reached.
         atoms: the alphabet (sorted); defaults to the formula's own atoms.
         prepared: ``formula`` is already the output of :func:`ldlf.delta.prepare`.
         label: how error messages name the formula (default: its text).
@@ -159,7 +160,7 @@ def explore(
         the position of their atom in ``atoms``.
 
     Raises:
-        AutomatonError: the state limit was exceeded.
+        StateLimitError: the state limit was exceeded (an :class:`ldlf.AutomatonError`).
     """
     f = formula if prepared else prepare(formula)
     names = tuple(sorted(atoms_of(f))) if atoms is None else tuple(atoms)
@@ -172,9 +173,9 @@ def explore(
     found: Discovery[DNF] = Discovery(
         init,
         max_states,
-        lambda: AutomatonError(
+        lambda: StateLimitError(
             f"expected at most {max_states} states, but the construction of "
-            f"{label_text} reached more (raise --max-states)"
+            f"{label_text} reached more"
         ),
     )
     canon: dict[DNF, int] = {}  # raw successor DNF -> state number
@@ -199,9 +200,3 @@ def explore(
             if raw not in canon:
                 canon[raw] = found.number(alg.canonical(raw))
     return from_diagrams(mgr, raw_roots, accepting, 0, canon.__getitem__)
-
-
-def short_text(f: F.Formula, limit: int = 60) -> str:
-    """The formula's text, cut to ``limit`` characters for messages."""
-    text = str(f)
-    return text if len(text) <= limit else text[: limit - 1] + "…"

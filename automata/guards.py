@@ -11,7 +11,7 @@ from collections.abc import Iterable, Sequence
 
 from ldlf.printer import atom_text
 
-__all__ = ["Cube", "merge_cubes", "guard_text", "cube_letter"]
+__all__ = ["Cube", "merge_cubes", "guard_text"]
 
 #: a conjunction of literals: (variable index, polarity) pairs
 Cube = frozenset[tuple[int, bool]]
@@ -55,8 +55,3 @@ def guard_text(cubes: Sequence[Cube], atoms: Sequence[str]) -> str:
         lits = [(atom_text(atoms[v]) if pos else "!" + atom_text(atoms[v])) for v, pos in sorted(c)]
         terms.append(" & ".join(lits))
     return " | ".join(terms)
-
-
-def cube_letter(cube: Cube, atoms: Sequence[str]) -> frozenset[str]:
-    """The smallest letter satisfying ``cube`` (its positive literals)."""
-    return frozenset(atoms[v] for v, pos in cube if pos)

@@ -18,7 +18,7 @@ from ldlf.automata.dfa import DFA
 from ldlf.automata.flat import Flat, from_dfa
 from ldlf.automata.minimize import canonical, refine
 from ldlf.automata.search import Discovery
-from ldlf.errors import AutomatonError
+from ldlf.errors import StateLimitError
 
 __all__ = ["product", "product_all", "combine", "shortest_accepted"]
 
@@ -181,7 +181,7 @@ def product(
     """The minimal DFA of the product of two automata (e.g. ``and`` for intersection).
 
     Raises:
-        AutomatonError: the product reached more than ``max_states`` states.
+        StateLimitError: the product reached more than ``max_states`` states.
     """
     atoms = tuple(sorted(set(a.atoms) | set(b.atoms)))
     index = {x: i for i, x in enumerate(atoms)}
@@ -190,9 +190,9 @@ def product(
         from_dfa(b, index),
         accept,
         limit=max_states,
-        exceeded=lambda: AutomatonError(
+        exceeded=lambda: StateLimitError(
             f"expected at most {max_states} states, but the product of automata with "
-            f"{a.num_states} and {b.num_states} states reached more (raise --max-states)"
+            f"{a.num_states} and {b.num_states} states reached more"
         ),
     )
     return canonical(atoms, refine(c))

@@ -17,7 +17,15 @@ if (_checkout / "pyproject.toml").is_file() and (_checkout / "automata").is_dir(
     __path__.append(str(_checkout))  # noqa: F821 (the package's own search path)
 
 from ldlf.atoms import atoms  # noqa: E402
-from ldlf.errors import AutomatonError, LdlfError, ParseError, SourceError, SpecError  # noqa: E402
+from ldlf.errors import (  # noqa: E402
+    AutomatonError,
+    ConfigError,
+    LdlfError,
+    ParseError,
+    SourceError,
+    SpecError,
+    StateLimitError,
+)
 from ldlf.formula import FACTORY, Formula, Prop, Regex  # noqa: E402
 from ldlf.nnf import to_nnf  # noqa: E402
 from ldlf.printer import to_str  # noqa: E402
@@ -28,10 +36,12 @@ from ldlf.translate import to_ldlf  # noqa: E402
 
 __all__ = [
     "AutomatonError",
+    "ConfigError",
     "LdlfError",
     "ParseError",
     "SourceError",
     "SpecError",
+    "StateLimitError",
     "FACTORY",
     "Formula",
     "Prop",

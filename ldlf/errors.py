@@ -9,11 +9,16 @@ __all__ = [
     "SpecError",
     "AutomatonError",
     "MixedReadingError",
+    "StateLimitError",
+    "ConfigError",
 ]
 
 
 class LdlfError(Exception):
-    """Root of every error raised by ldlf, automata and rl on bad input."""
+    """Root of every error raised by ldlf, automata and rl on bad input.
+
+    Anything else escaping the library is a bug: the command line shows its traceback.
+    """
 
 
 class SourceError(LdlfError, ValueError):
@@ -41,7 +46,7 @@ class SourceError(LdlfError, ValueError):
         self.column = column
         self.source_line = source_line
         self.filename = filename
-        super().__init__(self._render())
+        super().__init__(self.render())
 
     def located(self) -> str:
         """``FILE:LINE:COL: message`` (``<string>`` when there is no file)."""
@@ -55,9 +60,23 @@ class SourceError(LdlfError, ValueError):
         text = self.source_line.expandtabs(1).rstrip("\n")
         return f"    {text}\n    {' ' * max(self.column - 1, 0)}^"
 
-    def _render(self) -> str:
+    def render(self, *, excerpt: bool = True) -> str:
+        """The message as reported: ``FILE:LINE:COL: message``, the line and a caret below.
+
+        An error without a position (e.g. an unreadable file) is just its message.
+
+        Example:
+            >>> e = ParseError("expected a formula, found ')'", line=1, column=6,
+            ...                source_line="G(a ->)", filename="g.ltlf")
+            >>> print(e.render())
+            g.ltlf:1:6: expected a formula, found ')'
+                G(a ->)
+                     ^
+            >>> e.render(excerpt=False)
+            "g.ltlf:1:6: expected a formula, found ')'"
+        """
         head = self.located() if self.line else self.message
-        ex = self.excerpt()
+        ex = self.excerpt() if excerpt else ""
         return f"{head}\n{ex}" if ex else head
 
     def with_file(self, filename: str, line_offset: int = 0) -> SourceError:
@@ -87,4 +106,38 @@ class MixedReadingError(LdlfError, ValueError):
     """A formula built through the factory that mixes past (PPLTL) and future operators.
 
     Parsed text reports the same as a located :class:`ParseError`.
+    """
+
+
+class StateLimitError(AutomatonError):
+    """A construction reached more states than its ``max_states`` parameter allows.
+
+    The message names the parameter; a front end that exposes it under another name (the
+    command line's ``--max-states``) words the hint with :meth:`hint`.
+
+    Attributes:
+        reason: what was expected and what was reached, without the hint.
+
+    Example:
+        >>> e = StateLimitError("expected at most 2 states, F a reached more")
+        >>> str(e)
+        'expected at most 2 states, F a reached more (raise max_states)'
+        >>> e.hint("--max-states")
+        'expected at most 2 states, F a reached more (raise --max-states)'
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(self.hint("max_states"))
+
+    def hint(self, parameter: str) -> str:
+        """The message with the hint to raise ``parameter``."""
+        return f"{self.reason} (raise {parameter})"
+
+
+class ConfigError(LdlfError, ValueError):
+    """A constructor argument, goal list or option that is not valid.
+
+    Raised where a value is checked before any work starts (environments, wrappers, goal
+    lists, training configurations); the message says what was expected and what was given.
     """

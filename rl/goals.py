@@ -23,6 +23,7 @@ import numpy as np
 
 from ldlf import automata
 from ldlf.automata import DFA
+from ldlf.errors import ConfigError
 from ldlf.formula import Formula
 from ldlf.reader import parse
 from ldlf.spec import RewardSpec, load_spec
@@ -139,7 +140,7 @@ def _reward(value: object, where: str) -> float:
         raise TypeError(f"expected a numeric reward for {where}, actually: {value!r}")
     r = float(value)
     if not math.isfinite(r):
-        raise ValueError(f"expected a finite reward for {where}, actually: {value!r}")
+        raise ConfigError(f"expected a finite reward for {where}, actually: {value!r}")
     return r
 
 
@@ -178,7 +179,7 @@ def resolve_goals(goals: Goals, cache: DFACache | None = None) -> list[Goal]:
     cache = DEFAULT_DFA_CACHE if cache is None else cache
     items = _items(goals)
     if not items:
-        raise ValueError("expected at least one goal, actually: an empty goal list")
+        raise ConfigError("expected at least one goal, actually: an empty goal list")
     out: list[Goal] = []
     for i, item in enumerate(items):
         if isinstance(item, RewardSpec):
@@ -196,7 +197,7 @@ def resolve_goals(goals: Goals, cache: DFACache | None = None) -> list[Goal]:
     names = [g.name for g in out]
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
-        raise ValueError(f"expected distinct goal names, actually: {dup} repeated")
+        raise ConfigError(f"expected distinct goal names, actually: {dup} repeated")
     return out
 
 

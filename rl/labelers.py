@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from ldlf.errors import ConfigError
+
 __all__ = ["FunctionLabeler", "InfoKeyLabeler", "UnionLabeler", "IndexLabeler"]
 
 
@@ -112,7 +114,7 @@ class UnionLabeler:
     def __init__(self, *labelers: Callable[[Any, Mapping[str, Any]], Iterable[str]]) -> None:
         """Combine ``labelers`` (at least one)."""
         if not labelers:
-            raise ValueError("expected at least one labeler, actually: none")
+            raise ConfigError("expected at least one labeler, actually: none")
         for lab in labelers:
             if not callable(lab):
                 raise TypeError(f"expected callable labelers, actually: {type(lab).__name__}")
@@ -155,7 +157,9 @@ class IndexLabeler:
         self.key = key
         self.atoms: tuple[str, ...] = tuple(atoms)
         if not self.atoms or len(set(self.atoms)) != len(self.atoms):
-            raise ValueError(f"expected distinct atoms, at least one, actually: {list(self.atoms)}")
+            raise ConfigError(
+                f"expected distinct atoms, at least one, actually: {list(self.atoms)}"
+            )
         # row k is the letter of index k; the last row (index -1) is the empty letter
         self._rows = np.vstack(
             [np.eye(len(self.atoms), dtype=bool), np.zeros((1, len(self.atoms)), dtype=bool)]
@@ -170,7 +174,7 @@ class IndexLabeler:
                 f"{idx.dtype} array of shape {idx.shape}"
             )
         if idx.size and (idx.min() < -1 or idx.max() >= len(self.atoms)):
-            raise ValueError(
+            raise ConfigError(
                 f"expected indices in -1..{len(self.atoms) - 1}, actually: "
                 f"min {idx.min()}, max {idx.max()}"
             )

@@ -33,20 +33,52 @@ Termination rules (``terminate_on``), checked on the joint state after each step
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
 
 from ldlf.automata import DFA
+from ldlf.errors import ConfigError
 
-__all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition"]
+__all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition", "check_rules"]
 
 REWARD_ON = ("accepting", "enter")
 TERMINATE_ON = ("sink_or_accept", "trap", "sink", "never")
 
-#: ``(successor id, automaton states, reward paid, per-goal rewards, satisfied, done,
-#: the successor's memo of transitions by letter mask)``
-Transition = tuple[int, np.ndarray, float, np.ndarray, np.ndarray, bool, dict[int, Any]]
+
+class Transition(NamedTuple):
+    """One memoised step of the product on one letter (the arrays are shared, read-only)."""
+
+    #: the successor's joint id
+    next: int
+    #: ``[m]`` the DFA states of the successor (the ``"automata"`` observation)
+    automata: np.ndarray
+    #: the reward paid by the goals (sum over goals)
+    reward: float
+    #: ``[m]`` what each goal paid
+    goal_rewards: np.ndarray
+    #: ``[m]`` which goals are satisfied in the successor
+    satisfied: np.ndarray
+    #: the termination rule ends the episode in the successor
+    done: bool
+    #: the successor's memo of transitions by letter mask (``GoalProduct.succ[next]``)
+    successors: dict[int, Transition]
+
+
+def check_rules(reward_on: str, terminate_on: str) -> None:
+    """Raise :class:`~ldlf.ConfigError` unless both are rule names of the module docstring.
+
+    Example:
+        >>> check_rules("enter", "never")
+        >>> check_rules("accept", "never")
+        Traceback (most recent call last):
+        ...
+        ldlf.errors.ConfigError: expected reward_on in ('accepting', 'enter'), actually: 'accept'
+    """
+    if reward_on not in REWARD_ON:
+        raise ConfigError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
+    if terminate_on not in TERMINATE_ON:
+        raise ConfigError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -67,8 +99,8 @@ class GoalProduct:
     Example:
         >>> from ldlf import automata
         >>> p = GoalProduct([automata.compile("F a")], [1.0])
-        >>> j, states, paid, per_goal, sat, done, _ = p.transition(0, p.letter_mask({"a"}))
-        >>> states.tolist(), paid, sat.tolist(), done
+        >>> t = p.transition(0, p.letter_mask({"a"}))
+        >>> t.automata.tolist(), t.reward, t.satisfied.tolist(), t.done
         ([1], 1.0, [True], True)
     """
 
@@ -82,12 +114,9 @@ class GoalProduct:
         tables: Sequence[np.ndarray] | None = None,
     ) -> None:
         """Set up the product (no joint state beyond the initial one is built yet)."""
-        if reward_on not in REWARD_ON:
-            raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
-        if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
+        check_rules(reward_on, terminate_on)
         if len(dfas) != len(rewards) or not dfas:
-            raise ValueError(
+            raise ConfigError(
                 f"expected one reward per DFA, at least one DFA, actually: "
                 f"{len(dfas)} DFAs and {len(rewards)} rewards"
             )
@@ -178,7 +207,7 @@ class GoalProduct:
             paying = sat
         per_goal = np.where(paying, self.rewards, 0.0)
         j = self._id(nxt)
-        t = (
+        t = Transition(
             j,
             self._arrays[j],
             float(per_goal.sum()),

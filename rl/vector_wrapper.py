@@ -42,8 +42,9 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 from gymnasium.vector.utils import batch_space
 
+from ldlf.errors import ConfigError
 from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
-from ldlf.rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+from ldlf.rl.product import GoalProduct, check_rules
 from ldlf.rl.wrapper import LabelError
 
 __all__ = ["VectorTemporalGoalWrapper", "BatchLabeler"]
@@ -108,13 +109,10 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
     ) -> None:
         """Compile the goals and build the batched tables (see the class docstring)."""
         super().__init__(env)
-        if reward_on not in REWARD_ON:
-            raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
-        if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
+        check_rules(reward_on, terminate_on)  # before any goal is compiled
         mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
         if mode != AutoresetMode.NEXT_STEP:
-            raise ValueError(
+            raise ConfigError(
                 f"expected a vector env with autoreset_mode NEXT_STEP, actually: {mode}"
             )
         atoms = getattr(labeler, "atoms", None)
@@ -148,7 +146,7 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
             self._col_of_index = np.append(np.arange(k), k).astype(np.int64)
         else:
             if k > _MAX_MATRIX_ATOMS:
-                raise ValueError(
+                raise ConfigError(
                     f"expected a matrix labeler with at most {_MAX_MATRIX_ATOMS} "
                     f"atoms, actually: {k}"
                 )

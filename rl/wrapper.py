@@ -34,7 +34,7 @@ from gymnasium import spaces
 
 from ldlf.errors import LdlfError
 from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
-from ldlf.rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+from ldlf.rl.product import GoalProduct, check_rules
 
 __all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
 
@@ -114,10 +114,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
     ) -> None:
         """Compile the goals and build the product spaces (see the class docstring)."""
         super().__init__(env)
-        if reward_on not in REWARD_ON:
-            raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
-        if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
+        check_rules(reward_on, terminate_on)  # before any goal is compiled
         if not callable(labeler):
             raise TypeError(
                 f"expected a labeler callable as labeler(obs, info), actually: "
@@ -220,11 +217,11 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             self._labeler_reset()
         obs, info = self.env.reset(seed=seed, options=options)
         t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
-        self._joint, self._row = t[0], t[6]
-        states = t[1].copy()
+        self._joint, self._row = t.next, t.successors
+        states = t.automata.copy()
         info["automata"] = states
         info["goal_rewards"] = self._zeros.copy()
-        info["satisfied"] = t[4].copy()
+        info["satisfied"] = t.satisfied.copy()
         info["base_reward"] = 0.0
         return {"automata": states, "obs": obs}, info
 

@@ -6,9 +6,10 @@ One function per subcommand (``cmd_<name>(args) -> exit status``), registered by
 :mod:`ldlf.cli.automata_commands` and ``train`` in :mod:`ldlf.cli.train_command`; they plug
 in the same way.  This package is the composition root: the only place that imports every
 layer.
-Exit status: 0 success, 1 bad input, 2 bad usage (argparse).  Errors in the user's input
-never show a traceback: every :class:`~ldlf.errors.LdlfError` and :class:`OSError` is
-reported as a message.
+Exit status: 0 success, 1 bad input, 2 bad usage (argparse), 70 a bug.  Errors in the
+user's input never show a traceback: every :class:`~ldlf.errors.LdlfError` and
+:class:`OSError` is reported as a message (:mod:`ldlf.cli.reporting`); any other exception
+is a bug in ldlf and shows its traceback with a request to report it.
 """
 
 from __future__ import annotations
@@ -19,36 +20,31 @@ from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from ldlf.cli.automata_commands import register as register_automata_commands
+from ldlf.cli.reporting import (
+    EXIT_BAD_INPUT,
+    EXIT_BUG,
+    EXIT_OK,
+    EXIT_USAGE,
+    error_message,
+    format_error,
+    report_bug,
+)
 from ldlf.errors import LdlfError, SourceError
 from ldlf.past import reading
 from ldlf.reader import parse
 from ldlf.spec import read_spec_text, scan_spec
 
-__all__ = ["main", "cmd_check", "format_error", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_USAGE"]
-
-EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
+__all__ = [
+    "main",
+    "cmd_check",
+    "format_error",
+    "EXIT_OK",
+    "EXIT_BAD_INPUT",
+    "EXIT_USAGE",
+    "EXIT_BUG",
+]
 
 Command = Callable[[argparse.Namespace], int]
-
-
-def format_error(err: SourceError, *, excerpt: bool = True) -> str:
-    """``FILE:LINE:COL: message``, followed by the offending line and a caret.
-
-    An error without a position (e.g. an unreadable file) is just its message.
-
-    Example:
-        >>> from ldlf.errors import ParseError
-        >>> print(format_error(ParseError("expected a formula, found ')'", line=1, column=6,
-        ...                               source_line="G(a ->)", filename="g.ltlf")))
-        g.ltlf:1:6: expected a formula, found ')'
-            G(a ->)
-                 ^
-    """
-    if not err.line:
-        return err.message
-    head = err.located()
-    ex = err.excerpt() if excerpt else ""
-    return f"{head}\n{ex}" if ex else head
 
 
 # --- ldlf check --------------------------------------------------------------------------
@@ -171,7 +167,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         argv: the arguments without the program name (``sys.argv[1:]`` when None).
 
     Returns:
-        The exit status: 0 success, 1 bad input, 2 bad usage.
+        The exit status: 0 success, 1 bad input, 2 bad usage, 70 a bug (the traceback and
+        a request to report it are printed).
 
     Example:
         >>> main(["check", "no/such/file.ltlf"])
@@ -185,14 +182,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     run: Command = args.run
     try:
         return run(args)
-    except LdlfError as e:
-        print(f"ldlf {args.command}: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as e:
-        print(f"ldlf {args.command}: {e.strerror or e}", file=sys.stderr)
+    except (LdlfError, OSError) as e:
+        print(f"ldlf {args.command}: {error_message(e)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         # compile undoes its moves before the interrupt gets here; train writes as it goes
         done = "interrupted" if args.command == "train" else "interrupted, nothing written"
         print(f"ldlf {args.command}: {done}", file=sys.stderr)
         return 130
+    except Exception:  # not the user's input: a bug, shown as one
+        return report_bug(args.command, sys.stderr)

@@ -26,6 +26,13 @@ from ldlf import automata
 from ldlf.automata import DFA
 from ldlf.automata.export import graphviz_dot, render
 from ldlf.cli.outputs import OutputError, write_all
+from ldlf.cli.reporting import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_USAGE,
+    error_message,
+    format_error,
+)
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
 from ldlf.printer import atom_text
@@ -34,7 +41,6 @@ from ldlf.spec import RewardSpec, read_spec_text, scan_spec
 
 __all__ = ["register", "cmd_compile", "cmd_sat", "cmd_equiv", "format_trace", "FORMATS"]
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
 #: output formats of ``compile``; files are named ``<name>.<EXTENSIONS.get(fmt, fmt)>``
 FORMATS = ("dot", "json", "svg", "png", "mona", "rm")
 #: MONA's external format is a ``.dfa`` file; reward machines are text files
@@ -77,9 +83,7 @@ def _positive_int(text: str) -> int:
 def _report(e: SourceError, err: TextIO, filename: str | None = None) -> None:
     if filename is not None and e.filename is None:
         e = e.with_file(filename)
-    head = e.located() if e.line else e.message
-    ex = e.excerpt()
-    print(f"{head}\n{ex}" if ex else head, file=err)
+    print(format_error(e), file=err)
 
 
 def _parse_formula(text: str, err: TextIO) -> Formula | None:
@@ -218,7 +222,7 @@ def _compile_expr(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         dfa = automata.compile(f, max_states=args.max_states)
         data = _export(dfa, args.format, args.hide_sink, "dfa")
     except AutomatonError as e:
-        print(f"ldlf compile: {e}", file=err)
+        print(f"ldlf compile: {error_message(e)}", file=err)
         return EXIT_BAD_INPUT
     if args.format == "png":
         buffer = getattr(out, "buffer", None)
@@ -286,7 +290,7 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             data = _export(dfa, args.format, args.hide_sink, spec.name, spec.reward)
         except AutomatonError as e:
             progress.done()
-            print(f"{path}:{spec.line}: entry '{spec.name}': {e}", file=err)
+            print(f"{path}:{spec.line}: entry '{spec.name}': {error_message(e)}", file=err)
             print(f"ldlf compile: nothing written to {args.output}", file=err)
             return EXIT_BAD_INPUT
         results.append(_Compiled(spec, dfa, data, millis))
@@ -360,7 +364,7 @@ def cmd_sat(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     try:
         trace = automata.compile(f, max_states=args.max_states).witness()
     except AutomatonError as e:
-        print(f"ldlf sat: {e}", file=err)
+        print(f"ldlf sat: {error_message(e)}", file=err)
         return EXIT_BAD_INPUT
     print("unsatisfiable" if trace is None else format_trace(trace), file=out)
     return EXIT_OK
@@ -413,7 +417,7 @@ def cmd_equiv(
         b = automata.compile(right, max_states=args.max_states)
         trace = a.counterexample(b, max_states=args.max_states)
     except AutomatonError as e:
-        print(f"ldlf equiv: {e}", file=err)
+        print(f"ldlf equiv: {error_message(e)}", file=err)
         return EQUIV_TROUBLE
     if trace is None:
         print("equivalent", file=out)

@@ -37,6 +37,8 @@ import torch
 from torch import nn
 from torch.distributions import Categorical
 
+from ldlf.errors import ConfigError
+
 __all__ = [
     "ActorCritic",
     "SeparateExperts",
@@ -104,7 +106,7 @@ class HeadLinear(nn.Module):
         """Create the heads (see the class docstring)."""
         super().__init__()
         if num_heads < 1:
-            raise ValueError(f"expected num_heads >= 1, actually: {num_heads}")
+            raise ConfigError(f"expected num_heads >= 1, actually: {num_heads}")
         self.in_features, self.out_features, self.num_heads = in_features, out_features, num_heads
         self.weight = nn.Parameter(torch.empty(num_heads, out_features, in_features))
         self.bias = nn.Parameter(torch.zeros(num_heads, out_features))
@@ -163,10 +165,10 @@ class HeadIndexer(nn.Module):
         super().__init__()
         n = [int(x) for x in np.asarray(nvec).ravel()]
         if not n or min(n) < 1:
-            raise ValueError(f"expected nvec with at least one positive size, actually: {n}")
+            raise ConfigError(f"expected nvec with at least one positive size, actually: {n}")
         goals = list(range(len(n))) if head_goals is None else [int(g) for g in head_goals]
         if len(set(goals)) != len(goals) or any(not 0 <= g < len(n) for g in goals):
-            raise ValueError(
+            raise ConfigError(
                 f"expected distinct head_goals in 0..{len(n) - 1}, actually: "
                 f"{list(head_goals or [])}"
             )
@@ -243,7 +245,7 @@ class ActorCritic(nn.Module):
         """Set up the scaling and the head indexer."""
         super().__init__()
         if obs_dim < 1 or num_actions < 1:
-            raise ValueError(
+            raise ConfigError(
                 f"expected obs_dim >= 1 and num_actions >= 1, actually: {obs_dim}, {num_actions}"
             )
         self.obs_dim, self.num_actions = int(obs_dim), int(num_actions)
@@ -252,7 +254,7 @@ class ActorCritic(nn.Module):
         high = np.full(obs_dim, np.inf) if obs_high is None else np.asarray(obs_high, float)
         low, high = low.reshape(-1), high.reshape(-1)
         if low.shape != (obs_dim,) or high.shape != (obs_dim,):
-            raise ValueError(
+            raise ConfigError(
                 f"expected obs_low and obs_high of size {obs_dim}, actually: "
                 f"{low.shape}, {high.shape}"
             )
@@ -401,7 +403,7 @@ class SharedTrunk(ActorCritic):
         """Build the trunks and heads (see the class docstring)."""
         super().__init__(obs_dim, num_actions, nvec, **kwargs)
         if not hidden:
-            raise ValueError("expected at least one hidden layer for a shared trunk")
+            raise ConfigError("expected at least one hidden layer for a shared trunk")
         sizes = [obs_dim + self.indexer.extra_dim, *hidden]
         self.actor_trunk, self.critic_trunk = _mlp(sizes), _mlp(sizes)
         self.actor_head = HeadLinear(sizes[-1], num_actions, self.num_heads, std=0.01)
@@ -504,10 +506,10 @@ def make_network(
     """
     cls = _KINDS.get(kind)
     if cls is None:
-        raise ValueError(f"expected a network kind in {NETWORK_KINDS}, actually: {kind!r}")
+        raise ConfigError(f"expected a network kind in {NETWORK_KINDS}, actually: {kind!r}")
     hidden = tuple(int(h) for h in hidden)
     if any(h < 1 for h in hidden):
-        raise ValueError(f"expected positive hidden sizes, actually: {list(hidden)}")
+        raise ConfigError(f"expected positive hidden sizes, actually: {list(hidden)}")
 
     def build() -> ActorCritic:
         return cls(

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ldlf.errors import ConfigError
 from ldlf.rl.envs.maps import EMPTY, WALL, SapientinoMap
 from ldlf.rl.render import draw_segment, fill_disc, fill_rect
 
@@ -34,7 +35,7 @@ def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
         ``(height·P, width·P, 3)`` uint8 image.
     """
     if cell_pixels < 4:
-        raise ValueError(f"expected cell_pixels >= 4, actually: {cell_pixels}")
+        raise ConfigError(f"expected cell_pixels >= 4, actually: {cell_pixels}")
     p = cell_pixels
     img = np.empty((grid_map.height * p, grid_map.width * p, 3), dtype=np.uint8)
     img[:] = _BACKGROUND

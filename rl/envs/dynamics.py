@@ -29,6 +29,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ldlf.errors import ConfigError
+
 __all__ = ["DiscreteDynamics", "ContinuousDynamics", "Dynamics", "make_dynamics"]
 
 
@@ -43,10 +45,10 @@ def _clean(v: float) -> float:
 
 def _num_headings(turn_deg: float) -> int:
     if not (turn_deg > 0):
-        raise ValueError(f"expected turn_deg > 0, actually: {turn_deg}")
+        raise ConfigError(f"expected turn_deg > 0, actually: {turn_deg}")
     n = round(360.0 / turn_deg)
     if n < 4 or abs(n * turn_deg - 360.0) > 1e-9 or n % 4:
-        raise ValueError(
+        raise ConfigError(
             "expected turn_deg such that 360 / turn_deg is a multiple of 4 "
             f"(e.g. 90, 45, 30, 15), actually: {turn_deg}"
         )
@@ -99,7 +101,7 @@ class DiscreteDynamics(_Headings):
         """Validate the parameters."""
         _num_headings(self.turn_deg)
         if not (self.step > 0):
-            raise ValueError(f"expected step > 0, actually: {self.step}")
+            raise ConfigError(f"expected step > 0, actually: {self.step}")
 
 
 @dataclass(frozen=True)
@@ -130,14 +132,14 @@ class ContinuousDynamics(_Headings):
         """Validate the parameters."""
         _num_headings(self.turn_deg)
         if not (self.acceleration > 0):
-            raise ValueError(f"expected acceleration > 0, actually: {self.acceleration}")
+            raise ConfigError(f"expected acceleration > 0, actually: {self.acceleration}")
         if not (self.min_velocity <= 0 <= self.max_velocity):
-            raise ValueError(
+            raise ConfigError(
                 "expected min_velocity <= 0 <= max_velocity, actually: "
                 f"{self.min_velocity}, {self.max_velocity}"
             )
         if max(self.max_velocity, -self.min_velocity) > 1.0:
-            raise ValueError(
+            raise ConfigError(
                 "expected speeds of at most 1 cell per step (walls could be "
                 f"jumped over), actually: {self.min_velocity}, "
                 f"{self.max_velocity}"
@@ -185,6 +187,6 @@ def make_dynamics(dynamics: str | Dynamics) -> Dynamics:
         return DiscreteDynamics()
     if dynamics == "continuous":
         return ContinuousDynamics()
-    raise ValueError(
+    raise ConfigError(
         f"expected dynamics 'discrete', 'continuous' or a dynamics object, actually: {dynamics!r}"
     )

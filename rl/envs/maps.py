@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ldlf.errors import SourceError
+from ldlf.errors import ConfigError, SourceError
 
 __all__ = [
     "MapError",
@@ -151,7 +151,7 @@ class SapientinoMap:
         try:
             return self.colors.index(name)
         except ValueError:
-            raise ValueError(
+            raise ConfigError(
                 f"expected one of the map's colours {list(self.colors)}, actually: {name!r}"
             ) from None
 

@@ -28,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ldlf.errors import ConfigError
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics, make_dynamics
 from ldlf.rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
@@ -75,14 +76,14 @@ def order_formula(colors: Sequence[str]) -> str:
     """
     cols = list(colors)
     if not cols:
-        raise ValueError("expected at least one colour, actually: none")
+        raise ConfigError("expected at least one colour, actually: none")
     for c in cols:
         if not isinstance(c, str) or not _ATOM.fullmatch(c) or c in _KEYWORDS:
-            raise ValueError(
+            raise ConfigError(
                 f"expected colour atoms [a-z_][a-z0-9_]* (not keywords), actually: {c!r}"
             )
     if len(set(cols)) != len(cols):
-        raise ValueError(f"expected distinct colours, actually: {cols}")
+        raise ConfigError(f"expected distinct colours, actually: {cols}")
     none = " & ".join(f"!{c}" for c in cols)
     idle = f"({none})*"
     steps = [idle]
@@ -140,7 +141,7 @@ def _goal_colors(grid_map: SapientinoMap, colors: Sequence[str] | None) -> tuple
     for c in cols:
         grid_map.color_of(c)
     if not cols or len(set(cols)) != len(cols):
-        raise ValueError(f"expected distinct colours, at least one, actually: {list(cols)}")
+        raise ConfigError(f"expected distinct colours, at least one, actually: {list(cols)}")
     return cols
 
 
@@ -188,7 +189,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self._elapsed = 0
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
+            raise ConfigError(
                 f"expected render_mode in {self.metadata['render_modes']} or "
                 f"None, actually: {render_mode!r}"
             )

@@ -24,6 +24,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ldlf.errors import ConfigError
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
@@ -65,9 +66,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> None:
         """Build the batch (see the class docstring)."""
         if int(num_envs) < 1:
-            raise ValueError(f"expected num_envs >= 1, actually: {num_envs}")
+            raise ConfigError(f"expected num_envs >= 1, actually: {num_envs}")
         if max_episode_steps is not None and int(max_episode_steps) < 1:
-            raise ValueError(
+            raise ConfigError(
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps}"
             )
         proto = SapientinoCase(

@@ -14,7 +14,7 @@ from strategies_automata import rich_formulas
 
 from ldlf import automata, evaluate, parse
 from ldlf.automata import DFA
-from ldlf.automata.guards import cube_letter, guard_text, merge_cubes
+from ldlf.automata.guards import guard_text, merge_cubes
 from ldlf.formula import Formula
 
 SETTINGS = settings(
@@ -151,9 +151,8 @@ def test_merge_cubes() -> None:
     assert merge_cubes([]) == []
 
 
-def test_guard_text_and_cube_letter() -> None:
+def test_guard_text() -> None:
     atoms = ("a", "b c")
     assert guard_text([], atoms) == "false"
     assert guard_text([frozenset()], atoms) == "true"
     assert guard_text([frozenset({(0, True), (1, False)})], atoms) == 'a & !"b c"'
-    assert cube_letter(frozenset({(0, False), (1, True)}), atoms) == frozenset({"b c"})

@@ -1,9 +1,8 @@
-"""``ldlf compile`` / ``sat`` / ``equiv`` (ldlf/cli_automata.py), through argparse.
+"""``ldlf compile`` / ``sat`` / ``equiv`` (ldlf/cli/automata_commands.py), through argparse.
 
 The subcommands are registered on a fresh argparse parser exactly as ``ldlf.cli`` does
 (``register(subparsers)``), so these tests do not depend on the wiring; one test runs them
-through ``ldlf.cli.main`` once it is wired.  (The file is not called ``test_cli.py``: pytest
-would clash with ``tests/ldlf/test_cli.py``, there being no ``__init__.py`` in ``tests/``.)
+through ``ldlf.cli.main``.
 """
 
 from __future__ import annotations
@@ -23,7 +22,7 @@ import pytest
 from ldlf import automata, evaluate, parse
 from ldlf.cli.automata_commands import format_trace, register
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 LOCATED = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): (?P<msg>.+)$")
 needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' not installed")
 
@@ -250,6 +249,8 @@ def test_compile_expression_parse_error() -> None:
 def test_compile_expression_state_limit() -> None:
     status, _, err = run(["compile", "-e", "F a & F b & F c", "--max-states", "2"])
     assert status == 1 and "at most 2 states" in err
+    # the library names its parameter; the command line names its flag
+    assert "(raise --max-states)" in err and "max_states" not in err
 
 
 @pytest.mark.parametrize(

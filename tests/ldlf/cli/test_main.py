@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from ldlf import ConfigError
 from ldlf.cli import main
 
 LOCATED = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): (?P<msg>expected .+)$")
@@ -166,3 +167,40 @@ def test_check_standard_input(
     monkeypatch.setattr(sys, "stdin", io.StringIO("F x\n"))
     assert main(["check", "-"]) == 0
     assert capsys.readouterr().out == "<stdin>: 1 formula OK\n"
+
+
+def test_a_bug_shows_its_traceback_and_asks_for_a_report(
+    good: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import ldlf.cli
+
+    def broken(args: object) -> int:
+        raise KeyError("internal")  # neither the project's error nor OSError: a bug
+
+    monkeypatch.setattr(ldlf.cli, "cmd_check", broken)
+    assert main(["check", str(good)]) == ldlf.cli.EXIT_BUG == 70
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "KeyError: 'internal'" in err
+    assert err.rstrip().splitlines()[-1] == f"ldlf check: {ldlf.cli.reporting.BUG_HINT}"
+
+
+@pytest.mark.parametrize(
+    "error",
+    [
+        ConfigError("expected a positive number of envs, actually: 0"),
+        PermissionError(13, "Permission denied", "out/model.pt"),
+    ],
+)
+def test_bad_input_is_a_message(
+    error: Exception, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import ldlf.cli
+
+    def failing(args: object) -> int:
+        raise error
+
+    monkeypatch.setattr(ldlf.cli, "cmd_check", failing)
+    assert main(["check", "x.ltlf"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.startswith("ldlf check: ")
+    assert ("out/model.pt: Permission denied" in err) == isinstance(error, OSError)

@@ -1,0 +1,77 @@
+"""How the command line ends: exit statuses, and the wording of every error it reports.
+
+Bad input (a project error, :class:`~ldlf.errors.LdlfError`, or an :class:`OSError` about a
+file) is a message and exit status 1.  Anything else escaping a subcommand is a bug in ldlf:
+:func:`report_bug` shows its traceback and asks for a report (exit status 70).  Library
+messages speak of parameters (``max_states``); this is where they become the flags of the
+command line (``--max-states``).
+"""
+
+from __future__ import annotations
+
+import traceback
+from typing import TextIO
+
+from ldlf.errors import LdlfError, SourceError, StateLimitError
+
+__all__ = [
+    "EXIT_OK",
+    "EXIT_BAD_INPUT",
+    "EXIT_USAGE",
+    "EXIT_BUG",
+    "BUG_HINT",
+    "format_error",
+    "error_message",
+    "report_bug",
+]
+
+#: success; bad input (nothing half-written); bad usage (argparse)
+EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
+#: an unexpected exception: a bug (``EX_SOFTWARE`` of BSD's sysexits.h)
+EXIT_BUG = 70
+BUG_HINT = "this is a bug in ldlf, not in your input: please report it with the traceback above"
+
+#: library parameter -> the command-line flag that sets it
+_FLAGS = {"max_states": "--max-states"}
+
+
+def format_error(err: SourceError, *, excerpt: bool = True) -> str:
+    """``FILE:LINE:COL: message``, followed by the offending line and a caret.
+
+    An error without a position (e.g. an unreadable file) is just its message.
+
+    Example:
+        >>> from ldlf.errors import ParseError
+        >>> print(format_error(ParseError("expected a formula, found ')'", line=1, column=6,
+        ...                               source_line="G(a ->)", filename="g.ltlf")))
+        g.ltlf:1:6: expected a formula, found ')'
+            G(a ->)
+                 ^
+    """
+    return err.render(excerpt=excerpt)
+
+
+def error_message(e: LdlfError | OSError) -> str:
+    """The text the command line prints for bad input ``e`` (without the command's name).
+
+    Example:
+        >>> error_message(StateLimitError("expected at most 2 states"))
+        'expected at most 2 states (raise --max-states)'
+        >>> error_message(FileNotFoundError(2, "No such file or directory", "g.ltlf"))
+        'g.ltlf: No such file or directory'
+    """
+    if isinstance(e, StateLimitError):
+        return e.hint(_FLAGS["max_states"])
+    if isinstance(e, SourceError):
+        return e.render()
+    if isinstance(e, OSError):
+        text = e.strerror or str(e)
+        return f"{e.filename}: {text}" if e.filename else text
+    return str(e)
+
+
+def report_bug(command: str, err: TextIO) -> int:
+    """Print the traceback of the exception being handled and the hint; :data:`EXIT_BUG`."""
+    traceback.print_exc(file=err)
+    print(f"ldlf {command}: {BUG_HINT}", file=err)
+    return EXIT_BUG
