@@ -61,7 +61,6 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import peers  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent

@@ -28,7 +28,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from collections.abc import Callable
 from functools import partial
@@ -38,8 +37,6 @@ import numpy as np
 from gymnasium.vector import SyncVectorEnv
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # run from a checkout without installing the package
-    sys.path.insert(0, str(ROOT))
 
 from ldlf.rl import IndexLabeler, TemporalGoalWrapper, VectorTemporalGoalWrapper  # noqa: E402
 from ldlf.rl.envs import (  # noqa: E402

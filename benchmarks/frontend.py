@@ -14,13 +14,9 @@ from __future__ import annotations
 import argparse
 import gc
 import random
-import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from ldlf import evaluate, parse, to_ldlf, to_nnf, to_str  # noqa: E402
 from ldlf import formula as F  # noqa: E402

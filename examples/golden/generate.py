@@ -2,11 +2,12 @@
 
 Usage::
 
-    python examples/golden/generate.py [BENCHMARKS_DIR]
+    python examples/golden/generate.py [BENCHMARKS_DIR [OUT_DIR]]
 
 ``BENCHMARKS_DIR`` holds one ``<family>.txt`` per family (the shared benchmark families,
 by default ``../shared/benchmarks`` beside the repository).  For every family listed in
-:data:`FAMILIES` this writes ``examples/golden/<family>.txt`` with one line per size::
+:data:`FAMILIES` this writes ``<family>.txt`` into ``OUT_DIR`` (default: this folder,
+``examples/golden/``) with one line per size::
 
     <formula>  # <expected number of states>
 
@@ -103,9 +104,11 @@ def golden_text(name: str, family: Family, n0: int, formulas: list[str]) -> str:
 
 def main(argv: list[str]) -> int:
     source = Path(argv[0]) if argv else DEFAULT_SOURCE
+    out = Path(argv[1]) if len(argv) > 1 else HERE
+    out.mkdir(parents=True, exist_ok=True)
     for name, family in FAMILIES.items():
         n0, formulas = read_family(source / f"{name}.txt")
-        (HERE / f"{name}.txt").write_text(golden_text(name, family, n0, formulas))
+        (out / f"{name}.txt").write_text(golden_text(name, family, n0, formulas))
         print(f"{name}: {min(len(formulas), family.max_n - n0 + 1)} formulas")
     return 0
 

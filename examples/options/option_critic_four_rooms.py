@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from multiprocessing import Pool
 from pathlib import Path
@@ -27,8 +26,6 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from ldlf.rl.options.actor_critic import TabularActorCritic  # noqa: E402
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402

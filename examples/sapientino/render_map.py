@@ -16,15 +16,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import sys
 from collections import deque
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-if str(ROOT) not in sys.path:  # run from a checkout without installing the package
-    sys.path.insert(0, str(ROOT))
 
 import ldlf  # noqa: E402
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler  # noqa: E402
@@ -91,11 +88,13 @@ def main() -> None:
     )
     parser.add_argument("--steps", type=int, default=400, help="random rollout length")
     parser.add_argument("--cell-pixels", type=int, default=32)
+    parser.add_argument("--out", type=Path, default=OUT, help=f"folder of the PNGs ({OUT})")
     args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
     for path in args.maps:
         env = SapientinoCase(path, render_mode="rgb_array", cell_pixels=args.cell_pixels)
         env.reset(seed=0)
-        write_png(OUT / f"{path.stem}_map.png", env.render())
+        write_png(args.out / f"{path.stem}_map.png", env.render())
         if args.random is None:
             actions = scripted(env)
         else:
@@ -114,7 +113,7 @@ def main() -> None:
         cos, sin = env.dynamics.tables()
         hy = env.dynamics.y_sign * sin[k]
         img = render_rgb(env.map, *env.position, cos[k], hy, p, trail=trail, marks=beeps)
-        write_png(OUT / f"{path.stem}_trajectory.png", img)
+        write_png(args.out / f"{path.stem}_trajectory.png", img)
         ok = ldlf.evaluate(ldlf.parse(env.goal_formula), trace)
         print(
             f"{path.name}: {len(actions)} steps, beeped "

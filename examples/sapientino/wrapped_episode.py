@@ -19,7 +19,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +26,6 @@ from gymnasium.wrappers import TimeLimit
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
-for p in (ROOT, HERE):  # run from a checkout without installing the package
-    if str(p) not in sys.path:
-        sys.path.insert(0, str(p))
 
 from render_map import BEEP, plan_to  # noqa: E402
 

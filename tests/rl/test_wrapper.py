@@ -397,8 +397,7 @@ def test_pickle_round_trip_keeps_the_state() -> None:
 
 # -- stable numbering across processes -------------------------------------------------------
 _PROBE = """
-import json, sys
-sys.path.insert(0, {root!r})
+import json
 from ldlf.rl import TemporalGoalWrapper
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
 env = TemporalGoalWrapper(SapientinoCase({map!r}), {goals!r}, SapientinoLabeler(),
@@ -415,10 +414,10 @@ print(json.dumps({{"space": str(env.observation_space), "nvec": env.nvec.tolist(
 def test_numbering_is_stable_across_processes() -> None:
     goals = [(RG, 1.0), ("G !red", 0.5), ("F(green & X F red)", 1.0)]
     actions = [*SOLVE, *[RIGHT, RIGHT, FORWARD, FORWARD, BEEP, BEEP]]
-    code = _PROBE.format(root=str(ROOT), map=str(TWO), goals=goals, actions=actions)
+    code = _PROBE.format(map=str(TWO), goals=goals, actions=actions)
     outs = []
     for seed in ("0", "12345"):
-        env = {**os.environ, "PYTHONHASHSEED": seed}
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": str(ROOT)}
         res = subprocess.run(
             [sys.executable, "-c", code],
             capture_output=True,
@@ -442,6 +441,7 @@ def test_example_script_runs() -> None:
     script = ROOT / "examples/sapientino/wrapped_episode.py"
     res = subprocess.run(
         [sys.executable, str(script), "--episodes", "3"],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
         capture_output=True,
         text=True,
         timeout=120,
