@@ -28,10 +28,39 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import IntEnum
 
 from ldlf.errors import ConfigError
 
-__all__ = ["DiscreteDynamics", "ContinuousDynamics", "Dynamics", "make_dynamics"]
+__all__ = [
+    "DiscreteAction",
+    "ContinuousAction",
+    "DiscreteDynamics",
+    "ContinuousDynamics",
+    "Dynamics",
+    "make_dynamics",
+]
+
+
+class DiscreteAction(IntEnum):
+    """The actions of :class:`DiscreteDynamics` (the seed paper's numbering)."""
+
+    LEFT = 0
+    RIGHT = 1
+    FORWARD = 2
+    NOOP = 3
+    BEEP = 4
+
+
+class ContinuousAction(IntEnum):
+    """The actions of :class:`ContinuousDynamics` (gym-sapientino's numbering)."""
+
+    LEFT = 0
+    FORWARD = 1
+    RIGHT = 2
+    BACKWARD = 3
+    BEEP = 4
+    NOOP = 5
 
 
 def _clean(v: float) -> float:
@@ -88,14 +117,14 @@ class DiscreteDynamics(_Headings):
     turn_deg: float = 90.0
     step: float = 1.0
     name: str = field(default="discrete", init=False)
-    num_actions: int = field(default=5, init=False)
+    num_actions: int = field(default=len(DiscreteAction), init=False)
     obs_dim: int = field(default=4, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "right", "forward", "noop", "beep"), init=False
+        default=tuple(a.name.lower() for a in DiscreteAction), init=False
     )
     #: image-frame y displacement per unit of sin θ (+1: the paper's y-down angle)
     y_sign: float = field(default=1.0, init=False)
-    beep_action: int = field(default=4, init=False)
+    beep_action: int = field(default=int(DiscreteAction.BEEP), init=False)
 
     def __post_init__(self) -> None:
         """Validate the parameters."""
@@ -120,13 +149,13 @@ class ContinuousDynamics(_Headings):
     max_velocity: float = 0.4
     min_velocity: float = 0.0
     name: str = field(default="continuous", init=False)
-    num_actions: int = field(default=6, init=False)
+    num_actions: int = field(default=len(ContinuousAction), init=False)
     obs_dim: int = field(default=7, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "forward", "right", "backward", "beep", "noop"), init=False
+        default=tuple(a.name.lower() for a in ContinuousAction), init=False
     )
     y_sign: float = field(default=-1.0, init=False)
-    beep_action: int = field(default=4, init=False)
+    beep_action: int = field(default=int(ContinuousAction.BEEP), init=False)
 
     def __post_init__(self) -> None:
         """Validate the parameters."""

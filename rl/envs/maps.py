@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ldlf.errors import ConfigError, SourceError
+from ldlf.printer import KEYWORDS
 
 __all__ = [
     "MapError",
@@ -65,7 +66,6 @@ HEADINGS: dict[str, tuple[int, int]] = {
     "^": (0, -1),
 }
 _SEPARATOR = "---"
-_KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end"})
 _NAME = re.compile(r"[a-z_][a-z0-9_]*")
 _HEX = re.compile(r"#[0-9a-fA-F]{6}")
 _PALETTE: dict[str, tuple[int, int, int]] = {
@@ -233,7 +233,7 @@ def _parse_legend_line(
             filename,
         )
     name = m.group()
-    if name in _KEYWORDS:
+    if name in KEYWORDS:
         raise _err(
             f"expected a colour name that is not a formula keyword, found {name!r}",
             line_no,

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import math
 import numbers
-import re
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,13 +29,21 @@ import numpy as np
 from gymnasium import spaces
 
 from ldlf.errors import ConfigError
+from ldlf.printer import atom_text
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
-from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics, make_dynamics
+from ldlf.rl.envs.dynamics import (
+    ContinuousAction,
+    ContinuousDynamics,
+    DiscreteAction,
+    Dynamics,
+    make_dynamics,
+)
 from ldlf.rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
 
 __all__ = [
     "SapientinoCase",
     "SapientinoLabeler",
+    "MotionTable",
     "order_formula",
     "resolve_map",
     "registered_sapientino",
@@ -45,8 +53,9 @@ __all__ = [
 #: the seed paper's episode length; the constructor's default and the registered limit
 MAX_EPISODE_STEPS = 400
 
-_ATOM = re.compile(r"[a-z_][a-z0-9_]*")
-_KEYWORDS = frozenset({"true", "false", "tt", "ff", "last", "end"})
+# the actions as plain ints: an enum member costs a lookup per comparison in step()
+_D_LEFT, _D_RIGHT, _D_FORWARD, _D_NOOP, _D_BEEP = (int(a) for a in DiscreteAction)
+_C_LEFT, _C_FORWARD, _C_RIGHT, _C_BACKWARD, _C_BEEP, _C_NOOP = (int(a) for a in ContinuousAction)
 
 
 def order_formula(colors: Sequence[str]) -> str:
@@ -78,7 +87,8 @@ def order_formula(colors: Sequence[str]) -> str:
     if not cols:
         raise ConfigError("expected at least one colour, actually: none")
     for c in cols:
-        if not isinstance(c, str) or not _ATOM.fullmatch(c) or c in _KEYWORDS:
+        # a plain atom name: written bare (an identifier that is not a keyword)
+        if not isinstance(c, str) or not c or atom_text(c) != c:
             raise ConfigError(
                 f"expected colour atoms [a-z_][a-z0-9_]* (not keywords), actually: {c!r}"
             )
@@ -145,6 +155,69 @@ def _goal_colors(grid_map: SapientinoMap, colors: Sequence[str] | None) -> tuple
     return cols
 
 
+@dataclass(frozen=True)
+class MotionTable:
+    """The arithmetic of a robot on a map, precomputed once; read by both environments.
+
+    :class:`SapientinoCase` and the batched :class:`~ldlf.rl.envs.SapientinoVectorEnv`
+    step from the same table, which is what keeps their trajectories bit-identical.
+
+    Attributes:
+        num_headings: the number of headings ``360 / turn_deg``.
+        cos: ``cos θ_k`` of every heading index ``k`` (in the model's frame).
+        sin: ``sin θ_k`` (in the model's frame: y down for the discrete model, up for the
+            continuous one).
+        move_x: image-frame x displacement at heading ``k``: of a forward step (discrete)
+            or per unit of speed (continuous).
+        move_y: the same for y (image frame, y down).
+        speeds: the reachable speeds, ascending (``(0.0,)`` for the discrete model).
+        rest_speed: the index of speed 0 in ``speeds``.
+        start_heading: the heading index of the map's start.
+        empty_cells: ``(column, row)`` of every empty cell (for random starts).
+
+    Example:
+        >>> t = MotionTable.of(resolve_map(None), make_dynamics("discrete"))
+        >>> t.num_headings, t.move_x[0], t.move_y[1], t.speeds
+        (4, 1.0, 1.0, (0.0,))
+    """
+
+    num_headings: int
+    cos: tuple[float, ...]
+    sin: tuple[float, ...]
+    move_x: tuple[float, ...]
+    move_y: tuple[float, ...]
+    speeds: tuple[float, ...]
+    rest_speed: int
+    start_heading: int
+    empty_cells: tuple[tuple[int, int], ...]
+
+    @classmethod
+    def of(cls, m: SapientinoMap, d: Dynamics) -> MotionTable:
+        """The table of dynamics ``d`` on map ``m``."""
+        cos, sin = d.tables()
+        if isinstance(d, ContinuousDynamics):
+            speeds, rest = d.speed_levels()
+            move_x, move_y = cos, tuple(-s for s in sin)
+        else:
+            speeds, rest = (0.0,), 0
+            move_x = tuple(d.step * c for c in cos)
+            move_y = tuple(d.step * s for s in sin)
+        empty = tuple(
+            (c, r) for r in range(m.height) for c in range(m.width) if m.cells[r, c] == EMPTY
+        )
+        return cls(
+            d.num_headings,
+            cos,
+            sin,
+            move_x,
+            move_y,
+            speeds,
+            rest,
+            d.heading_index(*m.heading),
+            empty,
+        )
+
+
 class SapientinoCase(gym.Env[np.ndarray, np.int64]):
     """The SapientinoCase grid world (raw, reward-free; see the module docstring).
 
@@ -205,31 +278,26 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         self._color_name: list[str | None] = [
             None if v in (EMPTY, WALL) else m.colors[int(v)] for v in m.cells.ravel()
         ]
-        self._n = d.num_headings
-        self._cos, self._sin = d.tables()
-        self._k0 = d.heading_index(*m.heading)
         if m.start is None:  # resolve_map refuses such maps; this narrows the type
             raise ValueError("expected a map with a start cell, actually: none")
         self._start: tuple[int, int] = m.start
-        if isinstance(d, ContinuousDynamics):
-            self._levels, self._v0 = d.speed_levels()
-            self._mx, self._my = self._cos, tuple(-s for s in self._sin)
+        #: the precomputed motion (public: the batched environment steps from it too)
+        self.motion = t = MotionTable.of(m, d)
+        # the step reads these as plain attributes (one lookup, not two)
+        self._n, self._cos, self._sin, self._k0 = t.num_headings, t.cos, t.sin, t.start_heading
+        self._mx, self._my, self._levels, self._v0 = t.move_x, t.move_y, t.speeds, t.rest_speed
+        if self._continuous:
             vmax = max(abs(v) for v in self._levels)
             low = [-0.5, -0.5, -1.0, -1.0, -vmax, -vmax, 0.0]
             high = [self._w - 0.5, self._h - 0.5, 1.0, 1.0, vmax, vmax, 1.0]
         else:
-            self._levels, self._v0 = (0.0,), 0
-            self._mx = tuple(d.step * c for c in self._cos)
-            self._my = tuple(d.step * s for s in self._sin)
             low = [-0.5, -0.5, -1.0, -1.0]
             high = [self._w - 0.5, self._h - 0.5, 1.0, 1.0]
         self.observation_space = spaces.Box(
             np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
         )
         self.action_space = spaces.Discrete(d.num_actions)
-        self._empty_cells = [
-            (c, r) for r in range(self._h) for c in range(self._w) if m.cells[r, c] == EMPTY
-        ]
+        self._empty_cells = t.empty_cells
         self._background: np.ndarray | None = None
         self._set_state(*self._start, self._k0)
 
@@ -300,30 +368,30 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         a = int(action)
         beep = False
         if self._continuous:
-            if a == 0:
+            if a == _C_LEFT:
                 self._k = (self._k + 1) % self._n
-            elif a == 2:
+            elif a == _C_RIGHT:
                 self._k = (self._k - 1) % self._n
-            elif a == 1:
+            elif a == _C_FORWARD:
                 self._vi = min(self._vi + 1, len(self._levels) - 1)
-            elif a == 3:
+            elif a == _C_BACKWARD:
                 self._vi = max(self._vi - 1, 0)
-            elif a == 4:
+            elif a == _C_BEEP:
                 beep = True
-            elif a != 5:
+            elif a != _C_NOOP:
                 raise ValueError(f"expected an action in 0..5, actually: {action!r}")
             v = self._levels[self._vi]
             if v != 0.0 and not self._try_move(v * self._mx[self._k], v * self._my[self._k]):
                 self._vi = self._v0
-        elif a == 2:
+        elif a == _D_FORWARD:
             self._try_move(self._mx[self._k], self._my[self._k])
-        elif a == 0:
+        elif a == _D_LEFT:
             self._k = (self._k + 1) % self._n
-        elif a == 1:
+        elif a == _D_RIGHT:
             self._k = (self._k - 1) % self._n
-        elif a == 4:
+        elif a == _D_BEEP:
             beep = True
-        elif a != 3:
+        elif a != _D_NOOP:
             raise ValueError(f"expected an action in 0..4, actually: {action!r}")
         self._beep = beep
         color = self._color_name[self._r * self._w + self._c] if beep else None

@@ -26,11 +26,15 @@ from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
-from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics
+from ldlf.rl.envs.dynamics import ContinuousAction, ContinuousDynamics, DiscreteAction, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
 from ldlf.rl.envs.sapientino import MAX_EPISODE_STEPS, SapientinoCase
 
 __all__ = ["SapientinoVectorEnv"]
+
+_D_LEFT, _D_RIGHT, _D_FORWARD = DiscreteAction.LEFT, DiscreteAction.RIGHT, DiscreteAction.FORWARD
+_C_LEFT, _C_RIGHT = ContinuousAction.LEFT, ContinuousAction.RIGHT
+_C_FORWARD, _C_BACKWARD = ContinuousAction.FORWARD, ContinuousAction.BACKWARD
 
 
 class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -102,14 +106,15 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         code[1:-1, 1:-1] = np.where(m.cells >= 0, m.cells, -1)
         self._code = code.ravel()
         self._stride = m.width + 2
-        self._n = proto._n
-        self._cos = np.array(proto._cos, dtype=np.float64)
-        self._sin = np.array(proto._sin, dtype=np.float64)
-        self._mx = np.array(proto._mx, dtype=np.float64)
-        self._my = np.array(proto._my, dtype=np.float64)
-        self._levels = np.array(proto._levels, dtype=np.float64)
-        self._v0 = proto._v0
-        self._k0 = proto._k0
+        t = proto.motion  # the single environment's table: identical trajectories
+        self._n = t.num_headings
+        self._cos = np.array(t.cos, dtype=np.float64)
+        self._sin = np.array(t.sin, dtype=np.float64)
+        self._mx = np.array(t.move_x, dtype=np.float64)
+        self._my = np.array(t.move_y, dtype=np.float64)
+        self._levels = np.array(t.speeds, dtype=np.float64)
+        self._v0 = t.rest_speed
+        self._k0 = t.start_heading
         n = self.num_envs
         self._x = np.empty(n, dtype=np.float64)
         self._y = np.empty(n, dtype=np.float64)
@@ -120,7 +125,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._beep = np.zeros(n, dtype=bool)
         self._needs_reset = np.zeros(n, dtype=bool)
         self._random_start = False
-        self._empty = np.array(proto._empty_cells, dtype=np.float64).reshape(-1, 2)
+        self._empty = np.array(t.empty_cells, dtype=np.float64).reshape(-1, 2)
         self._background: np.ndarray | None = None
         self._reset_where(np.ones(n, dtype=bool))
 
@@ -196,19 +201,19 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             )
         k = self._k
         if self._continuous:
-            k += a == 0
-            k -= a == 2
+            k += a == _C_LEFT
+            k -= a == _C_RIGHT
             k %= self._n
             vi = self._vi
-            vi += a == 1
-            vi -= a == 3
+            vi += a == _C_FORWARD
+            vi -= a == _C_BACKWARD
             np.clip(vi, 0, len(self._levels) - 1, out=vi)
             v = self._levels[vi]
             moving = v != 0.0
             nx = self._x + v * self._mx[k]
             ny = self._y + v * self._my[k]
         else:
-            moving = a == 2
+            moving = a == _D_FORWARD
             nx = self._x + self._mx[k]
             ny = self._y + self._my[k]
         cols = np.clip(np.floor(nx + 0.5), -1, self._w).astype(np.intp)
@@ -222,10 +227,10 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self._continuous:
             self._vi[moving & ~free] = self._v0
         else:
-            k += a == 0
-            k -= a == 1
+            k += a == _D_LEFT
+            k -= a == _D_RIGHT
             k %= self._n
-        beep = a == 4
+        beep = a == self.dynamics.beep_action
         self._beep = beep
         color = np.where(beep, self._code[self._cell], -1).astype(np.int16)
         self._t += 1
