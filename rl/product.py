@@ -39,6 +39,7 @@ import numpy as np
 
 from ldlf.automata import DFA
 from ldlf.errors import ConfigError
+from ldlf.rl.goals import DFACache, Goal
 
 __all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition", "check_rules"]
 
@@ -146,6 +147,24 @@ class GoalProduct:
         #: per joint id, the memoised transitions by letter mask (read by the wrappers)
         self.succ: list[dict[int, Transition]] = []
         self._id(tuple(d.initial for d in self.dfas))
+
+    @classmethod
+    def of_goals(
+        cls,
+        goals: Sequence[Goal],
+        cache: DFACache,
+        *,
+        reward_on: str = "accepting",
+        terminate_on: str = "sink_or_accept",
+    ) -> GoalProduct:
+        """The product of resolved goals, with the dense tables kept by ``cache``."""
+        return cls(
+            [g.dfa for g in goals],
+            [g.reward for g in goals],
+            reward_on=reward_on,
+            terminate_on=terminate_on,
+            tables=[cache.table(g.formula) for g in goals],
+        )
 
     def _id(self, states: tuple[int, ...]) -> int:
         j = self._ids.get(states)

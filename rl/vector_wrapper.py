@@ -127,12 +127,8 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         self.labeler = labeler
         self.labeler_atoms: tuple[str, ...] = tuple(atoms)
         self.strict_labels = bool(strict_labels)
-        self.product = GoalProduct(
-            [g.dfa for g in self.goals],
-            [g.reward for g in self.goals],
-            reward_on=reward_on,
-            terminate_on=terminate_on,
-            tables=[cache.table(g.formula) for g in self.goals],
+        self.product = GoalProduct.of_goals(
+            self.goals, cache, reward_on=reward_on, terminate_on=terminate_on
         )
         self.nvec = self.product.nvec
         bits = self.product.bits

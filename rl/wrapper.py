@@ -126,12 +126,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             )
         cache = DEFAULT_DFA_CACHE if dfa_cache is None else dfa_cache
         self.goals = resolve_goals(goals, cache)
-        self.product = GoalProduct(
-            [g.dfa for g in self.goals],
-            [g.reward for g in self.goals],
-            reward_on=reward_on,
-            terminate_on=terminate_on,
-            tables=[cache.table(g.formula) for g in self.goals],
+        self.product = GoalProduct.of_goals(
+            self.goals, cache, reward_on=reward_on, terminate_on=terminate_on
         )
         self.reward_on = reward_on
         self.terminate_on = terminate_on

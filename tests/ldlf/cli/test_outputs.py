@@ -18,7 +18,7 @@ import pytest
 from ldlf.cli import main, outputs
 from ldlf.cli.outputs import STAGING_PREFIX, OutputError, remove_stale_staging, write_all
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 THREE = "a: F x\nb: G y\nc: x U y\n"
 
 
