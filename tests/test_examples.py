@@ -28,6 +28,10 @@ SMOKE: dict[str, list[str]] = {
         *("--costs", "0.0", "--seeds", "0", "--episodes", "4", "--last", "2"),
         *("--workers", "1", "--out", "{out}"),
     ],
+    "options/hrm_sapientino.py": [
+        *("--maps", "two_colors", "--seeds", "0", "--steps", "2000", "--every", "500"),
+        *("--num-envs", "4", "--out", "{out}"),
+    ],
     "options/interruption_four_rooms.py": ["--out", "{out}"],
     "options/intra_option_four_rooms.py": [
         *("--steps", "2000", "--every", "1000", "--seeds", "0", "--out", "{out}"),

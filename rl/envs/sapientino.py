@@ -172,6 +172,7 @@ class MotionTable:
         move_y: the same for y (image frame, y down).
         speeds: the reachable speeds, ascending (``(0.0,)`` for the discrete model).
         rest_speed: the index of speed 0 in ``speeds``.
+        start_cell: the map's start cell ``(column, row)``.
         start_heading: the heading index of the map's start.
         empty_cells: ``(column, row)`` of every empty cell (for random starts).
 
@@ -188,6 +189,7 @@ class MotionTable:
     move_y: tuple[float, ...]
     speeds: tuple[float, ...]
     rest_speed: int
+    start_cell: tuple[int, int]
     start_heading: int
     empty_cells: tuple[tuple[int, int], ...]
 
@@ -202,6 +204,8 @@ class MotionTable:
             speeds, rest = (0.0,), 0
             move_x = tuple(d.step * c for c in cos)
             move_y = tuple(d.step * s for s in sin)
+        if m.start is None:
+            raise ConfigError("expected a map with a start cell, actually: none")
         empty = tuple(
             (c, r) for r in range(m.height) for c in range(m.width) if m.cells[r, c] == EMPTY
         )
@@ -213,6 +217,7 @@ class MotionTable:
             move_y,
             speeds,
             rest,
+            m.start,
             d.heading_index(*m.heading),
             empty,
         )
@@ -278,11 +283,9 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         self._color_name: list[str | None] = [
             None if v in (EMPTY, WALL) else m.colors[int(v)] for v in m.cells.ravel()
         ]
-        if m.start is None:  # resolve_map refuses such maps; this narrows the type
-            raise ValueError("expected a map with a start cell, actually: none")
-        self._start: tuple[int, int] = m.start
         #: the precomputed motion (public: the batched environment steps from it too)
         self.motion = t = MotionTable.of(m, d)
+        self._start = t.start_cell
         # the step reads these as plain attributes (one lookup, not two)
         self._n, self._cos, self._sin, self._k0 = t.num_headings, t.cos, t.sin, t.start_heading
         self._mx, self._my, self._levels, self._v0 = t.move_x, t.move_y, t.speeds, t.rest_speed

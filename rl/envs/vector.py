@@ -136,7 +136,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._x[idx], self._y[idx] = self._empty[pick, 0], self._empty[pick, 1]
             self._k[idx] = self.np_random.integers(4, size=idx.size) * (self._n // 4)
         else:
-            self._x[idx], self._y[idx] = self._proto._start
+            self._x[idx], self._y[idx] = self._proto.motion.start_cell
             self._k[idx] = self._k0
         cols = np.floor(self._x[idx] + 0.5).astype(np.intp)
         rows = np.floor(self._y[idx] + 0.5).astype(np.intp)
