@@ -170,5 +170,5 @@ def register_four_rooms() -> str:
         The environment id.
     """
     if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point=FourRoomsEnv)
+        gym.register(id=ENV_ID, entry_point="ldlf.rl.options.four_rooms:FourRoomsEnv")
     return ENV_ID

@@ -158,12 +158,16 @@ class HRM:
         self.episodes: list[EpisodeRecord] = []
 
     # -- acting ----------------------------------------------------------------------------
-    def select_options(self, joint: np.ndarray, env_state: np.ndarray, greedy: bool = False):
+    def select_options(
+        self, joint: np.ndarray, env_state: np.ndarray, greedy: bool = False
+    ) -> np.ndarray:
         """Options ``[B]`` chosen by the policy over options of each row's automaton state."""
         eps = 0.0 if greedy else self.config.epsilon
         return greedy_with_ties(self.q_high[joint, env_state], self.available[joint], eps, self.rng)
 
-    def select_actions(self, option: np.ndarray, env_state: np.ndarray, greedy: bool = False):
+    def select_actions(
+        self, option: np.ndarray, env_state: np.ndarray, greedy: bool = False
+    ) -> np.ndarray:
         """Actions ``[B]`` of the running options' policies."""
         eps = 0.0 if greedy else self.config.epsilon
         return greedy_with_ties(self.q_options[option, env_state], None, eps, self.rng)
@@ -258,6 +262,7 @@ class HRM:
                 o_return[need], o_discount[need] = 0.0, 1.0
             a = self.select_actions(option, s)
             obs, reward, terminated, truncated, info = envs.step(a)
+            terminated, truncated = np.asarray(terminated), np.asarray(truncated)
             s2 = self.env_states(obs["obs"])
             q2 = self.automaton.joint_ids(obs["automata"])
             valid = ~restart
@@ -285,7 +290,7 @@ class HRM:
                 option[r] = -1
             done = valid & (terminated | truncated)
             if done.any():
-                satisfied = np.asarray(info["satisfied"]).all(axis=1)
+                satisfied = np.asarray(np.asarray(info["satisfied"]).all(axis=1))
                 for i in np.flatnonzero(done).tolist():
                     self.episodes.append(
                         EpisodeRecord(

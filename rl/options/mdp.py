@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -49,8 +50,10 @@ class TabularMDP:
     transitions: np.ndarray
     rewards: np.ndarray
     gamma: float
-    terminal: np.ndarray = field(default=None)  # type: ignore[assignment]
-    transition_rewards: np.ndarray = field(default=None)  # type: ignore[assignment]
+    # None means "derive it": __post_init__ always replaces the default by an array, so the
+    # fields are arrays for every reader (the ignores cover the default only)
+    terminal: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    transition_rewards: np.ndarray = field(default=None)  # type: ignore[arg-type]
 
     def __post_init__(self) -> None:
         p = np.asarray(self.transitions, dtype=float)
@@ -65,19 +68,21 @@ class TabularMDP:
             )
         if not 0.0 <= float(self.gamma) < 1.0:
             raise ValueError(f"expected gamma in [0, 1), actually: {self.gamma}")
+        given_terminal = cast("np.ndarray | None", self.terminal)  # see the field comment
+        given_rewards = cast("np.ndarray | None", self.transition_rewards)
         term = (
             np.zeros(num_states, dtype=bool)
-            if self.terminal is None
-            else np.asarray(self.terminal, dtype=bool)
+            if given_terminal is None
+            else np.asarray(given_terminal, dtype=bool)
         )
         if term.shape != (num_states,):
             raise ValueError(
                 f"expected terminal mask of shape {(num_states,)}, actually: {term.shape}"
             )
-        if self.transition_rewards is None:
+        if given_rewards is None:
             rsas = np.broadcast_to(r[:, :, None], p.shape).copy()
         else:
-            rsas = np.asarray(self.transition_rewards, dtype=float)
+            rsas = np.asarray(given_rewards, dtype=float)
             if rsas.shape != p.shape:
                 raise ValueError(
                     f"expected transition_rewards of shape {p.shape}, actually: {rsas.shape}"
@@ -117,7 +122,10 @@ class TabularMDP:
             raise ValueError(
                 f"expected transition_rewards of shape {p.shape}, actually: {rsas.shape}"
             )
-        return cls(p, (p * rsas).sum(axis=2), gamma, terminal, rsas)
+        r = (p * rsas).sum(axis=2)
+        if terminal is None:
+            return cls(p, r, gamma, transition_rewards=rsas)
+        return cls(p, r, gamma, terminal, rsas)
 
     @property
     def num_states(self) -> int:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from typing import TypeAlias
+from typing import Any, TypeAlias
 
 import numpy as np
 
@@ -69,16 +69,17 @@ class OptionBase(ABC):
         return f"{type(self).__name__}({self.name!r})"
 
 
-def _as_function(value: object, what: str) -> Callable[[int], object]:
+# the values are whatever the user's function or array holds: numbers or probability vectors
+def _as_function(value: object, what: str) -> Callable[[int], Any]:
     if callable(value):
-        return value  # type: ignore[return-value]
+        return value
     array = np.asarray(value)
     if array.ndim == 0:
         raise ValueError(
             f"expected a callable or a per-state array for {what}, actually: {value!r}"
         )
 
-    def lookup(state: int) -> object:
+    def lookup(state: int) -> Any:
         return array[int(state)]
 
     return lookup
@@ -141,7 +142,7 @@ class Option(OptionBase):
 
     def termination_probability(self, state: int) -> float:
         """``beta(s)``."""
-        return float(self._termination(state))  # type: ignore[arg-type]
+        return float(self._termination(state))
 
     def activate(self, state: int) -> Activation:
         """Markov options keep no local state."""

@@ -88,7 +88,7 @@ def greedy_with_ties(
         allowed = np.where(allowed.any(axis=1, keepdims=True), allowed, True)
     masked = np.where(allowed, values, -np.inf)
     best = masked >= masked.max(axis=1, keepdims=True)
-    explore = rng.random(b) < epsilon
+    explore = np.asarray(rng.random(b) < epsilon)
     pool = np.where(explore[:, None], allowed, best)
     # a uniformly random member of each row's pool: the argmax of random keys on it
     keys = np.where(pool, rng.random((b, k)), -1.0)

@@ -43,18 +43,21 @@ class TabularEnv(gym.Env[int, int]):
                 f"expected a positive max_episode_steps or None, actually: {max_episode_steps}"
             )
         self.max_episode_steps = max_episode_steps
-        self.observation_space = spaces.Discrete(mdp.num_states)
-        self.action_space = spaces.Discrete(mdp.num_actions)
+        # gymnasium types Discrete as a space of np.int64; the states and actions here are
+        # Python ints, which Discrete accepts (Env[int, int] is what reset/step return)
+        self.observation_space = spaces.Discrete(mdp.num_states)  # type: ignore[assignment]
+        self.action_space = spaces.Discrete(mdp.num_actions)  # type: ignore[assignment]
+        self._shape = (mdp.num_states, mdp.num_actions)
         self._state = -1
         self._elapsed = 0
         self._done = True
         self._set_model(mdp, start_distribution)
 
     def _set_model(self, mdp: TabularMDP, start_distribution: np.ndarray | None) -> None:
-        if mdp.num_states != self.observation_space.n or mdp.num_actions != self.action_space.n:
+        if (mdp.num_states, mdp.num_actions) != self._shape:
             raise ValueError(
                 "expected a model with "
-                f"{(self.observation_space.n, self.action_space.n)} states/actions, actually: "
+                f"{self._shape} states/actions, actually: "
                 f"{(mdp.num_states, mdp.num_actions)}"
             )
         if start_distribution is None:
