@@ -26,7 +26,7 @@ from ldlf.atoms import atoms as atoms_of
 from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
 from ldlf.automata.minimize import minimize
-from ldlf.errors import AutomatonError
+from ldlf.errors import StateLimitError
 from ldlf.printer import short_text
 from ldlf.traversal import subnodes
 
@@ -170,7 +170,7 @@ def compile_past(f: F.Formula, *, max_states: int | None = None) -> DFA:
 
     Args:
         f: a PPLTL formula (see :mod:`ldlf.past`).
-        max_states: give up with :class:`ldlf.AutomatonError` beyond this many vectors.
+        max_states: give up with :class:`ldlf.StateLimitError` beyond this many vectors.
 
     Example:
         >>> from ldlf import parse
@@ -193,9 +193,9 @@ def compile_past(f: F.Formula, *, max_states: int | None = None) -> DFA:
             s = b.mgr.value[leaf]
             if s not in number:
                 if max_states is not None and len(order) >= max_states:
-                    raise AutomatonError(
+                    raise StateLimitError(
                         f"expected at most {max_states} states, but the past construction "
-                        f"for {short_text(f)!r} reached more (raise --max-states)"
+                        f"for {short_text(f)!r} reached more"
                     )
                 number[s] = len(order)
                 order.append(s)
