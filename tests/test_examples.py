@@ -24,6 +24,8 @@ EXAMPLES = ROOT / "examples"
 #: script (relative to examples/) -> arguments for a smoke run; "{out}" is a fresh folder
 SMOKE: dict[str, list[str]] = {
     "golden/generate.py": ["{golden_source}", "{out}"],
+    "office/past_goal.py": [],
+    "office/train_offpolicy.py": ["--seeds", "1", "--steps", "2000", "--out", "{out}"],
     "options/deliberation_cost.py": [
         *("--costs", "0.0", "--seeds", "0", "--episodes", "4", "--last", "2"),
         *("--workers", "1", "--out", "{out}"),
@@ -53,6 +55,14 @@ SMOKE: dict[str, list[str]] = {
     "train/compare_networks.py": [
         *("--kinds", "shared", "--seeds", "0", "--steps", "256", "--num-envs", "4"),
         *("--window", "2", "--jobs", "1", "--out", "{out}"),
+    ],
+    "train/offpolicy_dqn.py": [
+        *("--map", "one_color", "--seeds", "1", "--steps", "1000", "--jobs", "1"),
+        *("--out", "{out}"),
+    ],
+    "train/offpolicy_sapientino.py": [
+        *("--maps", "one_color", "--seeds", "1", "--envs", "2", "--steps", "1000"),
+        *("--out", "{out}"),
     ],
     "train/transfer.py": [
         *("--base-steps", "128", "--steps", "128", "--seeds", "0", "--num-envs", "2"),

@@ -44,7 +44,7 @@ PAPER = {"multi-task": {"q+crm": 31_000, "q": None}, "single-task": {"q+crm": 22
 def make_task(task: str, num_envs: int = 1) -> VectorTemporalGoalWrapper:
     return VectorTemporalGoalWrapper(
         OfficeVectorEnv(num_envs, max_episode_steps=MAX_STEPS),
-        f"examples/office/{task}.ltlf",
+        str(Path(__file__).resolve().parent / f"{task}.ltlf"),
         IndexLabeler("object_index", OFFICE_ATOMS),
     )
 

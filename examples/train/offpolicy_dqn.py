@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+MAPS_DIR = Path(__file__).resolve().parents[1] / "maps"
+
 
 def run(job: dict[str, object]) -> dict[str, object]:
     """One training run (in a worker process)."""
@@ -34,7 +36,7 @@ def run(job: dict[str, object]) -> dict[str, object]:
     from ldlf.rl.labelers import IndexLabeler
     from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-    base = SapientinoVectorEnv(8, f"examples/maps/{job['map']}.txt", max_episode_steps=400)
+    base = SapientinoVectorEnv(8, MAPS_DIR / f"{job['map']}.txt", max_episode_steps=400)
     env = VectorTemporalGoalWrapper(
         base, [(order_formula(base.colors), 1.0)], IndexLabeler("beep_color_index", base.map_colors)
     )

@@ -28,6 +28,7 @@ from ldlf.rl.envs import SapientinoVectorEnv, order_formula
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
+MAPS_DIR = Path(__file__).resolve().parents[1] / "maps"
 #: map -> (step budget, the issue's target: 0.9 within this many steps, or None)
 MAPS = {
     "one_color": (200_000, None),
@@ -41,7 +42,7 @@ CPU_LIMIT_S = 15 * 60
 
 
 def make_env(map_name: str, num_envs: int) -> VectorTemporalGoalWrapper:
-    base = SapientinoVectorEnv(num_envs, f"examples/maps/{map_name}.txt", max_episode_steps=400)
+    base = SapientinoVectorEnv(num_envs, MAPS_DIR / f"{map_name}.txt", max_episode_steps=400)
     return VectorTemporalGoalWrapper(
         base,
         [(order_formula(base.colors), 1.0)],
@@ -97,6 +98,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--envs", type=int, default=16)
     ap.add_argument("--maps", nargs="*", default=list(MAPS))
+    ap.add_argument("--steps", type=int, default=None, help="step budget (default: the map's)")
     ap.add_argument("--out", default="examples/train/offpolicy")
     args = ap.parse_args()
     out = Path(args.out)
@@ -104,6 +106,7 @@ def main() -> None:
     rows = []
     for m in args.maps:
         budget, target = MAPS[m]
+        budget = budget if args.steps is None else args.steps
         curves = {}
         grid = np.linspace(0, budget, 201)
         for variant, crm in VARIANTS.items():
