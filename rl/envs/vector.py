@@ -32,9 +32,14 @@ from ldlf.rl.envs.sapientino import MAX_EPISODE_STEPS, SapientinoCase
 
 __all__ = ["SapientinoVectorEnv"]
 
-_D_LEFT, _D_RIGHT, _D_FORWARD = DiscreteAction.LEFT, DiscreteAction.RIGHT, DiscreteAction.FORWARD
-_C_LEFT, _C_RIGHT = ContinuousAction.LEFT, ContinuousAction.RIGHT
-_C_FORWARD, _C_BACKWARD = ContinuousAction.FORWARD, ContinuousAction.BACKWARD
+# plain ints: NumPy compares an array with an IntEnum member three times slower than with an int
+_D_LEFT, _D_RIGHT, _D_FORWARD = (
+    int(DiscreteAction.LEFT),
+    int(DiscreteAction.RIGHT),
+    int(DiscreteAction.FORWARD),
+)
+_C_LEFT, _C_RIGHT = int(ContinuousAction.LEFT), int(ContinuousAction.RIGHT)
+_C_FORWARD, _C_BACKWARD = int(ContinuousAction.FORWARD), int(ContinuousAction.BACKWARD)
 
 
 class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -96,6 +101,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.observation_space = batch_space(proto.observation_space, self.num_envs)
         self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, self.dynamics.num_actions))
         self._continuous = isinstance(self.dynamics, ContinuousDynamics)
+        self._beep_action = int(self.dynamics.beep_action)
         m = self.map
         self._w, self._h = m.width, m.height
         # padded by one cell so that clipped out-of-grid indices land on a blocked cell
@@ -230,7 +236,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             k += a == _D_LEFT
             k -= a == _D_RIGHT
             k %= self._n
-        beep = a == self.dynamics.beep_action
+        beep = a == self._beep_action
         self._beep = beep
         color = np.where(beep, self._code[self._cell], -1).astype(np.int16)
         self._t += 1
