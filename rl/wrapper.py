@@ -146,7 +146,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         self._joint = 0
         self._row = self.product.succ[0]
         # hot-path references (attribute lookups through gymnasium properties cost)
-        self._env_step = env.step
+        # (typed loosely: the base reward is added to floats as it comes, SupportsFloat or not)
+        self._env_step: Callable[[Any], tuple[Any, Any, bool, bool, dict[str, Any]]] = env.step
         self._bits = self.product.bits
 
     # -- public views ---------------------------------------------------------------------
@@ -250,7 +251,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             info["base_reward"] = reward
         return (
             {"automata": states, "obs": obs},
-            float(reward) + paid,
+            reward + paid,
             terminated or done,
             truncated,
             info,
