@@ -21,6 +21,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
+#: scripts of an optional extra: smoke-run where it is installed (CI has its own venv for Ray)
+NEEDS = {"rllib/train_rllib.py": "ray"}
 #: script (relative to examples/) -> arguments for a smoke run; "{out}" is a fresh folder
 SMOKE: dict[str, list[str]] = {
     "golden/generate.py": ["{golden_source}", "{out}"],
@@ -47,11 +49,15 @@ SMOKE: dict[str, list[str]] = {
     ],
     "options/plan_four_rooms.py": ["--out", "{out}"],
     "options/smdp_q_four_rooms.py": ["--episodes", "3", "--seeds", "0", "--out", "{out}"],
+    "rllib/train_rllib.py": [
+        *("--env-runners", "0", "--envs-per-runner", "2", "--iterations", "1", "--batch", "64"),
+    ],
     "sapientino/render_map.py": [
         str(EXAMPLES / "maps" / "two_colors.txt"),
         *("--random", "0", "--steps", "20", "--out", "{out}"),
     ],
     "sapientino/wrapped_episode.py": ["--episodes", "2"],
+    "sb3/train_sb3.py": ["--steps", "200", "--num-envs", "2", "--out", "{out}"],
     "train/compare_networks.py": [
         *("--kinds", "shared", "--seeds", "0", "--steps", "256", "--num-envs", "4"),
         *("--window", "2", "--jobs", "1", "--out", "{out}"),
@@ -109,6 +115,8 @@ def test_no_script_edits_the_import_path(script: str) -> None:
 
 @pytest.mark.parametrize("script", sorted(SMOKE))
 def test_script_runs(script: str, tmp_path: Path) -> None:
+    if script in NEEDS:
+        pytest.importorskip(NEEDS[script])
     out = tmp_path / "out"
     work = tmp_path / "cwd"
     work.mkdir()
