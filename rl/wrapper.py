@@ -34,7 +34,7 @@ from gymnasium import spaces
 
 from ldlf.errors import LdlfError
 from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
-from ldlf.rl.product import REWARD_ON, TERMINATE_ON, GoalProduct
+from ldlf.rl.product import GoalProduct, check_rules
 
 __all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
 
@@ -114,10 +114,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
     ) -> None:
         """Compile the goals and build the product spaces (see the class docstring)."""
         super().__init__(env)
-        if reward_on not in REWARD_ON:
-            raise ValueError(f"expected reward_on in {REWARD_ON}, actually: {reward_on!r}")
-        if terminate_on not in TERMINATE_ON:
-            raise ValueError(f"expected terminate_on in {TERMINATE_ON}, actually: {terminate_on!r}")
+        check_rules(reward_on, terminate_on)  # before any goal is compiled
         if not callable(labeler):
             raise TypeError(
                 f"expected a labeler callable as labeler(obs, info), actually: "
@@ -129,12 +126,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             )
         cache = DEFAULT_DFA_CACHE if dfa_cache is None else dfa_cache
         self.goals = resolve_goals(goals, cache)
-        self.product = GoalProduct(
-            [g.dfa for g in self.goals],
-            [g.reward for g in self.goals],
-            reward_on=reward_on,
-            terminate_on=terminate_on,
-            tables=[cache.table(g.formula) for g in self.goals],
+        self.product = GoalProduct.of_goals(
+            self.goals, cache, reward_on=reward_on, terminate_on=terminate_on
         )
         self.reward_on = reward_on
         self.terminate_on = terminate_on
@@ -153,7 +146,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         self._joint = 0
         self._row = self.product.succ[0]
         # hot-path references (attribute lookups through gymnasium properties cost)
-        self._env_step = env.step
+        # (typed loosely: the base reward is added to floats as it comes, SupportsFloat or not)
+        self._env_step: Callable[[Any], tuple[Any, Any, bool, bool, dict[str, Any]]] = env.step
         self._bits = self.product.bits
 
     # -- public views ---------------------------------------------------------------------
@@ -220,11 +214,11 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             self._labeler_reset()
         obs, info = self.env.reset(seed=seed, options=options)
         t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
-        self._joint, self._row = t[0], t[6]
-        states = t[1].copy()
+        self._joint, self._row = t.next, t.successors
+        states = t.automata.copy()
         info["automata"] = states
         info["goal_rewards"] = self._zeros.copy()
-        info["satisfied"] = t[4].copy()
+        info["satisfied"] = t.satisfied.copy()
         info["base_reward"] = 0.0
         return {"automata": states, "obs": obs}, info
 
@@ -257,7 +251,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             info["base_reward"] = reward
         return (
             {"automata": states, "obs": obs},
-            float(reward) + paid,
+            reward + paid,
             terminated or done,
             truncated,
             info,

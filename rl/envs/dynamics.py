@@ -28,8 +28,39 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import IntEnum
 
-__all__ = ["DiscreteDynamics", "ContinuousDynamics", "Dynamics", "make_dynamics"]
+from ldlf.errors import ConfigError
+
+__all__ = [
+    "DiscreteAction",
+    "ContinuousAction",
+    "DiscreteDynamics",
+    "ContinuousDynamics",
+    "Dynamics",
+    "make_dynamics",
+]
+
+
+class DiscreteAction(IntEnum):
+    """The actions of :class:`DiscreteDynamics` (the seed paper's numbering)."""
+
+    LEFT = 0
+    RIGHT = 1
+    FORWARD = 2
+    NOOP = 3
+    BEEP = 4
+
+
+class ContinuousAction(IntEnum):
+    """The actions of :class:`ContinuousDynamics` (gym-sapientino's numbering)."""
+
+    LEFT = 0
+    FORWARD = 1
+    RIGHT = 2
+    BACKWARD = 3
+    BEEP = 4
+    NOOP = 5
 
 
 def _clean(v: float) -> float:
@@ -43,10 +74,10 @@ def _clean(v: float) -> float:
 
 def _num_headings(turn_deg: float) -> int:
     if not (turn_deg > 0):
-        raise ValueError(f"expected turn_deg > 0, actually: {turn_deg}")
+        raise ConfigError(f"expected turn_deg > 0, actually: {turn_deg}")
     n = round(360.0 / turn_deg)
     if n < 4 or abs(n * turn_deg - 360.0) > 1e-9 or n % 4:
-        raise ValueError(
+        raise ConfigError(
             "expected turn_deg such that 360 / turn_deg is a multiple of 4 "
             f"(e.g. 90, 45, 30, 15), actually: {turn_deg}"
         )
@@ -86,20 +117,20 @@ class DiscreteDynamics(_Headings):
     turn_deg: float = 90.0
     step: float = 1.0
     name: str = field(default="discrete", init=False)
-    num_actions: int = field(default=5, init=False)
+    num_actions: int = field(default=len(DiscreteAction), init=False)
     obs_dim: int = field(default=4, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "right", "forward", "noop", "beep"), init=False
+        default=tuple(a.name.lower() for a in DiscreteAction), init=False
     )
     #: image-frame y displacement per unit of sin θ (+1: the paper's y-down angle)
     y_sign: float = field(default=1.0, init=False)
-    beep_action: int = field(default=4, init=False)
+    beep_action: int = field(default=int(DiscreteAction.BEEP), init=False)
 
     def __post_init__(self) -> None:
         """Validate the parameters."""
         _num_headings(self.turn_deg)
         if not (self.step > 0):
-            raise ValueError(f"expected step > 0, actually: {self.step}")
+            raise ConfigError(f"expected step > 0, actually: {self.step}")
 
 
 @dataclass(frozen=True)
@@ -118,26 +149,26 @@ class ContinuousDynamics(_Headings):
     max_velocity: float = 0.4
     min_velocity: float = 0.0
     name: str = field(default="continuous", init=False)
-    num_actions: int = field(default=6, init=False)
+    num_actions: int = field(default=len(ContinuousAction), init=False)
     obs_dim: int = field(default=7, init=False)
     action_names: tuple[str, ...] = field(
-        default=("left", "forward", "right", "backward", "beep", "noop"), init=False
+        default=tuple(a.name.lower() for a in ContinuousAction), init=False
     )
     y_sign: float = field(default=-1.0, init=False)
-    beep_action: int = field(default=4, init=False)
+    beep_action: int = field(default=int(ContinuousAction.BEEP), init=False)
 
     def __post_init__(self) -> None:
         """Validate the parameters."""
         _num_headings(self.turn_deg)
         if not (self.acceleration > 0):
-            raise ValueError(f"expected acceleration > 0, actually: {self.acceleration}")
+            raise ConfigError(f"expected acceleration > 0, actually: {self.acceleration}")
         if not (self.min_velocity <= 0 <= self.max_velocity):
-            raise ValueError(
+            raise ConfigError(
                 "expected min_velocity <= 0 <= max_velocity, actually: "
                 f"{self.min_velocity}, {self.max_velocity}"
             )
         if max(self.max_velocity, -self.min_velocity) > 1.0:
-            raise ValueError(
+            raise ConfigError(
                 "expected speeds of at most 1 cell per step (walls could be "
                 f"jumped over), actually: {self.min_velocity}, "
                 f"{self.max_velocity}"
@@ -185,6 +216,6 @@ def make_dynamics(dynamics: str | Dynamics) -> Dynamics:
         return DiscreteDynamics()
     if dynamics == "continuous":
         return ContinuousDynamics()
-    raise ValueError(
+    raise ConfigError(
         f"expected dynamics 'discrete', 'continuous' or a dynamics object, actually: {dynamics!r}"
     )

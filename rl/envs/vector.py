@@ -24,12 +24,22 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ldlf.errors import ConfigError
 from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
-from ldlf.rl.envs.dynamics import ContinuousDynamics, Dynamics
+from ldlf.rl.envs.dynamics import ContinuousAction, ContinuousDynamics, DiscreteAction, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
 from ldlf.rl.envs.sapientino import MAX_EPISODE_STEPS, SapientinoCase
 
 __all__ = ["SapientinoVectorEnv"]
+
+# plain ints: NumPy compares an array with an IntEnum member three times slower than with an int
+_D_LEFT, _D_RIGHT, _D_FORWARD = (
+    int(DiscreteAction.LEFT),
+    int(DiscreteAction.RIGHT),
+    int(DiscreteAction.FORWARD),
+)
+_C_LEFT, _C_RIGHT = int(ContinuousAction.LEFT), int(ContinuousAction.RIGHT)
+_C_FORWARD, _C_BACKWARD = int(ContinuousAction.FORWARD), int(ContinuousAction.BACKWARD)
 
 
 class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -65,9 +75,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> None:
         """Build the batch (see the class docstring)."""
         if int(num_envs) < 1:
-            raise ValueError(f"expected num_envs >= 1, actually: {num_envs}")
+            raise ConfigError(f"expected num_envs >= 1, actually: {num_envs}")
         if max_episode_steps is not None and int(max_episode_steps) < 1:
-            raise ValueError(
+            raise ConfigError(
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps}"
             )
         proto = SapientinoCase(
@@ -91,6 +101,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.observation_space = batch_space(proto.observation_space, self.num_envs)
         self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, self.dynamics.num_actions))
         self._continuous = isinstance(self.dynamics, ContinuousDynamics)
+        self._beep_action = int(self.dynamics.beep_action)
         m = self.map
         self._w, self._h = m.width, m.height
         # padded by one cell so that clipped out-of-grid indices land on a blocked cell
@@ -101,14 +112,15 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         code[1:-1, 1:-1] = np.where(m.cells >= 0, m.cells, -1)
         self._code = code.ravel()
         self._stride = m.width + 2
-        self._n = proto._n
-        self._cos = np.array(proto._cos, dtype=np.float64)
-        self._sin = np.array(proto._sin, dtype=np.float64)
-        self._mx = np.array(proto._mx, dtype=np.float64)
-        self._my = np.array(proto._my, dtype=np.float64)
-        self._levels = np.array(proto._levels, dtype=np.float64)
-        self._v0 = proto._v0
-        self._k0 = proto._k0
+        t = proto.motion  # the single environment's table: identical trajectories
+        self._n = t.num_headings
+        self._cos = np.array(t.cos, dtype=np.float64)
+        self._sin = np.array(t.sin, dtype=np.float64)
+        self._mx = np.array(t.move_x, dtype=np.float64)
+        self._my = np.array(t.move_y, dtype=np.float64)
+        self._levels = np.array(t.speeds, dtype=np.float64)
+        self._v0 = t.rest_speed
+        self._k0 = t.start_heading
         n = self.num_envs
         self._x = np.empty(n, dtype=np.float64)
         self._y = np.empty(n, dtype=np.float64)
@@ -119,7 +131,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._beep = np.zeros(n, dtype=bool)
         self._needs_reset = np.zeros(n, dtype=bool)
         self._random_start = False
-        self._empty = np.array(proto._empty_cells, dtype=np.float64).reshape(-1, 2)
+        self._empty = np.array(t.empty_cells, dtype=np.float64).reshape(-1, 2)
         self._background: np.ndarray | None = None
         self._reset_where(np.ones(n, dtype=bool))
 
@@ -130,7 +142,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self._x[idx], self._y[idx] = self._empty[pick, 0], self._empty[pick, 1]
             self._k[idx] = self.np_random.integers(4, size=idx.size) * (self._n // 4)
         else:
-            self._x[idx], self._y[idx] = self._proto._start
+            self._x[idx], self._y[idx] = self._proto.motion.start_cell
             self._k[idx] = self._k0
         cols = np.floor(self._x[idx] + 0.5).astype(np.intp)
         rows = np.floor(self._y[idx] + 0.5).astype(np.intp)
@@ -195,19 +207,19 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             )
         k = self._k
         if self._continuous:
-            k += a == 0
-            k -= a == 2
+            k += a == _C_LEFT
+            k -= a == _C_RIGHT
             k %= self._n
             vi = self._vi
-            vi += a == 1
-            vi -= a == 3
+            vi += a == _C_FORWARD
+            vi -= a == _C_BACKWARD
             np.clip(vi, 0, len(self._levels) - 1, out=vi)
             v = self._levels[vi]
             moving = v != 0.0
             nx = self._x + v * self._mx[k]
             ny = self._y + v * self._my[k]
         else:
-            moving = a == 2
+            moving = a == _D_FORWARD
             nx = self._x + self._mx[k]
             ny = self._y + self._my[k]
         cols = np.clip(np.floor(nx + 0.5), -1, self._w).astype(np.intp)
@@ -221,10 +233,10 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self._continuous:
             self._vi[moving & ~free] = self._v0
         else:
-            k += a == 0
-            k -= a == 1
+            k += a == _D_LEFT
+            k -= a == _D_RIGHT
             k %= self._n
-        beep = a == 4
+        beep = a == self._beep_action
         self._beep = beep
         color = np.where(beep, self._code[self._cell], -1).astype(np.int16)
         self._t += 1
