@@ -8,6 +8,7 @@ canonically (state 0 is initial).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -54,14 +55,21 @@ class DFA:
         bad = [q for q in self.accepting if not 0 <= q < n]
         if bad:
             raise AutomatonError(f"expected accepting states in 0..{n - 1}, actually: {bad}")
-        for i, (v, lo, hi) in enumerate(self.nodes):
-            if not 0 <= v < len(self.atoms):
-                raise AutomatonError(f"expected an atom index in row {i}, actually: {v}")
-            for child in (lo, hi):
-                if child >= i or -1 - child >= n:
-                    raise AutomatonError(
-                        f"expected row {i} to point to earlier rows or states, actually: {child}"
-                    )
+        if self.nodes:  # checked as arrays: compiled automata have millions of rows
+            flat = itertools.chain.from_iterable(self.nodes)
+            rows = np.fromiter(flat, dtype=np.int64, count=3 * len(self.nodes)).reshape(-1, 3)
+            index = np.arange(len(self.nodes))
+            bad_var = (rows[:, 0] < 0) | (rows[:, 0] >= len(self.atoms))
+            bad_child = (rows[:, 1:] >= index[:, None]) | (rows[:, 1:] < -n)
+            if bad_var.any() or bad_child.any():
+                i = int(np.flatnonzero(bad_var | bad_child.any(axis=1))[0])
+                v, lo, hi = self.nodes[i]
+                if bad_var[i]:
+                    raise AutomatonError(f"expected an atom index in row {i}, actually: {v}")
+                child = lo if bad_child[i, 0] else hi
+                raise AutomatonError(
+                    f"expected row {i} to point to earlier rows or states, actually: {child}"
+                )
         for r in self.roots:
             if r >= len(self.nodes) or -1 - r >= n:
                 raise AutomatonError(f"expected a diagram entry, actually: {r}")

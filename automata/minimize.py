@@ -26,20 +26,31 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
 from ldlf.automata.flat import Flat, from_diagrams
-from ldlf.automata.search import Discovery
+from ldlf.automata.search import DenseDiscovery, Discovery
 
 __all__ = ["minimize", "canonical_dfa", "refine", "canonical", "reachable_part"]
 
 
-def refine(aut: Flat) -> Flat:
+#: from this many rows on, rounds run vectorised (NumPy); below, the plain loop is faster
+VECTOR_ROWS = 4096
+
+
+def refine(aut: Flat, *, vectorised: bool | None = None) -> Flat:
     """The minimal automaton of ``aut``, every state of which must be reachable.
 
     States of the result are numbered by block (not canonically); its rows are the classes
-    of the stable round, children first.
+    of the stable round, children first.  ``vectorised`` chooses the NumPy rounds (default:
+    from :data:`VECTOR_ROWS` rows on); both give the same automaton up to numbering.
     """
+    if vectorised is None:
+        vectorised = len(aut.var) >= VECTOR_ROWS
+    if vectorised:
+        return _refine_vectorised(aut)
     var, lo, hi, roots = aut.var, aut.lo, aut.hi, aut.roots
     acc = aut.accepting
     n = len(roots)
@@ -91,6 +102,69 @@ def refine(aut: Flat) -> Flat:
     return Flat(out_var, out_lo, out_hi, out_roots, out_acc, block[aut.initial])
 
 
+def _refine_vectorised(aut: Flat) -> Flat:
+    """:func:`refine` with each round as array operations, one variable level at a time.
+
+    Entries are shifted by the number of states so that they index one array ``val``:
+    ``val[n - 1 - q]`` is the class of state q's terminal (``~block[q]``, negative),
+    ``val[n + i]`` the class of row i.  Rows of a level only point to deeper levels or to
+    terminals, so the levels are classified from the deepest up; the classes of a level
+    are its distinct (low class, high class) pairs (``np.unique``), numbered after those
+    of the deeper levels -- children still come before parents.
+    """
+    n = len(aut.roots)
+    var = np.asarray(aut.var, dtype=np.int64)
+    lo = np.asarray(aut.lo, dtype=np.int64) + n
+    hi = np.asarray(aut.hi, dtype=np.int64) + n
+    roots = np.asarray(aut.roots, dtype=np.int64) + n
+    acc = np.asarray(aut.accepting, dtype=bool)
+    nrows = len(var)
+    order = np.argsort(-var, kind="stable")  # deepest level first
+    levels = np.flatnonzero(np.diff(var[order])) + 1
+    groups = np.split(order, levels) if nrows else []
+    leaf_slots = np.arange(n - 1, -1, -1)  # val index of state q's terminal: n - 1 - q
+    block = acc.astype(np.int64) if acc.any() and not acc.all() else np.zeros(n, np.int64)
+    count = int(block.max()) + 1 if n else 0
+    while True:
+        val = np.empty(n + nrows, dtype=np.int64)
+        val[leaf_slots] = ~block
+        width = nrows + count + 1
+        made = 0
+        level_keys = []
+        for g in groups:
+            x = val[lo[g]]
+            y = val[hi[g]]
+            same = x == y
+            key = (x + count) * width + (y + count)
+            uniq, inv = np.unique(key[~same], return_inverse=True)
+            out = x.copy()
+            out[~same] = made + inv
+            val[g + n] = out
+            level_keys.append((int(var[g[0]]), uniq))
+            made += len(uniq)
+        entry = val[roots]
+        sig = block * (made + count + 1) + (entry + count)
+        _, new = np.unique(sig, return_inverse=True)
+        new_count = int(new.max()) + 1 if n else 0
+        if new_count == count:
+            break
+        block, count = new.astype(np.int64), new_count
+    out_var: list[int] = []
+    out_lo: list[int] = []
+    out_hi: list[int] = []
+    for v, uniq in level_keys:
+        x, y = np.divmod(uniq, width)
+        out_var += [v] * len(uniq)
+        out_lo += (x - count).tolist()
+        out_hi += (y - count).tolist()
+    out_roots = [0] * count
+    out_acc = [False] * count
+    for b, e, a in zip(block.tolist(), entry.tolist(), aut.accepting, strict=True):
+        out_roots[b] = e
+        out_acc[b] = a
+    return Flat(out_var, out_lo, out_hi, out_roots, out_acc, int(block[aut.initial]))
+
+
 def reachable_part(aut: Flat) -> Flat:
     """The states reachable from the initial one, renumbered in breadth-first order."""
     lo, hi, roots = aut.lo, aut.hi, aut.roots
@@ -132,37 +206,60 @@ def canonical(atoms: tuple[str, ...], aut: Flat) -> DFA:
     and numbers depend only on the language.
     """
     var, lo, hi, roots = aut.var, aut.lo, aut.hi, aut.roots
-    found = Discovery(aut.initial)
-    number = found.number
+    found = DenseDiscovery(aut.initial, len(roots))
+    ids, order = found.ids, found.order  # read inline below: this is the hot loop
     nodes: list[tuple[int, int, int]] = []
     append = nodes.append
-    memo: dict[int, int] = {}
+    memo = [-1] * len(var)
 
     # one low-first walk per state, in breadth-first order, over rows not yet walked: it
     # numbers successors in order of first appearance and emits each row after its
-    # children (post-order), so rows only point to earlier rows
-    def walk(e: int) -> int:
-        if e < 0:
-            return ~number(~e)
-        r = memo.get(e)
-        if r is None:
-            x = walk(lo[e])
-            y = walk(hi[e])
-            r = memo[e] = len(nodes)
-            append((var[e], x, y))
+    # children (post-order), so rows only point to earlier rows.  (Leaves under rows
+    # walked before were numbered then: skipping those rows changes no number.)
+    def walk(e: int) -> int:  # e: a row not walked yet
+        x = lo[e]
+        if x < 0:
+            s = ~x
+            x = ids[s]
+            if x < 0:
+                x = ids[s] = len(order)
+                order.append(s)
+            x = ~x
+        else:
+            r = memo[x]
+            x = walk(x) if r < 0 else r
+        y = hi[e]
+        if y < 0:
+            s = ~y
+            y = ids[s]
+            if y < 0:
+                y = ids[s] = len(order)
+                order.append(s)
+            y = ~y
+        else:
+            r = memo[y]
+            y = walk(y) if r < 0 else r
+        r = memo[e] = len(nodes)
+        append((var[e], x, y))
         return r
+
+    def entry(e: int) -> int:
+        if e < 0:
+            return ~found.number(~e)
+        r = memo[e]
+        return walk(e) if r < 0 else r
 
     depth = sys.getrecursionlimit()
     sys.setrecursionlimit(max(depth, 2 * len(atoms) + 200))
     try:
-        out_roots = [walk(roots[q]) for _, q in found]
+        out_roots = [entry(roots[q]) for _, q in found]
     finally:
         sys.setrecursionlimit(depth)
     return DFA(
         atoms=atoms,
         nodes=tuple(nodes),
         roots=tuple(out_roots),
-        accepting=frozenset(i for i, q in enumerate(found.order) if aut.accepting[q]),
+        accepting=frozenset(i for i, q in enumerate(order) if aut.accepting[q]),
     )
 
 

@@ -18,6 +18,7 @@ from ldlf.automata.dfa import DFA
 from ldlf.automata.flat import Flat, from_dfa
 from ldlf.automata.minimize import canonical, refine
 from ldlf.automata.search import Discovery
+from ldlf.automata.vector_product import MAX_CELLS, vector_combine
 from ldlf.errors import AutomatonError
 
 __all__ = ["product", "product_all", "combine", "shortest_accepted"]
@@ -57,6 +58,11 @@ def combine(
     else:
         a_abs = [False] * len(ar)
         b_abs = [False] * len(br)
+    if exceeded is None:
+        exceeded = _exceeded(limit)
+    cells = (len(ar) + len(av)) * (len(br) + len(bv))
+    if VECTOR_CELLS <= cells <= MAX_CELLS:
+        return vector_combine(a, b, accept, a_abs, b_abs, limit, exceeded)
     pairs: Discovery[tuple[int, int]] = Discovery(
         _pair(a.initial, b.initial, a_abs, b_abs), limit, exceeded
     )
@@ -70,11 +76,12 @@ def combine(
     na, nb = len(ar), len(br)
     width = len(bv) + nb
 
+    get = memo.get
+
+    # ``rec`` is only called on pairs missing from ``memo`` (callers look first: most
+    # children are shared, and a lookup is cheaper than a call)
     def rec(x: int, y: int) -> int:
         key = (x + na) * width + y + nb
-        r = memo.get(key)
-        if r is not None:
-            return r
         if x < 0:
             if y < 0:
                 s, t = ~x, ~y
@@ -85,27 +92,37 @@ def combine(
                 r = memo[key] = ~number((s, t))
                 return r
             v = bv[y]
-            r0 = rec(x, bl[y])
-            r1 = rec(x, bh[y])
+            x0 = x1 = x
+            y0 = bl[y]
+            y1 = bh[y]
         elif y < 0:
             v = av[x]
-            r0 = rec(al[x], y)
-            r1 = rec(ah[x], y)
+            x0 = al[x]
+            x1 = ah[x]
+            y0 = y1 = y
         else:
-            vx = av[x]
+            v = av[x]
             vy = bv[y]
-            if vx == vy:
-                v = vx
-                r0 = rec(al[x], bl[y])
-                r1 = rec(ah[x], bh[y])
-            elif vx < vy:
-                v = vx
-                r0 = rec(al[x], y)
-                r1 = rec(ah[x], y)
+            if v == vy:
+                x0 = al[x]
+                x1 = ah[x]
+                y0 = bl[y]
+                y1 = bh[y]
+            elif v < vy:
+                x0 = al[x]
+                x1 = ah[x]
+                y0 = y1 = y
             else:
                 v = vy
-                r0 = rec(x, bl[y])
-                r1 = rec(x, bh[y])
+                x0 = x1 = x
+                y0 = bl[y]
+                y1 = bh[y]
+        r0 = get((x0 + na) * width + y0 + nb)
+        if r0 is None:
+            r0 = rec(x0, y0)
+        r1 = get((x1 + na) * width + y1 + nb)
+        if r1 is None:
+            r1 = rec(x1, y1)
         if r0 == r1:
             r = r0
         else:
@@ -120,6 +137,10 @@ def combine(
         memo[key] = r
         return r
 
+    def entry(x: int, y: int) -> int:
+        r = get((x + na) * width + y + nb)
+        return rec(x, y) if r is None else r
+
     roots: list[int] = []
     accepting: list[bool] = []
     depth = sys.getrecursionlimit()
@@ -130,14 +151,21 @@ def combine(
                 roots.append(~i)
                 accepting.append(accept(aacc[s], False) if t < 0 else accept(False, bacc[t]))
                 continue
-            roots.append(rec(ar[s], br[t]))
+            roots.append(entry(ar[s], br[t]))
             accepting.append(accept(aacc[s], bacc[t]))
     finally:
         sys.setrecursionlimit(depth)
     return Flat(var, lo, hi, roots, accepting, 0), pairs.order
 
 
+#: from this many pairs of entries on, products are built with NumPy (see vector_product)
+VECTOR_CELLS = 1 << 14
+
 _HALF = 1 << 31  # entries are packed as two 32-bit halves
+
+
+def _exceeded(limit: int | None) -> Callable[[], Exception]:
+    return lambda: AutomatonError(f"expected at most {limit} states, actually more")
 
 
 def _pair(s: int, t: int, a_abs: list[bool], b_abs: list[bool]) -> tuple[int, int]:

@@ -15,7 +15,7 @@ from typing import Generic, TypeVar
 
 from ldlf.errors import AutomatonError
 
-__all__ = ["Discovery"]
+__all__ = ["Discovery", "DenseDiscovery"]
 
 K = TypeVar("K", bound=Hashable)
 
@@ -74,6 +74,43 @@ class Discovery(Generic[K]):
         while i < len(order):
             yield i, order[i]
             i += 1
+
+
+class DenseDiscovery(Discovery[int]):
+    """:class:`Discovery` of the states ``0..size-1``: ``ids`` is a list (-1: not seen).
+
+    For the hot loops that read ``ids`` and ``order`` directly (a list index is cheaper
+    than a dictionary look-up).
+
+    Example:
+        >>> d = DenseDiscovery(2, 3)
+        >>> d.number(0), d.number(2), d.ids, d.order
+        (1, 0, [1, -1, 0], [2, 0])
+    """
+
+    __slots__ = ()
+
+    def __init__(
+        self,
+        initial: int,
+        size: int,
+        limit: int | None = None,
+        exceeded: Callable[[], Exception] | None = None,
+    ) -> None:
+        super().__init__(initial, limit, exceeded)
+        self.ids: list[int] = [-1] * size  # type: ignore[assignment]
+        self.ids[initial] = 0
+
+    def number(self, key: int) -> int:
+        """The number of state ``key``, a new one if it was not seen before."""
+        i = self.ids[key]
+        if i < 0:
+            i = len(self.order)
+            if self._limit is not None and i >= self._limit:
+                raise (self._exceeded or _default_exceeded(self._limit))()
+            self.ids[key] = i
+            self.order.append(key)
+        return i
 
 
 def _default_exceeded(limit: int) -> Callable[[], Exception]:

@@ -52,6 +52,10 @@ class Implication:
 
     def __init__(self) -> None:
         self._memo: dict[tuple[F.Formula, F.Formula], bool] = {}
+        # the DNF reductions compare the same conjunctions again and again (every union of
+        # two diagram terminals): their answers and sort keys are kept per conjunction
+        self._conj_memo: dict[tuple[frozenset[F.Formula], frozenset[F.Formula]], bool] = {}
+        self._conj_keys: dict[frozenset[F.Formula], tuple[int, list[tuple[int, str, bytes]]]] = {}
 
     def implies(self, x: F.Formula, y: F.Formula, depth: int = 0) -> bool:
         """True only if ``x`` implies ``y`` (False: unknown)."""
@@ -124,6 +128,13 @@ class Implication:
 
     def conj_implies(self, c: frozenset[F.Formula], e: frozenset[F.Formula]) -> bool:
         """Does the conjunction ``c`` imply the conjunction ``e``?"""
+        key = (c, e)
+        r = self._conj_memo.get(key)
+        if r is None:
+            r = self._conj_memo[key] = self._conj_check(c, e)
+        return r
+
+    def _conj_check(self, c: frozenset[F.Formula], e: frozenset[F.Formula]) -> bool:
         if e <= c:
             return True
         imp = self.implies
@@ -155,7 +166,7 @@ class Implication:
         """
         if len(dnf) <= 1 and all(len(c) <= 1 for c in dnf):
             return dnf
-        conjs = sorted({self.reduce_conj(c) for c in dnf}, key=_conj_key)
+        conjs = sorted({self.reduce_conj(c) for c in dnf}, key=self._conj_key)
         return self._absorb_into([], conjs)
 
     def union(
@@ -166,7 +177,14 @@ class Implication:
             return b
         if not b:
             return a
-        return self._absorb_into(sorted(a, key=_conj_key), sorted(b - a, key=_conj_key))
+        key = self._conj_key
+        return self._absorb_into(sorted(a, key=key), sorted(b - a, key=key))
+
+    def _conj_key(self, c: frozenset[F.Formula]) -> tuple[int, list[tuple[int, str, bytes]]]:
+        k = self._conj_keys.get(c)
+        if k is None:
+            k = self._conj_keys[c] = _conj_key(c)
+        return k
 
     def _absorb_into(
         self, kept: list[frozenset[F.Formula]], new: list[frozenset[F.Formula]]
