@@ -20,7 +20,10 @@ Pure-past (PPLTL) formulas take neither: :mod:`ldlf.automata.past` builds their 
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import heapq
+from collections.abc import Iterator
 from typing import Literal
 
 from ldlf import formula as F
@@ -82,11 +85,30 @@ def compile(
     # the alphabet is the formula's own atoms, also those that simplification removed
     # (e.g. `a M false` is ff): the automaton ignores them but users and products see them
     atoms = tuple(sorted(atoms_of(f)))
-    if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
-        aut = _monolithic(core, atoms, max_states, label)
-    else:
-        aut = _build(core, atoms, max_states, label)
-    return canonical(atoms, aut)
+    with _no_cyclic_gc():
+        if strategy == "monolithic" or not isinstance(core, (F.And, F.Or)):
+            aut = _monolithic(core, atoms, max_states, label)
+        else:
+            aut = _build(core, atoms, max_states, label)
+        return canonical(atoms, aut)
+
+
+@contextlib.contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """Pause the cycle collector while an automaton is built.
+
+    A large construction allocates millions of small tuples and lists and frees none of
+    them in cycles; every allocation burst would otherwise trigger collections that scan
+    everything built so far (15-20 % of the time on 2^18-state automata).  Reference
+    counting still frees memory; the previous setting is restored on the way out.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _monolithic(
