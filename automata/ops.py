@@ -128,12 +128,14 @@ def combine(
         else:
             u = unique[v]
             k = (r0 + _HALF) << 32 | (r1 + _HALF)
-            r = u.get(k)
-            if r is None:
+            found = u.get(k)
+            if found is None:
                 r = u[k] = len(var)
                 var.append(v)
                 lo.append(r0)
                 hi.append(r1)
+            else:
+                r = found
         memo[key] = r
         return r
 
