@@ -2,7 +2,7 @@
 
 An instance of size m is the conjunction of m clauses drawn from common specification
 patterns (existence, absence, response, precedence, until, next-step response, mutual
-exclusion, ...; Dwyer et al.'s patterns and Declare's templates) over a pool of m + 1 atoms,
+exclusion, ...; Dwyer et al.'s patterns and Declare's templates) over a pool of 2m atoms,
 each atom negated with probability 0.2.  Instance i of size m draws from
 ``random.Random(f"{seed}:{m}:{i}")``, so a (seed, m, i) triple is the same formula on
 every machine.
@@ -49,7 +49,6 @@ OUT = Path(__file__).resolve().parent / "results"
 # "X[!]" for Lydia (whose "X" is the weak next).
 PATTERNS: list[tuple[str, int]] = [
     ("F {0}", 1),  # existence
-    ("G {0}", 1),  # invariant
     ("G(!({0} & {1}))", 2),  # mutual exclusion
     ("G({0} -> F {1})", 2),  # response
     ("G({0} -> X {1})", 2),  # next-step response
@@ -71,7 +70,7 @@ def literal(rng: random.Random, atom: str) -> str:
 def instance(seed: int, size: int, index: int) -> str:
     """The formula of instance ``index`` of size ``size`` (our syntax, X strong)."""
     rng = random.Random(f"{seed}:{size}:{index}")
-    pool = [f"p{i}" for i in range(size + 1)]
+    pool = [f"p{i}" for i in range(2 * size)]
     clauses = []
     for _ in range(size):
         pattern, arity = rng.choice(PATTERNS)
@@ -162,7 +161,7 @@ def report(rows: list[Row], tools: list[str], seed: int, timeout: float, count: 
         "",
         "| m | "
         + " | ".join(f"{t} solved | {t} median ms | {t} median states" for t in tools)
-        + (" | ldlf/Lydia median |" if "lydia" in tools else ""),
+        + (" | ldlf/Lydia median |" if "lydia" in tools else " |"),
         "|---:|" + "---:|---:|---:|" * len(tools) + ("---:|" if "lydia" in tools else ""),
     ]
     all_ratios: list[float] = []
