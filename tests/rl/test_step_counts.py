@@ -9,8 +9,8 @@ from ldlf.rl.train import Args, train
 
 def test_steps_are_calls_minus_autoreset_calls() -> None:
     torch.set_num_threads(1)
-    result = train(Args(total_steps=3000, num_envs=8, max_episode_steps=12, seed=0))
-    n_steps = result.args.a2c_config().n_steps
+    result = train(Args(steps=3000, num_envs=8, max_episode_steps=12, seed=0))
+    n_steps = result.args.agent.n_steps
     calls = result.updates * result.args.num_envs * n_steps
     # every episode that ended before the last call was followed by one reset-only call
     # (an episode's record holds the step count after the call that ended it)

@@ -47,3 +47,37 @@ def test_shared_heads_learn_the_two_colour_order() -> None:
         f"{best['step']}) within {res.steps} steps"
     )
     assert res.steps <= STEPS + 128 * 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("map_name", "budget"),
+    # measured by examples/train/policy_gradient.py (seed 0): 0.9 at 362,709 and 963,793 steps
+    [("two_colors", 400_000), ("three_colors", 1_000_000)],
+)
+def test_counterfactual_critics_with_progress_shaping_learn(map_name: str, budget: int) -> None:
+    from ldlf.rl.agents import A2CConfig
+
+    torch.set_num_threads(1)
+    hist: list[bool] = []
+    reached: list[int] = []
+
+    def stop(agent: A2C, stats: UpdateStats) -> bool:
+        for e in stats.episodes:
+            hist.append(bool(e.success))
+            if not reached and len(hist) >= WINDOW and sum(hist[-WINDOW:]) >= round(LEVEL * WINDOW):
+                reached.append(e.step)
+        return not reached
+
+    res = train(
+        Args(
+            map=str(ROOT / f"examples/maps/{map_name}.txt"),
+            steps=budget,
+            seed=0,
+            agent=A2CConfig(counterfactual=True),
+            shaping=1.0,
+            shaping_kind="progress",
+        ),
+        stop,
+    )
+    assert reached, f"moving success {sum(hist[-WINDOW:]) / WINDOW:.2f} after {res.steps} steps"
