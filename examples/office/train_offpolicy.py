@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import multiprocessing as mp
 import time
 from pathlib import Path
 
@@ -106,53 +107,68 @@ def normalised(episodes: list[Episode], arps: list[float]) -> np.ndarray:
     return np.array([(e.ret / e.length) / arps[e.task] for e in episodes])
 
 
+def run_job(
+    job: tuple[str, str, bool, int, int, str, dict[str, float]],
+) -> tuple[dict[str, object], np.ndarray]:
+    """One training run (in a worker process): its summary row and normalised-reward curve."""
+    setting, variant, crm, seed, steps, schedule, arps = job
+    tasks, window = SETTINGS[setting]
+    cpu0 = time.process_time()
+    agent = TabularQ(
+        [make_task(t) for t in tasks],
+        QLearningConfig(counterfactual=crm, gamma=GAMMA, epsilon=EPSILON),
+        seed=seed,
+        schedule=schedule,
+    )
+    agent.learn(steps, log_every=steps)
+    norm = normalised(agent.episodes, [arps[t] for t in tasks])
+    row = {
+        "setting": setting,
+        "variant": variant,
+        "seed": seed,
+        "steps_to_0.9": steps_to_threshold(agent.episodes, norm, 0.9, window),
+        "final_normalised_reward": round(float(norm[-window:].mean()), 4),
+        "episodes": len(agent.episodes),
+        "cpu_s": round(time.process_time() - cpu0, 2),
+    }
+    print(row, flush=True)
+    return row, moving_mean(agent.episodes, norm, np.linspace(0, steps, 101), window)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--steps", type=int, default=100_000)
     ap.add_argument("--schedule", default="round_robin", choices=["round_robin", "parallel"])
+    ap.add_argument("--settings", nargs="*", default=list(SETTINGS), choices=list(SETTINGS))
+    ap.add_argument("--jobs", type=int, default=1, help="worker processes")
     ap.add_argument("--out", default="examples/office/results")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     arps = {t: epsilon_optimal_arps(t) for t in TASKS}
     print("ε-greedy optimal reward per step:", {t: round(v, 5) for t, v in arps.items()})
-    rows, lines = [], []
     grid = np.linspace(0, args.steps, 101)
-    for setting, (tasks, window) in SETTINGS.items():
-        curves = {}
-        for variant, crm in (("q", False), ("q+crm", True)):
-            runs = []
-            for seed in range(args.seeds):
-                cpu0 = time.process_time()
-                agent = TabularQ(
-                    [make_task(t) for t in tasks],
-                    QLearningConfig(counterfactual=crm, gamma=GAMMA, epsilon=EPSILON),
-                    seed=seed,
-                    schedule=args.schedule,
-                )
-                agent.learn(args.steps, log_every=args.steps)
-                norm = normalised(agent.episodes, [arps[t] for t in tasks])
-                hit = steps_to_threshold(agent.episodes, norm, 0.9, window)
-                final = float(norm[-window:].mean())
-                r = {
-                    "setting": setting,
-                    "variant": variant,
-                    "seed": seed,
-                    "steps_to_0.9": hit,
-                    "final_normalised_reward": round(final, 4),
-                    "episodes": len(agent.episodes),
-                    "cpu_s": round(time.process_time() - cpu0, 2),
-                }
-                print(r, flush=True)
-                rows.append(r)
-                runs.append(moving_mean(agent.episodes, norm, grid, window))
-            curves[variant] = np.array(runs)
+    jobs = [
+        (setting, variant, crm, seed, args.steps, args.schedule, arps)
+        for setting in args.settings
+        for variant, crm in (("q", False), ("q+crm", True))
+        for seed in range(args.seeds)
+    ]
+    with mp.get_context("spawn").Pool(args.jobs) as pool:
+        results = pool.map(run_job, jobs, chunksize=1)
+    rows = [r for r, _ in results]
+    for setting in args.settings:
+        window = SETTINGS[setting][1]
+        curves = {
+            v: np.array([c for r, c in results if r["setting"] == setting and r["variant"] == v])
+            for v in ("q", "q+crm")
+        }
         plot_curves(
             curves,
             grid,
             out / f"{setting}.png",
-            title=f"office world, {setting}: tabular Q, {args.seeds} seeds",
+            title=f"office world, {setting} ({args.schedule}): tabular Q, {args.seeds} seeds",
             ylabel=f"normalised reward (last {window} episodes)",
         )
     with open(out / "summary.csv", "w", newline="") as fh:
@@ -164,7 +180,7 @@ def main() -> None:
         "(median) | paper (median) |",
         "|---|---|---|---|---|",
     ]
-    for setting in SETTINGS:
+    for setting in args.settings:
         for variant in ("q", "q+crm"):
             rs = [r for r in rows if r["setting"] == setting and r["variant"] == variant]
             hits = [r["steps_to_0.9"] for r in rs]

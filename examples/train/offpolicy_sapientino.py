@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import multiprocessing as mp
 import time
 from pathlib import Path
 
@@ -28,7 +29,6 @@ from ldlf.rl.envs import SapientinoVectorEnv, order_formula
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-MAPS_DIR = Path(__file__).resolve().parents[1] / "maps"
 #: map -> (step budget, the issue's target: 0.9 within this many steps, or None)
 MAPS = {
     "one_color": (200_000, None),
@@ -39,6 +39,7 @@ MAPS = {
 }
 VARIANTS = {"q": False, "q+crm": True}
 CPU_LIMIT_S = 15 * 60
+MAPS_DIR = Path(__file__).resolve().parents[1] / "maps"
 
 
 def make_env(map_name: str, num_envs: int) -> VectorTemporalGoalWrapper:
@@ -50,7 +51,24 @@ def make_env(map_name: str, num_envs: int) -> VectorTemporalGoalWrapper:
     )
 
 
+def run_job(job: tuple[str, bool, int, int, int]) -> dict[str, object]:
+    """One run in a worker process (the curve on the map's grid instead of the episodes)."""
+    m, crm, seed, budget, num_envs = job
+    r = run(m, crm, seed, budget, num_envs)
+    grid = np.linspace(0, budget, 201)
+    eps = r.pop("_episodes")
+    r["_curve"] = np.where(grid <= r["steps"], moving_success(eps, grid), np.nan)  # type: ignore[arg-type, operator]
+    print(
+        f"{m:13s} {r['variant']:6s} seed {seed}: 0.9 at {r['steps_to_0.9']} steps "
+        f"({r['episodes_to_0.9']} episodes, {r['cpu_s_to_0.9']} CPU s); "
+        f"ran {r['steps']} steps, {r['cpu_s']} CPU s",
+        flush=True,
+    )
+    return r
+
+
 def run(map_name: str, crm: bool, seed: int, budget: int, num_envs: int) -> dict[str, object]:
+    """One training run until 1.5 times the steps to 0.9, or the budget."""
     agent = TabularQ(make_env(map_name, num_envs), QLearningConfig(counterfactual=crm), seed=seed)
     hit: dict[str, float] = {}
     cpu0 = time.process_time()
@@ -99,34 +117,27 @@ def main() -> None:
     ap.add_argument("--envs", type=int, default=16)
     ap.add_argument("--maps", nargs="*", default=list(MAPS))
     ap.add_argument("--steps", type=int, default=None, help="step budget (default: the map's)")
+    ap.add_argument("--jobs", type=int, default=1, help="worker processes")
+    ap.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--out", default="examples/train/offpolicy")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
+    budgets = {m: MAPS[m][0] if args.steps is None else args.steps for m in args.maps}
+    jobs = [
+        (m, crm, seed, budgets[m], args.envs)
+        for m in args.maps
+        for crm in (VARIANTS[v] for v in args.variants)
+        for seed in range(args.seeds)
+    ]
+    with mp.get_context("spawn").Pool(args.jobs) as pool:
+        rows = pool.map(run_job, jobs, chunksize=1)
     for m in args.maps:
-        budget, target = MAPS[m]
-        budget = budget if args.steps is None else args.steps
-        curves = {}
-        grid = np.linspace(0, budget, 201)
-        for variant, crm in VARIANTS.items():
-            runs = []
-            for seed in range(args.seeds):
-                r = run(m, crm, seed, budget, args.envs)
-                print(
-                    f"{m:13s} {variant:6s} seed {seed}: 0.9 at {r['steps_to_0.9']} steps "
-                    f"({r['episodes_to_0.9']} episodes, {r['cpu_s_to_0.9']} CPU s); "
-                    f"ran {r['steps']} steps, {r['cpu_s']} CPU s",
-                    flush=True,
-                )
-                runs.append(r)
-            curves[variant] = np.array(
-                [
-                    np.where(grid <= r["steps"], moving_success(r["_episodes"], grid), np.nan)
-                    for r in runs
-                ]
-            )
-            rows += runs
+        grid = np.linspace(0, budgets[m], 201)
+        curves = {
+            v: np.array([r["_curve"] for r in rows if r["map"] == m and r["variant"] == v])
+            for v in args.variants
+        }
         plot_curves(
             curves,
             grid,
@@ -145,7 +156,7 @@ def main() -> None:
     ]
     for m in args.maps:
         budget, target = MAPS[m]
-        for variant in VARIANTS:
+        for variant in args.variants:
             rs = [r for r in rows if r["map"] == m and r["variant"] == variant]
             steps = [r["steps_to_0.9"] for r in rs]
             epis = [r["episodes_to_0.9"] for r in rs]
