@@ -21,7 +21,8 @@ Variants (names as in the table):
   setting: 16 envs × 5 steps, lr 7e-4 for A2C; 16 × 2048 steps, 10 epochs for PPO).
 
 Writes ``OUT/summary.csv`` (one row per run), ``OUT/curves.csv`` and ``OUT/<map>.png``
-(moving success against steps, median over seeds with the min-max band), and prints the
+(moving success against steps: mean over seeds, band from min to max; a run
+that stopped at 0.9 is held at its last value), and prints the
 table.  Every run uses one torch thread; ``--jobs`` runs go in parallel processes.
 
 Example (a smoke run)::
