@@ -40,8 +40,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import compile as bench  # noqa: E402
+import compile as bench  # noqa: E402  (benchmarks/compile.py: this script's folder is on sys.path)
 
 OUT = Path(__file__).resolve().parent / "results"
 

@@ -239,7 +239,8 @@ def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
 
 def _factory(args: Args) -> AgentFactory:
     module, _, name = algorithm_of(args.agent).build.partition(":")
-    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+    factory: AgentFactory = getattr(importlib.import_module(module), name)
+    return factory
 
 
 def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None) -> TrainResult:
@@ -298,7 +299,9 @@ def success_curve(
 
 def write_csv(episodes: Sequence[EpisodeRecord], path: Path, window: int = 100) -> None:
     """One row per episode: step, env, return, length, success, terminated, moving success."""
-    rate = success_curve(episodes, [e.step for e in episodes], window) if episodes else []
+    rate: np.ndarray | list[float] = (
+        success_curve(episodes, [e.step for e in episodes], window) if episodes else []
+    )
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(

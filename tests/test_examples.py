@@ -62,6 +62,10 @@ SMOKE: dict[str, list[str]] = {
         *("--kinds", "shared", "--seeds", "0", "--steps", "256", "--num-envs", "4"),
         *("--window", "2", "--jobs", "1", "--out", "{out}"),
     ],
+    "train/policy_gradient.py": [
+        *("--maps", "two_colors", "--variants", "a2c", "sb3-a2c", "--seeds", "0"),
+        *("--budget", "512", "--jobs", "1", "--out", "{out}"),
+    ],
     "train/offpolicy_dqn.py": [
         *("--map", "one_color", "--seeds", "1", "--steps", "1000", "--jobs", "1"),
         *("--out", "{out}"),
