@@ -30,6 +30,8 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ldlf.errors import ConfigError
+
 __all__ = [
     "OfficeWorld",
     "OfficeVectorEnv",
@@ -158,7 +160,7 @@ class OfficeWorld(gym.Env[np.ndarray, np.int64]):
     def __init__(self, render_mode: str | None = None) -> None:
         """Build the environment."""
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
+            raise ConfigError(
                 f"expected render_mode in {self.metadata['render_modes']} or None, "
                 f"actually: {render_mode!r}"
             )
@@ -238,9 +240,9 @@ class OfficeVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None) -> None:
         """Build the batch (see the class docstring)."""
         if int(num_envs) < 1:
-            raise ValueError(f"expected num_envs >= 1, actually: {num_envs}")
+            raise ConfigError(f"expected num_envs >= 1, actually: {num_envs}")
         if max_episode_steps is not None and int(max_episode_steps) < 1:
-            raise ValueError(
+            raise ConfigError(
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps}"
             )
         self.num_envs = int(num_envs)

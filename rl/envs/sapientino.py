@@ -136,7 +136,7 @@ def resolve_map(grid_map: str | Path | SapientinoMap | None) -> SapientinoMap:
         return parse_map(DEFAULT_MAP_TEXT, filename="<default two-colour map>")
     if isinstance(grid_map, SapientinoMap):
         if grid_map.start is None:
-            raise ValueError(
+            raise ConfigError(
                 "expected a map with a start cell (S, >, v, < or ^), actually: none "
                 f"in {grid_map.filename or 'the given map'}"
             )
@@ -261,7 +261,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         if limit is not None and (
             isinstance(limit, bool) or not isinstance(limit, numbers.Integral) or int(limit) < 1
         ):
-            raise ValueError(
+            raise ConfigError(
                 f"expected max_episode_steps >= 1 or None, actually: {max_episode_steps!r}"
             )
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
