@@ -1,15 +1,20 @@
-"""HRM (automaton-derived options) on SapientinoCase: steps to 0.9 success over seeds.
+"""HRM (automaton-derived options) on SapientinoCase and the office world: steps to 0.9.
 
-For each map and seed, tabular HRM (:mod:`ldlf.rl.options.hrm`) learns on the batched
-discrete SapientinoCase with the colour-order goal; the success rate is the moving rate of
-the last 100 finished (training, epsilon-greedy) episodes, as ``ldlf train`` reports it.
-Prints a table (median and range of the steps at which it first reaches 0.9, CPU seconds),
-writes ``hrm_sapientino.json`` and ``hrm_sapientino.png`` (median curve, min-max band).
+For each map (or office task) and seed, tabular HRM (:mod:`ldlf.rl.options.hrm`) learns on
+the batched environment with the goal compiled from LTLf/LDLf.  Two success rates:
+
+* **training**: the moving rate over the last 100 finished training episodes (the
+  epsilon-greedy behaviour), as ``ldlf train`` reports it for the policy-gradient agents;
+* **greedy**: every ``--eval-every`` steps, the greedy policies (no exploration) on 50
+  fresh episodes of a separate batch (the reward-machine papers evaluate this way).
+
+Prints a table (median and range over seeds of the first step at which each rate reaches
+0.9, CPU seconds), writes ``hrm_sapientino.json`` and ``hrm_sapientino.png``.
 
 Usage::
 
     python examples/options/hrm_sapientino.py --maps two_colors three_colors \\
-        --seeds 0 1 2 3 4 --steps 300000 --out examples/options/figures
+        --office coffee patrol --seeds 0 1 2 3 4 --out examples/options/figures
 """
 
 from __future__ import annotations
@@ -17,100 +22,149 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
+from ldlf.rl.options.hrm import HRM, HRMConfig, make_office_hrm, make_sapientino_hrm
 from ldlf.rl.train import success_curve
 
-MAPS = Path(__file__).resolve().parents[1] / "maps"
+EXAMPLES = Path(__file__).resolve().parents[1]
 
 
-def run(map_name: str, seed: int, steps: int, config: HRMConfig, every: int) -> dict:
-    """One seeded run: the success curve on a grid of steps and the first step at 0.9."""
-    agent = make_sapientino_hrm(config, map_file=MAPS / f"{map_name}.txt", seed=seed)
+def factory(target: str) -> tuple[Callable[[HRMConfig, int], HRM], int]:
+    """The agent factory of ``target`` (``office:<task>`` or a map name), its step limit."""
+    if target.startswith("office:"):
+        task = EXAMPLES / "office" / f"{target.split(':', 1)[1]}.ltlf"
+        return (lambda c, s: make_office_hrm(task, c, seed=s)), 1000
+    path = EXAMPLES / "maps" / f"{target}.txt"
+    return (lambda c, s: make_sapientino_hrm(c, map_file=path, seed=s)), 400
+
+
+def first_at(grid: np.ndarray, curve: np.ndarray, level: float = 0.9) -> int | None:
+    """The first grid step where ``curve`` reaches ``level``."""
+    hit = np.flatnonzero(np.nan_to_num(curve) >= level)
+    return int(grid[hit[0]]) if hit.size else None
+
+
+def run(target: str, seed: int, steps: int, config: HRMConfig, args: argparse.Namespace) -> dict:
+    """One seeded run: both success curves and the first steps at 0.9."""
+    make, limit = factory(target)
+    config = HRMConfig(**{**config.__dict__, "max_episode_steps": limit})
+    agent = make(config, seed)
+    judge = make(config, seed + 10_000).envs  # evaluation batch, its own environments
+    greedy: list[tuple[int, float]] = []
+
+    def evaluate(a: HRM) -> None:
+        greedy.append((a.global_step, a.evaluate(judge, 50, seed=seed + len(greedy))))
+
     start = time.process_time()
-    res = agent.learn(steps)
+    res = agent.learn(steps, evaluate, args.eval_every)
     cpu = time.process_time() - start
-    grid = np.arange(every, res.steps + 1, every)
-    curve = success_curve(res.episodes, grid, config.window)
-    hit = np.flatnonzero(np.nan_to_num(curve) >= 0.9)
+    grid = np.arange(args.every, res.steps + 1, args.every)
+    curve = np.nan_to_num(success_curve(res.episodes, grid, config.window))
+    g_steps = np.array([g for g, _ in greedy])
+    g_rate = np.array([r for _, r in greedy])
     return {
-        "map": map_name,
+        "target": target,
         "seed": seed,
         "steps": res.steps,
         "episodes": len(res.episodes),
         "cpu_seconds": cpu,
-        "steps_to_0.9": int(grid[hit[0]]) if hit.size else None,
+        "steps_to_0.9": first_at(grid, curve),
+        "greedy_steps_to_0.9": first_at(g_steps, g_rate) if greedy else None,
         "final_success": res.success_rate(config.window),
+        "final_greedy_success": float(g_rate[-1]) if greedy else None,
         "grid": grid.tolist(),
-        "curve": np.nan_to_num(curve).tolist(),
+        "curve": curve.tolist(),
+        "greedy_grid": g_steps.tolist(),
+        "greedy_curve": g_rate.tolist(),
         "options": [o.name + ": " + o.guard for o in agent.options],
     }
 
 
+def _stats(values: list[int | None]) -> tuple[int, float | None, int | None, int | None]:
+    hits = [v for v in values if v is not None]
+    if not hits:
+        return 0, None, None, None
+    return len(hits), float(np.median(hits)), min(hits), max(hits)
+
+
 def summary(runs: list[dict]) -> dict:
-    """Median and range of the steps to 0.9 (runs that never reach it are listed apart)."""
-    hits = [r["steps_to_0.9"] for r in runs if r["steps_to_0.9"] is not None]
-    return {
-        "seeds": len(runs),
-        "reached": len(hits),
-        "median": float(np.median(hits)) if hits else None,
-        "min": min(hits) if hits else None,
-        "max": max(hits) if hits else None,
-        "final_success_median": float(np.median([r["final_success"] for r in runs])),
-        "cpu_seconds_median": float(np.median([r["cpu_seconds"] for r in runs])),
-    }
+    """Median and range of the steps to 0.9 (runs that never reach it are counted apart)."""
+    out: dict = {"seeds": len(runs)}
+    for key in ("steps_to_0.9", "greedy_steps_to_0.9"):
+        n, med, lo, hi = _stats([r[key] for r in runs])
+        out[key] = {"reached": n, "median": med, "min": lo, "max": hi}
+    out["final_success_median"] = float(np.median([r["final_success"] for r in runs]))
+    out["cpu_seconds_median"] = float(np.median([r["cpu_seconds"] for r in runs]))
+    return out
+
+
+def _cell(s: dict) -> str:
+    if not s["reached"]:
+        return "never"
+    return f"{s['median']:,.0f} ({s['min']:,}–{s['max']:,}), {s['reached']} seeds"
 
 
 def plot(results: dict[str, list[dict]], path: Path) -> None:
-    """Median success curve per map with the min-max band over seeds."""
+    """Median training success per target with the min-max band over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.5))
     for name, runs in results.items():
         n = min(len(r["grid"]) for r in runs)
         x = np.array(runs[0]["grid"][:n])
         y = np.array([r["curve"][:n] for r in runs])
         ax.plot(x, np.median(y, axis=0), label=f"{name} (median of {len(runs)} seeds)")
-        ax.fill_between(x, y.min(axis=0), y.max(axis=0), alpha=0.2)
+        ax.fill_between(x, y.min(axis=0), y.max(axis=0), alpha=0.15)
     ax.axhline(0.9, color="grey", lw=0.8, ls="--")
     ax.set_xlabel("environment steps")
-    ax.set_ylabel("success rate (last 100 episodes)")
-    ax.set_title("HRM on SapientinoCase (band: min-max over seeds)")
+    ax.set_ylabel("training success rate (last 100 episodes)")
+    ax.set_title("HRM: automaton-derived options (band: min-max over seeds)")
     ax.set_ylim(0, 1.02)
-    ax.legend(loc="lower right")
+    ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def main() -> None:
-    """Runs every map and seed, prints the table, writes JSON and PNG."""
+    """Runs every target and seed, prints the table, writes JSON and PNG."""
+    d = HRMConfig()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--maps", nargs="+", default=["two_colors", "three_colors"])
+    parser.add_argument("--maps", nargs="*", default=["two_colors", "three_colors"])
+    parser.add_argument("--office", nargs="*", default=[], help="office tasks (coffee, ...)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--steps", type=int, default=300_000)
-    parser.add_argument("--every", type=int, default=1000, help="curve resolution in steps")
-    parser.add_argument("--epsilon", type=float, default=HRMConfig().epsilon)
-    parser.add_argument("--num-envs", type=int, default=HRMConfig().num_envs)
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "figures")
+    parser.add_argument("--every", type=int, default=1000, help="training-curve resolution")
+    parser.add_argument("--eval-every", type=int, default=5000, help="greedy evaluations")
+    parser.add_argument("--epsilon", type=float, default=d.epsilon)
+    parser.add_argument("--failure-reward", type=float, default=d.failure_reward)
+    parser.add_argument("--initial-value", type=float, default=d.initial_value)
+    parser.add_argument("--option-initial-value", type=float, default=d.option_initial_value)
+    parser.add_argument("--out", type=Path, default=Path("out") / "options")
     parser.add_argument("--tag", default="", help="suffix of the output file names")
     args = parser.parse_args()
-    config = HRMConfig(num_envs=args.num_envs, epsilon=args.epsilon)
+    config = HRMConfig(
+        epsilon=args.epsilon,
+        failure_reward=args.failure_reward,
+        initial_value=args.initial_value,
+        option_initial_value=args.option_initial_value,
+    )
+    targets = list(args.maps) + [f"office:{t}" for t in args.office]
     results: dict[str, list[dict]] = {}
-    print("| map | seeds reaching 0.9 | steps to 0.9: median (range) | final success | CPU s |")
+    print("| target | steps to 0.9, training | steps to 0.9, greedy | final training | CPU s |")
     print("|---|--:|--:|--:|--:|")
-    for name in args.maps:
-        results[name] = [run(name, s, args.steps, config, args.every) for s in args.seeds]
+    for name in targets:
+        results[name] = [run(name, s, args.steps, config, args) for s in args.seeds]
         s = summary(results[name])
-        rng = f"{s['median']:,.0f} ({s['min']:,}–{s['max']:,})" if s["reached"] else "never"
         print(
-            f"| {name} | {s['reached']}/{s['seeds']} | {rng} | "
+            f"| {name} | {_cell(s['steps_to_0.9'])} | {_cell(s['greedy_steps_to_0.9'])} | "
             f"{s['final_success_median']:.2f} | {s['cpu_seconds_median']:.1f} |",
             flush=True,
         )

@@ -35,19 +35,33 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from gymnasium.vector import VectorEnv
 
 from ldlf.rl.agents import EpisodeRecord
 from ldlf.rl.counterfactual import Counterfactual
+from ldlf.rl.envs import SapientinoVectorEnv, order_formula
+from ldlf.rl.envs.maps import SapientinoMap
+from ldlf.rl.envs.office import OFFICE_ATOMS, OfficeVectorEnv
+from ldlf.rl.goals import Goals
+from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.options.automaton import AutomatonOption, automaton_options, option_outcomes
 from ldlf.rl.options.option import Option
-from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, StateIndex
+from ldlf.rl.options.product_states import (
+    GridCellStates,
+    GridHeadingStates,
+    ProductStates,
+    StateIndex,
+)
 from ldlf.rl.options.sampling import greedy_with_ties
+from ldlf.rl.vector_wrapper import BatchLabeler, VectorTemporalGoalWrapper
 
 __all__ = [
     "HRMConfig",
     "HRM",
     "HRMResult",
+    "make_hrm",
     "make_sapientino_hrm",
+    "make_office_hrm",
 ]
 
 
@@ -66,6 +80,12 @@ class HRMConfig:
         step_reward: its pseudo-reward on every other step.
         max_episode_steps: episode step limit (truncation, bootstrapped).
         window: episodes in the moving success rate.
+        initial_value: initial ``Q_hi`` of every option (optimism: an option not yet tried
+            from a state looks as good as the best return, so options that end the episode
+            without reward, e.g. into a rejecting sink, are tried once and then avoided).
+        option_initial_value: initial ``Q_o`` of every action of every option (optimism:
+            an option's policy is drawn to actions it has not tried, so it finds a subgoal
+            in a dead end that epsilon-greedy wandering would almost never reach).
     """
 
     num_envs: int = 16
@@ -78,6 +98,8 @@ class HRMConfig:
     step_reward: float = 0.0
     max_episode_steps: int = 400
     window: int = 100
+    initial_value: float = 1.0
+    option_initial_value: float = 1.0
 
     def __post_init__(self) -> None:
         """Validate the values."""
@@ -107,6 +129,22 @@ class HRMResult:
         """Success rate over the ``last`` finished episodes (nan if none)."""
         eps = self.episodes[-last:]
         return float(np.mean([bool(e.success) for e in eps])) if eps else float("nan")
+
+
+def _mean_update(
+    table: np.ndarray, index: tuple[np.ndarray, ...], td: np.ndarray, learning_rate: float
+) -> None:
+    """``table[i] += learning_rate * mean(td of i)`` for every entry ``i`` in ``index``.
+
+    Several sub-environments can make the same transition in one batch (they all start on
+    the same cell); a plain sum of their updates would multiply the step size by their
+    number and diverge, so duplicates are averaged: one update per entry, as if the batch's
+    equal transitions had been applied one after the other with a decreasing step.
+    """
+    flat = np.ravel_multi_index(tuple(np.broadcast_arrays(*index)), table.shape).ravel()
+    unique, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    sums = np.bincount(inverse, weights=np.ravel(td), minlength=unique.size)
+    table.ravel()[unique] += learning_rate * sums / counts
 
 
 class HRM:
@@ -145,9 +183,11 @@ class HRM:
         num_s, num_o, num_q = env_states.num_states, len(self.options), self.automaton.num_states
         self.num_actions = num_actions
         #: ``Q_o[o, s, a]``: the option policies' action values
-        self.q_options = np.zeros((num_o, num_s, num_actions))
+        self.q_options = np.full(
+            (num_o, num_s, num_actions), float(self.config.option_initial_value)
+        )
         #: ``Q_hi[q, s, o]``: the policy over options of each joint automaton state
-        self.q_high = np.zeros((num_q, num_s, num_o))
+        self.q_high = np.full((num_q, num_s, num_o), float(self.config.initial_value))
         #: which options start in each joint automaton state
         self.available = np.zeros((num_q, num_o), dtype=bool)
         for o in self.options:
@@ -224,7 +264,43 @@ class HRM:
         target = out.pseudo_reward + c.option_gamma * np.where(stop, 0.0, boot)
         o = np.arange(len(self.options))[None, :]
         td = target - self.q_options[o, s[:, None], a[:, None]]
-        np.add.at(self.q_options, (o, s[:, None], a[:, None]), c.learning_rate * td)
+        o_idx = np.broadcast_to(o, td.shape)
+        _mean_update(self.q_options, (o_idx, s[:, None], a[:, None]), td, c.learning_rate)
+
+    def evaluate(self, envs: Any, episodes: int, *, seed: int = 0) -> float:
+        """Success rate of the greedy policies (no exploration, no learning).
+
+        Args:
+            envs: another wrapper of the same goals and environment kind (its own batch).
+            episodes: finished episodes to count (at least).
+            seed: reset seed of ``envs``.
+        """
+        n = envs.num_envs
+        obs, _ = envs.reset(seed=seed)
+        s = self.env_states(obs["obs"])
+        q = self.automaton.joint_ids(obs["automata"])
+        option = np.full(n, -1, dtype=np.int64)
+        restart = np.zeros(n, dtype=bool)
+        successes: list[bool] = []
+        limit = 10 * episodes * int(self.config.max_episode_steps) // n + 10
+        for _ in range(limit):
+            if len(successes) >= episodes:
+                break
+            need = option < 0
+            if need.any():
+                option[need] = self.select_options(q[need], s[need], greedy=True)
+            obs, _, terminated, truncated, info = envs.step(self.select_actions(option, s, True))
+            s2 = self.env_states(obs["obs"])
+            q2 = self.automaton.joint_ids(obs["automata"])
+            valid = ~restart
+            option[valid & ((q2 != q) | terminated | truncated)] = -1
+            done = valid & (terminated | truncated)
+            satisfied = np.asarray(info["satisfied"]).all(axis=1)
+            successes.extend(bool(x) for x in satisfied[done])
+            option[restart] = -1
+            restart = done
+            s, q = s2, q2
+        return float(np.mean(successes[:episodes])) if successes else float("nan")
 
     def learn(
         self,
@@ -286,7 +362,7 @@ class HRM:
                 boot = np.where(terminated[r], 0.0, o_discount[r] * best)
                 idx = (o_joint[r], o_state[r], option[r])
                 td = o_return[r] + boot - self.q_high[idx]
-                np.add.at(self.q_high, idx, c.learning_rate * td)
+                _mean_update(self.q_high, idx, td, c.learning_rate)
                 option[r] = -1
             done = valid & (terminated | truncated)
             if done.any():
@@ -313,10 +389,35 @@ class HRM:
         return HRMResult(self.global_step, tuple(self.episodes))
 
 
+def make_hrm(
+    envs: VectorEnv,
+    goals: Goals,
+    labeler: BatchLabeler,
+    env_states: StateIndex,
+    config: HRMConfig | None = None,
+    *,
+    seed: int = 0,
+    start_letters: Sequence[int] | None = None,
+) -> HRM:
+    """HRM on a batched environment with goals: the product MDP is built here.
+
+    Args:
+        envs: a batched environment (``NEXT_STEP`` autoreset, ``reset_mask``).
+        goals: as for :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`.
+        labeler: a batched labeler.
+        env_states: numbers the base observations.
+        config: the settings.
+        seed: the run's seed.
+        start_letters: see :class:`HRM`.
+    """
+    wrapper = VectorTemporalGoalWrapper(envs, goals, labeler)
+    return HRM(wrapper, env_states, config, seed=seed, start_letters=start_letters)
+
+
 def make_sapientino_hrm(
     config: HRMConfig | None = None,
     *,
-    map_file: str | Path | None = None,
+    map_file: str | Path | SapientinoMap | None = None,
     colors: Sequence[str] | None = None,
     seed: int = 0,
 ) -> HRM:
@@ -324,14 +425,10 @@ def make_sapientino_hrm(
 
     Args:
         config: the settings (``num_envs``, ``max_episode_steps`` size the batch).
-        map_file: a map file (None: the built-in two-colour map).
+        map_file: a map file or parsed map (None: the built-in two-colour map).
         colors: the goal's colour order (default: the map legend's).
         seed: the run's seed.
     """
-    from ldlf.rl.envs import SapientinoVectorEnv, order_formula
-    from ldlf.rl.labelers import IndexLabeler
-    from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
-
     config = config or HRMConfig()
     base = SapientinoVectorEnv(
         config.num_envs,
@@ -339,9 +436,23 @@ def make_sapientino_hrm(
         None if colors is None else list(colors),
         max_episode_steps=config.max_episode_steps,
     )
-    envs = VectorTemporalGoalWrapper(
-        base,
-        [(order_formula(base.colors), 1.0)],
-        IndexLabeler("beep_color_index", base.map_colors),
-    )
-    return HRM(envs, GridHeadingStates.from_env(base), config, seed=seed, start_letters=[0])
+    goals = [(order_formula(base.colors), 1.0)]
+    labeler = IndexLabeler("beep_color_index", base.map_colors)
+    states = GridHeadingStates.from_env(base)
+    # episodes start on an unlabelled state: no beep at reset
+    return make_hrm(base, goals, labeler, states, config, seed=seed, start_letters=[0])
+
+
+def make_office_hrm(task: str | Path, config: HRMConfig | None = None, *, seed: int = 0) -> HRM:
+    """HRM on the batched office world with a task spec file (``examples/office/*.ltlf``).
+
+    Args:
+        task: the reward-spec file of the task.
+        config: the settings (``max_episode_steps``: the papers' 1000 is a good choice).
+        seed: the run's seed.
+    """
+    config = config or HRMConfig()
+    base = OfficeVectorEnv(config.num_envs, max_episode_steps=config.max_episode_steps)
+    labeler = IndexLabeler("object_index", OFFICE_ATOMS)
+    states = GridCellStates(12, 9)
+    return make_hrm(base, str(task), labeler, states, config, seed=seed, start_letters=[0])

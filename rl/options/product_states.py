@@ -25,7 +25,13 @@ from gymnasium import spaces
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs.dynamics import DiscreteDynamics
 
-__all__ = ["StateIndex", "GridHeadingStates", "ProductStates", "TabularProductEnv"]
+__all__ = [
+    "StateIndex",
+    "GridCellStates",
+    "GridHeadingStates",
+    "ProductStates",
+    "TabularProductEnv",
+]
 
 
 class StateIndex(Protocol):
@@ -36,6 +42,32 @@ class StateIndex(Protocol):
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         """State numbers ``[B]`` of observations ``[B, ...]``."""
         ...
+
+
+class GridCellStates:
+    """A grid position observation ``(x, y, ...)`` as one integer ``y * width + x``.
+
+    For grid worlds whose state is the cell, e.g. the office world.
+
+    Args:
+        width, height: the grid size in cells.
+
+    Example:
+        >>> GridCellStates(12, 9)(np.array([[2.0, 1.0], [11.0, 8.0]])).tolist()
+        [14, 107]
+    """
+
+    def __init__(self, width: int, height: int) -> None:
+        """Sizes (see the class docstring)."""
+        if min(width, height) < 1:
+            raise ValueError(f"expected positive width and height, actually: {width}, {height}")
+        self.width, self.height = int(width), int(height)
+        self.num_states = self.width * self.height
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """State numbers ``[B]`` of observations ``[B, >=2]`` (or one observation)."""
+        o = np.asarray(obs, dtype=np.float64).reshape(-1, np.shape(obs)[-1])
+        return np.rint(o[:, 1]).astype(np.int64) * self.width + np.rint(o[:, 0]).astype(np.int64)
 
 
 class GridHeadingStates:

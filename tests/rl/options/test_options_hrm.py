@@ -13,7 +13,13 @@ _LINE = parse_map("r = red\ng = green\n---\n>.r.g\n")
 
 
 def test_one_transition_updates_every_option_by_hand() -> None:
-    c = HRMConfig(num_envs=1, learning_rate=0.5, option_gamma=0.9, failure_reward=-1.0)
+    c = HRMConfig(
+        num_envs=1,
+        learning_rate=0.5,
+        option_gamma=0.9,
+        failure_reward=-1.0,
+        option_initial_value=0.0,
+    )
     agent = make_sapientino_hrm(c, map_file=_LINE, seed=0)
     names = [o.name for o in agent.options]
     assert names == ["q0->1", "q0->2", "q1->2", "q1->3"]  # red, green(sink), red(sink), green
@@ -38,8 +44,11 @@ def test_one_transition_updates_every_option_by_hand() -> None:
     assert np.allclose(agent.q_options[:, 1, 2], 0.0)
 
 
-def test_duplicate_transitions_in_a_batch_both_count() -> None:
-    agent = make_sapientino_hrm(HRMConfig(num_envs=2, learning_rate=0.25), map_file=_LINE)
+def test_duplicate_transitions_in_a_batch_are_averaged_not_summed() -> None:
+    # summed, 16 sub-environments on the same start cell would multiply the step by 16
+    agent = make_sapientino_hrm(
+        HRMConfig(num_envs=2, learning_rate=0.25, option_initial_value=0.0), map_file=_LINE
+    )
     red = agent.automaton.column(agent.automaton.product.letter_mask({"red"}))
     agent._learn_options(
         np.array([8, 8]),
@@ -48,7 +57,8 @@ def test_duplicate_transitions_in_a_batch_both_count() -> None:
         np.array([red, red]),
         np.array([False, False]),
     )
-    assert agent.q_options[0, 8, 4] == pytest.approx(0.5)
+    assert agent.q_options[0, 8, 4] == pytest.approx(0.25)
+    assert agent.q_options[1, 8, 4] == pytest.approx(0.0)  # failure reward 0
 
 
 def test_policy_over_options_chooses_only_options_of_the_automaton_state() -> None:
@@ -101,3 +111,36 @@ def test_two_colours_reach_0_9_success_within_60k_steps() -> None:
     agent = make_sapientino_hrm(HRMConfig(), seed=0)
     res = agent.learn(60_000)
     assert res.success_rate(100) >= 0.9
+
+
+def test_optimistic_initial_values() -> None:
+    agent = make_sapientino_hrm(HRMConfig(num_envs=1), map_file=_LINE)
+    assert (agent.q_high == 1.0).all() and (agent.q_options == 1.0).all()
+    agent = make_sapientino_hrm(
+        HRMConfig(num_envs=1, initial_value=0.0, option_initial_value=0.5), map_file=_LINE
+    )
+    assert (agent.q_high == 0.0).all() and (agent.q_options == 0.5).all()
+
+
+def test_greedy_evaluation_counts_successes() -> None:
+    config = HRMConfig(num_envs=2, option_initial_value=0.0)
+    agent = make_sapientino_hrm(config, map_file=_LINE, seed=0)
+    judge = make_sapientino_hrm(config, map_file=_LINE, seed=1).envs
+    # by hand: every option's policy goes east and beeps on its colour (red x=2, green x=4)
+    east = 0
+    for option in agent.options:
+        colour_x = 2 if "red" in option.guard and "!red" not in option.guard else 4
+        for x in range(5):
+            agent.q_options[option.index, x * 4 + east] = 0.0
+            agent.q_options[option.index, x * 4 + east, 4 if x == colour_x else 2] = 1.0
+    # the policy over options prefers the right edge in each state
+    agent.q_high[:] = 0.0
+    for option in agent.options:
+        if option.name in ("q0->1", "q1->3"):
+            agent.q_high[option.source, :, option.index] = 1.0
+    assert agent.evaluate(judge, 6) == 1.0
+    for option in agent.options:  # now prefer the sink edges
+        agent.q_high[option.source, :, option.index] = (
+            1.0 if option.name in ("q0->2", "q1->2") else 0.0
+        )
+    assert agent.evaluate(judge, 6) == 0.0
