@@ -143,6 +143,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=300_000)
     parser.add_argument("--every", type=int, default=1000, help="training-curve resolution")
     parser.add_argument("--eval-every", type=int, default=5000, help="greedy evaluations")
+    parser.add_argument("--num-envs", type=int, default=d.num_envs)
     parser.add_argument("--epsilon", type=float, default=d.epsilon)
     parser.add_argument("--failure-reward", type=float, default=d.failure_reward)
     parser.add_argument("--initial-value", type=float, default=d.initial_value)
@@ -151,6 +152,7 @@ def main() -> None:
     parser.add_argument("--tag", default="", help="suffix of the output file names")
     args = parser.parse_args()
     config = HRMConfig(
+        num_envs=args.num_envs,
         epsilon=args.epsilon,
         failure_reward=args.failure_reward,
         initial_value=args.initial_value,
