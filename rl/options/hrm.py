@@ -295,7 +295,7 @@ class HRM:
             valid = ~restart
             option[valid & ((q2 != q) | terminated | truncated)] = -1
             done = valid & (terminated | truncated)
-            satisfied = np.asarray(info["satisfied"]).all(axis=1)
+            satisfied = np.asarray(np.asarray(info["satisfied"]).all(axis=1), dtype=bool)
             successes.extend(bool(x) for x in satisfied[done])
             option[restart] = -1
             restart = done
