@@ -57,7 +57,10 @@ class SourceError(LdlfError, ValueError):
         """The offending line with a caret under the column (empty if unknown)."""
         if not self.source_line:
             return ""
-        text = self.source_line.expandtabs(1).rstrip("\n")
+        # one cell per character, so the caret stays under the column: a tab, a form feed or
+        # any other unprintable character is shown as a space
+        line = self.source_line.rstrip("\n")
+        text = line if line.isprintable() else "".join(c if c.isprintable() else " " for c in line)
         return f"    {text}\n    {' ' * max(self.column - 1, 0)}^"
 
     def render(self, *, excerpt: bool = True) -> str:

@@ -19,6 +19,7 @@ from lark import Lark, Token, Transformer
 from ldlf import formula as F
 from ldlf.errors import ParseError
 from ldlf.formula import FACTORY
+from ldlf.source import source_lines
 from ldlf.traversal import fold
 
 __all__ = ["parse", "parse_entry", "Entry"]
@@ -415,7 +416,7 @@ def _end_position(lines: Sequence[str]) -> tuple[int, int]:
 def _run(text: str, start: str, filename: str | None) -> Any:
     if not isinstance(text, str):
         raise TypeError(f"expected formula text (str), actually: {type(text).__name__}")
-    lines = text.splitlines() or [""]
+    lines = source_lines(text) or [""]
     try:
         return _lark().parse(text, start=start)
     except lark.exceptions.UnexpectedInput as e:

@@ -22,6 +22,7 @@ from pathlib import Path
 from ldlf.errors import ParseError, SourceError, SpecError
 from ldlf.formula import Formula
 from ldlf.reader import parse
+from ldlf.source import read_source, source_lines
 
 __all__ = [
     "RewardSpec",
@@ -35,8 +36,9 @@ __all__ = [
 
 #: the reward of a line without ``@ reward``
 DEFAULT_REWARD = 1.0
-# the same number syntax as the grammar's REWARD terminal (no nan, inf, or '1_000')
-_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?\Z")
+# the number syntax of the grammar's REWARD terminal, ASCII digits only (no nan, inf, '1_000',
+# nor "１" -- float() would take fullwidth and other Unicode digits)
+_NUMBER = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?\Z")
 # a name is an identifier and ':' at the start of the line (':' occurs nowhere in formulas);
 # it is taken here rather than by the grammar's lexer, so that every identifier -- keywords
 # such as ``end`` or ``last`` included -- can name a goal
@@ -159,9 +161,7 @@ def _scan(text: str, filename: str | None) -> tuple[list[RewardSpec], list[Sourc
     specs: list[RewardSpec] = []
     errors: list[SourceError] = []
     first_line: dict[str, int] = {}
-    # split on "\n" only: the parser and every editor count lines that way
-    for lineno, raw_line in enumerate(text.split("\n"), start=1):
-        line = raw_line.removesuffix("\r")
+    for lineno, line in enumerate(source_lines(text), start=1):
         stripped = line.strip()
         if not stripped or stripped.startswith("#"):
             continue
@@ -256,7 +256,8 @@ def read_spec_text(path: str | Path) -> str:
     """The text of a spec file, as UTF-8 (a leading byte-order mark is dropped).
 
     Raises:
-        SpecError: the file is missing, unreadable or not UTF-8 (the message names it).
+        SpecError: the file is missing or unreadable (the message names it), or not UTF-8
+            (located at the first bad byte).
 
     Example:
         >>> read_spec_text("no/such/goals.ltlf")
@@ -265,12 +266,7 @@ def read_spec_text(path: str | Path) -> str:
         ldlf.errors.SpecError: cannot read spec file 'no/such/goals.ltlf': No such file or directory
     """
     try:
-        return Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise SpecError(
-            f"cannot read spec file '{path}': not UTF-8 text ({e.reason} at byte {e.start})",
-            filename=str(path),
-        ) from None
+        return read_source(path, SpecError)
     except OSError as e:
         raise SpecError(
             f"cannot read spec file '{path}': {e.strerror or e}", filename=str(path)

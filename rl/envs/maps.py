@@ -41,6 +41,7 @@ import numpy as np
 
 from ldlf.errors import ConfigError, SourceError
 from ldlf.printer import KEYWORDS
+from ldlf.source import read_source, source_lines
 
 __all__ = [
     "MapError",
@@ -283,7 +284,7 @@ def parse_map(
         >>> m.colors, m.start, m.width, m.height
         (('red',), (0, 0), 3, 1)
     """
-    lines = text.splitlines()
+    lines = source_lines(text.removeprefix("\ufeff"))
     letters: list[str] = []
     names: list[str] = []
     rgbs: list[tuple[int, int, int]] = []
@@ -450,8 +451,9 @@ def load_map(path: str | Path, *, require_start: bool = True) -> SapientinoMap:
         The parsed map, whose ``filename`` is ``str(path)``.
 
     Raises:
-        MapError: the file is not a valid map.
+        MapError: the file is not a valid map, or not UTF-8 text (located at the first
+            bad byte; a leading byte-order mark is dropped).
         OSError: the file cannot be read.
     """
     p = Path(path)
-    return parse_map(p.read_text(encoding="utf-8"), filename=str(p), require_start=require_start)
+    return parse_map(read_source(p, MapError), filename=str(p), require_start=require_start)

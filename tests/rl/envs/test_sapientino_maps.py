@@ -175,3 +175,27 @@ def test_start_cell_optional_only_when_asked() -> None:
         parse_map("r = red\n---\n..r\n")
     with pytest.raises(ValueError, match="expected a map with a start cell"):
         SapientinoCase(m)
+
+
+def test_a_map_that_is_not_utf8_is_a_located_map_error(tmp_path: Path) -> None:
+    path = tmp_path / "latin1.txt"
+    path.write_bytes(b"r = red\n---\nS.r\n" + b"r\xe9d.\n")
+    with pytest.raises(MapError) as info:
+        load_map(path)
+    err = info.value
+    assert (err.filename, err.line, err.column) == (str(path), 4, 2)
+    assert err.message.startswith("expected UTF-8 text, found the byte 0xe9")
+
+
+def test_a_byte_order_mark_is_dropped(tmp_path: Path) -> None:
+    path = tmp_path / "bom.txt"
+    path.write_bytes(b"\xef\xbb\xbfr = red\n---\nS.r\n")
+    assert load_map(path).colors == ("red",)
+    assert parse_map("\ufeffr = red\n---\nS.r\n").colors == ("red",)
+
+
+def test_map_lines_are_counted_like_the_parser(tmp_path: Path) -> None:
+    # a form feed or U+2028 inside a line does not start a new one: U+2028 is a bad cell
+    with pytest.raises(MapError) as info:
+        parse_map("r = red\x0c\n---\nS.r\u2028\n.Q.\n")
+    assert (info.value.line, info.value.column) == (3, 4)
