@@ -12,9 +12,9 @@ import numpy as np
 
 from ldlf.errors import ConfigError
 from ldlf.rl.envs.maps import EMPTY, WALL, SapientinoMap
-from ldlf.rl.render import draw_segment, fill_disc, fill_rect
+from ldlf.rl.render import draw_segment, fill_disc
 
-__all__ = ["render_rgb", "render_ansi", "map_image"]
+__all__ = ["render_rgb", "render_ansi", "map_image", "frame_cell_pixels", "MAX_FRAME_SIDE"]
 
 _BACKGROUND = (245, 245, 240)
 _WALL = (55, 55, 65)
@@ -22,6 +22,25 @@ _GRID = (205, 205, 200)
 _ROBOT = (25, 25, 25)
 _HEADING = (255, 255, 255)
 _TRAIL = (90, 90, 200)
+#: the longest side of a rendered frame, in pixels (see :func:`frame_cell_pixels`)
+MAX_FRAME_SIDE = 4096
+
+
+def frame_cell_pixels(grid_map: SapientinoMap, cell_pixels: int) -> int:
+    r"""The cell side actually drawn: ``cell_pixels``, scaled down for big maps.
+
+    A frame is at most :data:`MAX_FRAME_SIDE` pixels on its longer side (48 MiB of RGB), so a
+    1000×1000 map is drawn with 4-pixel cells instead of a 1.7 GB frame; maps longer than
+    that many cells get one pixel per cell (no grid lines below 4 pixels).
+
+    Example:
+        >>> from ldlf.rl.envs.maps import parse_map
+        >>> big = parse_map("r = red\n---\nSr" + "." * 1998 + "\n")
+        >>> frame_cell_pixels(big, 24)
+        2
+    """
+    side = max(grid_map.height, grid_map.width, 1)
+    return max(1, min(int(cell_pixels), MAX_FRAME_SIDE // side))
 
 
 def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
@@ -29,27 +48,26 @@ def map_image(grid_map: SapientinoMap, cell_pixels: int) -> np.ndarray:
 
     Args:
         grid_map: the map.
-        cell_pixels: side of a cell in pixels (>= 4).
+        cell_pixels: side of a cell in pixels (>= 1; grid lines from 4 on).  The
+            environments pass :func:`frame_cell_pixels`, which caps the frame's size.
 
     Returns:
         ``(height·P, width·P, 3)`` uint8 image.
     """
-    if cell_pixels < 4:
-        raise ConfigError(f"expected cell_pixels >= 4, actually: {cell_pixels}")
+    if cell_pixels < 1:
+        raise ConfigError(f"expected cell_pixels >= 1, actually: {cell_pixels}")
     p = cell_pixels
-    img = np.empty((grid_map.height * p, grid_map.width * p, 3), dtype=np.uint8)
-    img[:] = _BACKGROUND
-    for r in range(grid_map.height):
-        for c in range(grid_map.width):
-            code = int(grid_map.cells[r, c])
-            if code == EMPTY:
-                continue
-            color = _WALL if code == WALL else grid_map.rgb[code]
-            fill_rect(img, c * p, r * p, (c + 1) * p, (r + 1) * p, color)
-    img[::p, :] = _GRID
-    img[:, ::p] = _GRID
-    img[-1, :] = _GRID
-    img[:, -1] = _GRID
+    # one colour per cell code (EMPTY, WALL, then the colours), looked up for all cells at
+    # once and blown up to p×p pixels: linear in the frame, no Python loop over cells
+    palette = np.array([_BACKGROUND, _WALL, *grid_map.rgb], dtype=np.uint8).reshape(-1, 3)
+    cells = grid_map.cells.astype(np.intp)
+    index = np.where(cells == EMPTY, 0, np.where(cells == WALL, 1, cells + 2))
+    img = np.repeat(np.repeat(palette[index], p, axis=0), p, axis=1)
+    if p >= 4:
+        img[::p, :] = _GRID
+        img[:, ::p] = _GRID
+        img[-1, :] = _GRID
+        img[:, -1] = _GRID
     return img
 
 
@@ -72,7 +90,8 @@ def render_rgb(
         y: robot position, row units.
         hx: heading direction, x component (image frame, y down).
         hy: heading direction, y component (image frame, y down).
-        cell_pixels: side of a cell in pixels.
+        cell_pixels: side of a cell in pixels (the environments pass
+            :func:`frame_cell_pixels`, so a frame is at most :data:`MAX_FRAME_SIDE` pixels wide).
         trail: earlier positions ``(x, y)``, drawn as a polyline under the robot.
         marks: positions ``(x, y)`` marked with rings (e.g. beeps), under the robot.
         background: a cached :func:`map_image` of the same map and cell size.

@@ -30,7 +30,7 @@ from gymnasium import spaces
 
 from ldlf.errors import ConfigError
 from ldlf.printer import atom_text
-from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
+from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import (
     ContinuousAction,
     ContinuousDynamics,
@@ -235,7 +235,8 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             :class:`~rl.envs.dynamics.DiscreteDynamics` / ``ContinuousDynamics`` with
             custom parameters.
         render_mode: None, ``"rgb_array"`` or ``"ansi"``.
-        cell_pixels: cell side in pixels for ``"rgb_array"``.
+        cell_pixels: cell side in pixels for ``"rgb_array"``; scaled down so that a frame
+            is at most 4096 pixels on its longer side (big maps get smaller cells).
         max_episode_steps: episodes are truncated after this many steps (None: never), so
             a directly built environment is bounded like the registered id.
 
@@ -410,11 +411,10 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         hx, hy = self._cos[self._k], self.dynamics.y_sign * self._sin[self._k]
         if self.render_mode == "ansi":
             return render_ansi(self.map, self._x, self._y, hx, hy)
+        p = frame_cell_pixels(self.map, self.cell_pixels)
         if self._background is None:
-            self._background = map_image(self.map, self.cell_pixels)
-        return render_rgb(
-            self.map, self._x, self._y, hx, hy, self.cell_pixels, background=self._background
-        )
+            self._background = map_image(self.map, p)
+        return render_rgb(self.map, self._x, self._y, hx, hy, p, background=self._background)
 
 
 def registered_sapientino(**kwargs: Any) -> SapientinoCase:

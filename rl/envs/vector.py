@@ -25,7 +25,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
-from ldlf.rl.envs.drawing import map_image, render_ansi, render_rgb
+from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousAction, ContinuousDynamics, DiscreteAction, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
 from ldlf.rl.envs.sapientino import MAX_EPISODE_STEPS, SapientinoCase
@@ -53,7 +53,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         max_episode_steps: truncate episodes after this many steps; None for no limit.
         render_mode: None, ``"rgb_array"`` or ``"ansi"`` (``render`` returns one frame per
             sub-environment).
-        cell_pixels: cell side in pixels for ``"rgb_array"``.
+        cell_pixels: cell side in pixels for ``"rgb_array"`` (capped as for one env).
     """
 
     metadata = {
@@ -266,11 +266,8 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             if self.render_mode == "ansi":
                 frames.append(render_ansi(self.map, x, y, hx, hy))
             else:
+                p = frame_cell_pixels(self.map, self._proto.cell_pixels)
                 if self._background is None:
-                    self._background = map_image(self.map, self._proto.cell_pixels)
-                frames.append(
-                    render_rgb(
-                        self.map, x, y, hx, hy, self._proto.cell_pixels, background=self._background
-                    )
-                )
+                    self._background = map_image(self.map, p)
+                frames.append(render_rgb(self.map, x, y, hx, hy, p, background=self._background))
         return tuple(frames)

@@ -238,3 +238,41 @@ def test_png_rejects_bad_arrays(tmp_path: Path) -> None:
         write_png(tmp_path / "x.png", np.zeros((2, 2, 3), dtype=np.float32))
     with pytest.raises(ValueError, match=r"expected shape .*actually: \(2, 2, 2\)"):
         write_png(tmp_path / "x.png", np.zeros((2, 2, 2), dtype=np.uint8))
+
+
+def test_rendering_a_huge_map_caps_the_frame() -> None:
+    import tracemalloc
+
+    from ldlf.rl.envs.drawing import MAX_FRAME_SIDE
+    from ldlf.rl.envs.maps import parse_map
+
+    rows = ["S" + "r" + "." * 998] + ["." * 999 + "#"] * 999
+    big = parse_map("r = red\n---\n" + "\n".join(rows) + "\n")
+    env = SapientinoCase(big, render_mode="rgb_array")  # cell_pixels 24 would be 1.7 GB
+    env.reset()
+    tracemalloc.start()
+    try:
+        img = env.render()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert isinstance(img, np.ndarray)
+    assert img.shape == (4000, 4000, 3) and max(img.shape) <= MAX_FRAME_SIDE
+    assert peak < 4 * img.nbytes  # the background, the frame and a little more
+    assert tuple(img[2, 6]) == big.rgb[0]  # cell (1, 0) is red, 4 pixels a side
+    assert tuple(img[5, 3997]) == (55, 55, 65)  # the wall at the end of row 1
+
+
+def test_map_image_colours_every_cell() -> None:
+    from ldlf.rl.envs.drawing import map_image
+    from ldlf.rl.envs.maps import EMPTY, WALL
+
+    m = SapientinoCase(MAPS / "five_colors.txt").map
+    img = map_image(m, 6)
+    for r in range(m.height):
+        for c in range(m.width):
+            code = int(m.cells[r, c])
+            want = (
+                (245, 245, 240) if code == EMPTY else (55, 55, 65) if code == WALL else m.rgb[code]
+            )
+            assert tuple(img[r * 6 + 3, c * 6 + 3]) == want
