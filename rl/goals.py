@@ -28,6 +28,9 @@ from ldlf.formula import Formula
 from ldlf.reader import parse
 from ldlf.spec import RewardSpec, load_spec
 
+#: goals over more atoms than this step symbolically instead of in a dense 2**atoms table
+DENSE_TABLE_ATOMS = 12
+
 __all__ = [
     "DFACache",
     "DEFAULT_DFA_CACHE",
@@ -101,6 +104,16 @@ class DFACache:
             t.flags.writeable = False
             self._tables[f] = t
         return t
+
+    def step_table(self, formula: str | Formula) -> np.ndarray | None:
+        """The dense table when the DFA has at most ``DENSE_TABLE_ATOMS`` atoms, else None.
+
+        None tells :class:`~rl.product.GoalProduct` to step that DFA symbolically: a dense
+        table over 30 atoms would have 2**30 columns per state.
+        """
+        if len(self.dfa(formula).atoms) > DENSE_TABLE_ATOMS:
+            return None
+        return self.table(formula)
 
     def __len__(self) -> int:
         """The number of compiled formulas."""

@@ -9,6 +9,10 @@ termination flag.  A wrapper step is therefore one dictionary lookup; the work o
 the DFAs (a dense-table lookup per goal) is done once per distinct transition.
 
 Letters are bitmasks over :attr:`GoalProduct.atoms`, the sorted union of the goals' atoms.
+A goal over at most :data:`DENSE_TABLE_ATOMS` atoms steps in its dense ``2**atoms`` table;
+a goal over more steps its DFA symbolically (:meth:`~automata.DFA.step_mask`: a walk of at
+most one diagram node per atom, memoised per state and letter), so goals over 30-100 atoms
+work: the cost is paid once per distinct (state, letter), see ``benchmarks/wrapper_atoms.py``.
 The arrays handed out are shared between steps and read-only, so that they can go into
 observations and ``info`` without a copy per step (replay buffers copy what they store).
 
@@ -39,9 +43,16 @@ import numpy as np
 
 from ldlf.automata import DFA
 from ldlf.errors import ConfigError
-from ldlf.rl.goals import DFACache, Goal
+from ldlf.rl.goals import DENSE_TABLE_ATOMS, DFACache, Goal
 
-__all__ = ["GoalProduct", "REWARD_ON", "TERMINATE_ON", "Transition", "check_rules"]
+__all__ = [
+    "GoalProduct",
+    "REWARD_ON",
+    "TERMINATE_ON",
+    "Transition",
+    "check_rules",
+    "DENSE_TABLE_ATOMS",
+]
 
 REWARD_ON = ("accepting", "enter")
 TERMINATE_ON = ("sink_or_accept", "trap", "sink", "never")
@@ -95,7 +106,9 @@ class GoalProduct:
         rewards: one reward per goal.
         reward_on: ``"accepting"`` or ``"enter"``.
         terminate_on: ``"sink_or_accept"``, ``"trap"``, ``"sink"`` or ``"never"``.
-        tables: the dense table of each DFA (computed when not given).
+        tables: the dense table of each DFA, or None for a DFA to be stepped symbolically
+            (when not given: a table for DFAs over at most :data:`DENSE_TABLE_ATOMS`
+            atoms, symbolic steps for the others).
 
     Example:
         >>> from ldlf import automata
@@ -112,7 +125,7 @@ class GoalProduct:
         *,
         reward_on: str = "accepting",
         terminate_on: str = "sink_or_accept",
-        tables: Sequence[np.ndarray] | None = None,
+        tables: Sequence[np.ndarray | None] | None = None,
     ) -> None:
         """Set up the product (no joint state beyond the initial one is built yet)."""
         check_rules(reward_on, terminate_on)
@@ -132,8 +145,15 @@ class GoalProduct:
             np.array([d.num_states for d in self.dfas], dtype=np.int64)
         )
         if tables is None:
-            tables = [d.table() for d in self.dfas]
-        self._tables: list[list[list[int]]] = [np.asarray(t).tolist() for t in tables]
+            tables = [d.table() if len(d.atoms) <= DENSE_TABLE_ATOMS else None for d in self.dfas]
+        if len(tables) != len(self.dfas):
+            raise ValueError(
+                f"expected one table (or None) per DFA, actually: {len(tables)} for "
+                f"{len(self.dfas)} DFAs"
+            )
+        self._tables: list[list[list[int]] | None] = [
+            None if t is None else np.asarray(t).tolist() for t in tables
+        ]
         # per goal, the bit of the union mask of each of its atoms (to project letters)
         self._proj: list[tuple[tuple[int, int], ...]] = [
             tuple((self.bits[a], 1 << j) for j, a in enumerate(d.atoms)) for d in self.dfas
@@ -157,13 +177,13 @@ class GoalProduct:
         reward_on: str = "accepting",
         terminate_on: str = "sink_or_accept",
     ) -> GoalProduct:
-        """The product of resolved goals, with the dense tables kept by ``cache``."""
+        """The product of resolved goals, with the dense tables kept by ``cache`` (or None)."""
         return cls(
             [g.dfa for g in goals],
             [g.reward for g in goals],
             reward_on=reward_on,
             terminate_on=terminate_on,
-            tables=[cache.table(g.formula) for g in goals],
+            tables=[cache.step_table(g.formula) for g in goals],
         )
 
     def _id(self, states: tuple[int, ...]) -> int:
@@ -211,12 +231,12 @@ class GoalProduct:
             return t
         before = self._tuples[joint]
         after = []
-        for q, table, proj in zip(before, self._tables, self._proj, strict=True):
+        for q, table, proj, dfa in zip(before, self._tables, self._proj, self.dfas, strict=True):
             local = 0
             for union_bit, bit in proj:
                 if mask & union_bit:
                     local |= bit
-            after.append(table[q][local])
+            after.append(dfa.step_mask(q, local) if table is None else table[q][local])
         nxt = tuple(after)
         sat = np.array([q in a for q, a in zip(nxt, self._accepting, strict=True)])
         if self.reward_on == "enter":

@@ -31,6 +31,7 @@ from typing import Any, Protocol, SupportsFloat
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
 from ldlf.errors import LdlfError
 from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
@@ -145,6 +146,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         self._zeros = np.zeros(len(self.goals))
         self._joint = 0
         self._row = self.product.succ[0]
+        self._needs_reset = True  # the automata read their first label on reset
         # hot-path references (attribute lookups through gymnasium properties cost)
         # (typed loosely: the base reward is added to floats as it comes, SupportsFloat or not)
         self._env_step: Callable[[Any], tuple[Any, Any, bool, bool, dict[str, Any]]] = env.step
@@ -215,6 +217,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         obs, info = self.env.reset(seed=seed, options=options)
         t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
         self._joint, self._row = t.next, t.successors
+        self._needs_reset = False
         states = t.automata.copy()
         info["automata"] = states
         info["goal_rewards"] = self._zeros.copy()
@@ -223,7 +226,14 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         return {"automata": states, "obs": obs}, info
 
     def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
-        """Step the base environment and the automata; see the module docstring."""
+        """Step the base environment and the automata; see the module docstring.
+
+        Raises:
+            gymnasium.error.ResetNeeded: ``step`` before the first ``reset`` (the automata
+                would have missed the label of the first observation).
+        """
+        if self._needs_reset:
+            raise ResetNeeded("Cannot call env.step() before calling env.reset()")
         obs, reward, terminated, truncated, info = self._env_step(action)
         labels = self.labeler(obs, info)
         # label_mask inlined: a set of known atoms costs no call
