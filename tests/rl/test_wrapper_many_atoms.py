@@ -54,7 +54,9 @@ def test_goals_over_many_atoms_follow_their_dfa(k: int) -> None:
         obs, _, _, _, info = env.step(0)
         want = [d.run(trace)[-1] for d in dfas]
         assert obs["automata"].tolist() == want
-        assert info["satisfied"].tolist() == [q in d.accepting for q, d in zip(want, dfas, strict=True)]
+        assert info["satisfied"].tolist() == [
+            q in d.accepting for q, d in zip(want, dfas, strict=True)
+        ]
 
 
 def test_symbolic_and_dense_steps_agree() -> None:
