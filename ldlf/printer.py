@@ -90,9 +90,9 @@ _Piece = str | tuple[F.Node, int]
 def atom_text(name: str) -> str:
     r"""An atom name as written in the syntax: bare when possible, else quoted.
 
-    Control characters other than newline, return and tab (which have escapes) cannot be
-    written inside quotes, so they are shown as ``\u{…}``: readable in messages and DOT
-    files, never a raw NUL; such names do not round-trip through the parser.
+    Unprintable characters other than newline, return and tab (which have their own
+    escapes) are written as ``\u{hex}``, which the reader reads back: the text stays
+    printable in messages and DOT files (never a raw NUL) and still round-trips.
     """
     if _IDENT.match(name) and name not in KEYWORDS:
         return name

@@ -55,6 +55,7 @@ _FORMULA_START = frozenset({"PREFIX", "CONST", "ATOM", "STRING", "NOT", "LANGLE"
 
 
 _ESCAPES = {"n": "\n", "r": "\r", "t": "\t"}
+_HEX = frozenset("0123456789abcdefABCDEF")
 
 
 class _Mark(NamedTuple):
@@ -194,9 +195,26 @@ class _Builder(Transformer[Token, _Val]):
         raw = str(c[0])[1:-1]
         out: list[str] = []
         i = 0
-        while i < len(raw):  # \n \r \t are control characters; \x is x otherwise
+        while i < len(raw):  # \n \r \t are control characters, \u{hex} any character
             ch = raw[i]
-            if ch == "\\" and i + 1 < len(raw):
+            if ch == "\\" and raw.startswith("u{", i + 1):
+                end = raw.find("}", i + 3)
+                code = raw[i + 3 : end] if end > 0 else ""
+                if (
+                    not (0 < len(code) <= 6 and all(c in _HEX for c in code))
+                    or int(code, 16) > 0x10FFFF
+                ):
+                    tok = c[0]
+                    raise ParseError(
+                        "expected a code point of 1 to 6 hex digits (at most 10ffff) in "
+                        f"'\\u{{…}}', found {raw[i : (end + 1 if end > 0 else len(raw))]!r}",
+                        line=tok.line,
+                        column=tok.column + 1 + i,
+                    )
+                out.append(chr(int(code, 16)))
+                i = end + 1
+                continue
+            if ch == "\\" and i + 1 < len(raw):  # \x is x otherwise
                 i += 1
                 ch = _ESCAPES.get(raw[i], raw[i])
             out.append(ch)

@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from strategies import KINDS, formulas
 
+from ldlf import ParseError, parse, to_str
 from ldlf import formula as F
-from ldlf import parse, to_str
 from ldlf.formula import FACTORY
 from ldlf.printer import atom_text, short_text
 
@@ -112,3 +112,11 @@ def test_control_characters_are_never_printed_raw() -> None:
     f = FACTORY.atom("a\x00b\x1b")
     assert to_str(f) == '"a\\u{0}b\\u{1b}"'
     assert to_str(f).isprintable()
+    assert parse(to_str(f)) is f  # the reader reads \u{hex} back
+
+
+def test_bad_code_points_are_parse_errors() -> None:
+    for text, column in (('"a\\u{zz}"', 3), ('"\\u{110000}"', 2), ('x | "\\u{"', 6)):
+        with pytest.raises(ParseError, match="code point") as e:
+            parse(text)
+        assert e.value.column == column
