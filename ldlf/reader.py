@@ -208,8 +208,8 @@ class _Builder(Transformer[Token, _Val]):
                     raise ParseError(
                         "expected a code point of 1 to 6 hex digits (at most 10ffff) in "
                         f"'\\u{{…}}', found {raw[i : (end + 1 if end > 0 else len(raw))]!r}",
-                        line=tok.line,
-                        column=tok.column + 1 + i,
+                        line=tok.line or 0,
+                        column=(tok.column or 0) + 1 + i,
                     )
                 out.append(chr(int(code, 16)))
                 i = end + 1
