@@ -185,6 +185,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (LdlfError, OSError) as e:
         print(f"ldlf {args.command}: {error_message(e)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MemoryError:
+        # the frames that held the memory are gone by now, so printing works again
+        done = "" if args.command == "train" else "; nothing written"
+        print(
+            f"ldlf {args.command}: out of memory (the input needs more memory than this "
+            f"process may use){done}",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         # compile undoes its moves before the interrupt gets here; train writes as it goes
         done = "interrupted" if args.command == "train" else "interrupted, nothing written"

@@ -245,3 +245,18 @@ def test_a_kill_while_moving_leaves_whole_files_and_a_stale_folder(tmp_path: Pat
     assert len(_staging(out)) == 1  # what the kill leaves, as documented
     write_all(out, [("g.dot", b"next run")])
     assert _staging(out) == []
+
+
+def test_out_of_memory_while_compiling(
+    three: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from ldlf import automata
+
+    def exhausted(*_args: object, **_kw: object) -> None:
+        raise MemoryError
+
+    monkeypatch.setattr(automata, "compile", exhausted)
+    assert main(["compile", str(three), "-o", str(tmp_path / "out"), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("ldlf compile: out of memory") and "nothing written" in err
+    assert not (tmp_path / "out").exists()
