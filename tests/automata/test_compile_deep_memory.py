@@ -28,6 +28,7 @@ def _peak_compile(text: str) -> int:
         assert dfa.num_states == 2
 
 
+@pytest.mark.slow  # four compiles of 10-20k nested operators under tracemalloc (~30 s CPU)
 @pytest.mark.parametrize("shape", ["F ", "G F "])
 def test_compiling_nested_eventually_is_linear(shape: str) -> None:
     small = _peak_compile(shape * 10_000 + "a")
