@@ -1,6 +1,6 @@
 """RLlib PPO on the product MDP: env steps per second with 1 and 2 env runners.
 
-Starts a local Ray instance, builds ``ldlf.rl.rllib.ppo_config`` for each runner count,
+Starts a local Ray instance, builds ``ldlf.rl.integrations.rllib.ppo_config`` for each runner count,
 runs a warm-up iteration and then ``--iterations`` timed ones, and prints a table: sampled
 env steps per wall second of the whole iteration (sampling + PPO update).  Wall time, not
 CPU time: the runners are separate processes.  (RLlib's own ``env_runner_sampling_timer`` is
@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 import ray  # noqa: E402
 import torch  # noqa: E402
 
-from ldlf.rl.rllib import ppo_config  # noqa: E402
+from ldlf.rl.integrations.rllib import ppo_config  # noqa: E402
 
 
 def measure(runners: int, envs: int, batch: int, iterations: int) -> float:

@@ -72,6 +72,40 @@ def test_layer_imports_point_down_only(folder: str) -> None:
     assert not bad, "\n".join(bad)
 
 
+# sub-layers of ``rl/``: the product MDP (its top-level modules and ``envs``) below the agents,
+# the agents below the training application, training below the integrations
+RL_SUBLAYERS = {
+    "rl/agents": ("ldlf.rl.training", "ldlf.rl.integrations"),
+    "rl/training": ("ldlf.rl.integrations",),
+    "rl/envs": ("ldlf.rl.agents", "ldlf.rl.training", "ldlf.rl.integrations"),
+}
+PRODUCT_MDP = ("goals", "product", "wrapper", "vector_wrapper", "labelers", "counterfactual")
+
+
+@pytest.mark.parametrize("folder", sorted(RL_SUBLAYERS))
+def test_rl_sublayers_point_down_only(folder: str) -> None:
+    forbidden = RL_SUBLAYERS[folder]
+    bad = [
+        f"{path.relative_to(ROOT)}:{line}: imports {name}"
+        for path in _modules(ROOT / folder)
+        for line, name in _imports(path)
+        if any(_is_under(name, f) for f in forbidden)
+    ]
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("module", PRODUCT_MDP)
+def test_product_mdp_imports_no_learner(module: str) -> None:
+    path = ROOT / "rl" / f"{module}.py"
+    forbidden = ("ldlf.rl.agents", "ldlf.rl.training", "ldlf.rl.integrations", "ldlf.rl.options")
+    bad = [
+        f"{module}.py:{line}: imports {n}"
+        for line, n in _imports(path)
+        if any(_is_under(n, f) for f in forbidden)
+    ]
+    assert not bad, "\n".join(bad)
+
+
 def test_composition_root_exists_and_imports_the_layers() -> None:
     names = {n for p in (ROOT / "ldlf" / "cli").rglob("*.py") for _, n in _imports(p)}
     assert any(_is_under(n, "ldlf.automata") for n in names)

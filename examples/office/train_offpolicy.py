@@ -34,7 +34,7 @@ from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs import OFFICE_ATOMS, OfficeVectorEnv
 from ldlf.rl.envs.office import OFFICE_OBJECTS, OFFICE_START, office_moves
 from ldlf.rl.labelers import IndexLabeler
-from ldlf.rl.train import plot_curves
+from ldlf.rl.training.train import plot_curves
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 TASKS = ["coffee", "mail", "coffee_and_mail", "patrol"]

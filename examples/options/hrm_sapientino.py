@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ldlf.rl.options.hrm import HRM, HRMConfig, make_office_hrm, make_sapientino_hrm
-from ldlf.rl.train import success_curve
+from ldlf.rl.training.train import success_curve
 
 EXAMPLES = Path(__file__).resolve().parents[1]
 

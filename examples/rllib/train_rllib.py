@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[2]
 import ray  # noqa: E402
 import torch  # noqa: E402
 
-from ldlf.rl.rllib import ppo_config  # noqa: E402
+from ldlf.rl.integrations.rllib import ppo_config  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

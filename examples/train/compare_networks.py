@@ -3,11 +3,12 @@
 The seed paper's comparison (Sec. 4, Figs. 7-8): A2C with one expert network per automaton
 state ("separate"), with shared layers and one output head per automaton state
 ("shared"), and here also the plain baseline that concatenates the one-hot automaton state
-to the observation ("flat").  Every run is a :func:`rl.train.train` call; the script writes,
+to the observation ("flat").  Every run is a :func:`rl.training.train.train` call; the
+script writes,
 under ``--out``:
 
 * ``runs/<kind>_seed<s>.csv`` -- with ``--keep-runs``, one row per episode
-  (``rl.train.write_csv``);
+  (``rl.training.train.write_csv``);
 * ``curves.csv`` -- the moving success rate (last ``--window`` episodes) of every run on a
   common step grid;
 * ``summary.csv`` -- per kind: final success rate (mean, min, max over seeds), wall time;
@@ -35,7 +36,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 
 from ldlf.rl.agents import A2CConfig, EpisodeRecord  # noqa: E402
-from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv  # noqa: E402
+from ldlf.rl.training.train import Args, plot_curves, success_curve, train, write_csv  # noqa: E402
 
 
 def _run(job: tuple[Args, bool]) -> tuple[str, int, list[tuple[int, bool]], int, float, float]:

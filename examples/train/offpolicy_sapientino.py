@@ -27,7 +27,7 @@ from ldlf.rl.agents.offpolicy import steps_to_threshold
 from ldlf.rl.agents.qlearning import QConfig, TabularQ
 from ldlf.rl.envs import SapientinoVectorEnv, order_formula
 from ldlf.rl.labelers import IndexLabeler
-from ldlf.rl.train import plot_curves, success_curve
+from ldlf.rl.training.train import plot_curves, success_curve
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 #: map -> (step budget, the issue's target: 0.9 within this many steps, or None)

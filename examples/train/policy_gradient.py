@@ -11,7 +11,7 @@ that half or more of the seeds missed).
 Variants (names as in the table):
 
 * ``a2c``, ``ppo`` -- ``ldlf train --algo a2c|ppo`` with the defaults of
-  :mod:`ldlf.rl.config` (shared network, 128 batched environments);
+  :mod:`ldlf.rl.training.config` (shared network, 128 batched environments);
 * ``+cf`` -- ``--counterfactual``: every head's critic also learns from the counterfactual
   transitions;
 * ``+prog`` -- ``--shaping 1 --shaping-kind progress``; ``+pot`` -- ``--shaping 1`` (the
@@ -83,7 +83,7 @@ class Tracker:
 
 
 def _run_ours(variant: str, map_file: str, seed: int, budget: int) -> Tracker:
-    from ldlf.rl.config import ALGORITHMS, Args
+    from ldlf.rl.training.config import ALGORITHMS, Args
 
     algo, cf, shaping = OURS[variant]
     config = ALGORITHMS[algo].config(counterfactual=cf)
@@ -95,7 +95,7 @@ def _run_ours(variant: str, map_file: str, seed: int, budget: int) -> Tracker:
         shaping=1.0 if shaping else 0.0,
         shaping_kind=shaping or "potential",
     )
-    from ldlf.rl.train import train
+    from ldlf.rl.training.train import train
 
     tracker = Tracker()
 
@@ -208,7 +208,7 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, str]]:
 
 def _curves(rows: Sequence[dict[str, Any]], out: Path) -> None:
     from ldlf.rl.agents import EpisodeRecord
-    from ldlf.rl.train import plot_curves, success_curve
+    from ldlf.rl.training.train import plot_curves, success_curve
 
     with open(out / "curves.csv", "w", newline="") as fh:
         w = csv.writer(fh)

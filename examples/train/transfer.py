@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 
 from ldlf.rl.agents import A2CConfig, EpisodeRecord  # noqa: E402
-from ldlf.rl.train import Args, TrainResult, plot_curves, success_curve, train  # noqa: E402
+from ldlf.rl.training.train import Args, TrainResult, plot_curves, success_curve, train  # noqa: E402
 
 
 def _first_reach(eps: list[EpisodeRecord], window: int, level: float) -> int | None:

@@ -5,10 +5,10 @@ parser builder).  Building the parsers imports no torch; the commands import the
 when they run.
 
 * ``ldlf evaluate RUN|MODEL`` -- greedy episodes of the trained policy
-  (:func:`ldlf.rl.evaluate.evaluate`): success rate, mean return and mean length on
+  (:func:`ldlf.rl.training.evaluate.evaluate`): success rate, mean return and mean length on
   standard output; ``--render FILE.png|FILE.gif`` draws the first episode.
 * ``ldlf plot RUN... --out FILE`` -- the learning curves of the runs on one figure
-  (:func:`ldlf.rl.runs.plot_runs`), legend = run names.
+  (:func:`ldlf.rl.training.runs.plot_runs`), legend = run names.
 
 Bad input (no such run, a file that is not a model, a run without a policy) is one
 sentence and exit status 1 (reported by :func:`ldlf.cli.main`).
@@ -105,7 +105,7 @@ def cmd_evaluate(
 
     import torch
 
-    from ldlf.rl.evaluate import draw_trajectory, evaluate, load_run
+    from ldlf.rl.training.evaluate import draw_trajectory, evaluate, load_run
 
     torch.set_num_threads(ns.threads)
     args, network = load_run(ns.target)
@@ -140,7 +140,7 @@ def cmd_evaluate(
 def cmd_plot(ns: argparse.Namespace, out: TextIO | None = None) -> int:
     """``ldlf plot``: 0 once the figure is written; bad input raises (``main`` reports it)."""
     out = sys.stdout if out is None else out
-    from ldlf.rl.runs import plot_runs
+    from ldlf.rl.training.runs import plot_runs
 
     plot_runs(ns.runs, ns.out, window=ns.window)
     print(f"wrote plot: {ns.out} ({len(ns.runs)} run{'' if len(ns.runs) == 1 else 's'})", file=out)

@@ -4,8 +4,8 @@ Plugged into the ``ldlf`` command line by one line in :mod:`ldlf.cli`'s parser b
 
     from ldlf.cli.train_command import register; register(sub)
 
-The flags are *generated* from the config dataclasses of :mod:`ldlf.rl.config` (no table
-here): one flag per field of :class:`~ldlf.rl.config.Args` and one per field of every
+The flags are *generated* from the config dataclasses of :mod:`ldlf.rl.training.config` (no table
+here): one flag per field of :class:`~ldlf.rl.training.config.Args` and one per field of every
 registered trainer's config (``--algo`` picks the trainer), named ``--`` plus the field
 name with ``-`` for ``_``; help, choices and defaults come from the fields.  A setting that
 several trainers share is one flag whose default depends on ``--algo``; a flag of another
@@ -30,7 +30,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TextIO
 
 from ldlf.errors import ConfigError, LdlfError
-from ldlf.rl.config import ALGORITHMS, Args, algorithm
+from ldlf.rl.training.config import ALGORITHMS, Args, algorithm
 
 if TYPE_CHECKING:  # torch is imported when the command runs, not when the parser is built
     from ldlf.rl.agents import UpdateStats
@@ -44,14 +44,14 @@ def flag_of(name: str) -> str:
 
 
 def run_fields() -> list[dataclasses.Field[Any]]:
-    """The fields of :class:`~ldlf.rl.config.Args` that are flags (all but ``agent``)."""
+    """The fields of :class:`~ldlf.rl.training.config.Args` that are flags (all but ``agent``)."""
     return [f for f in dataclasses.fields(Args) if not f.metadata.get("agent")]
 
 
 def agent_fields() -> dict[str, dict[str, dataclasses.Field[Any]]]:
     """Every trainer-config field name -> ``{key: field}`` of the trainers that have it.
 
-    ``key`` is the trainer's :attr:`~ldlf.rl.config.Algorithm.key` (``q+automaton`` for
+    ``key`` is the trainer's :attr:`~ldlf.rl.training.config.Algorithm.key` (``q+automaton`` for
     ``--algo q --options automaton``).
     """
     out: dict[str, dict[str, dataclasses.Field[Any]]] = {}
@@ -165,7 +165,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def args_from_namespace(ns: argparse.Namespace) -> Args:
-    """The :class:`~ldlf.rl.config.Args` of parsed ``train`` arguments (validated).
+    """The :class:`~ldlf.rl.training.config.Args` of parsed ``train`` arguments (validated).
 
     Raises:
         ldlf.errors.ConfigError: a value out of range.
@@ -191,10 +191,10 @@ def args_from_namespace(ns: argparse.Namespace) -> Args:
 def _resumed(ns: argparse.Namespace) -> argparse.Namespace:
     """``ns`` with the flags not given taken from the checkpoint of ``--resume``'s run.
 
-    The flags given are kept as they are: :func:`ldlf.rl.resume.check_resumable` then
+    The flags given are kept as they are: :func:`ldlf.rl.training.resume.check_resumable` then
     rejects those that differ from the run's.
     """
-    from ldlf.rl.resume import read_checkpoint
+    from ldlf.rl.training.resume import read_checkpoint
 
     where = ns.resume or ns.out
     if not where:
@@ -235,7 +235,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     import torch
 
     from ldlf.rl.agents.checkpoint import load_state
-    from ldlf.rl.train import train
+    from ldlf.rl.training.train import train
 
     torch.set_num_threads(ns.threads)
     start = time.perf_counter()

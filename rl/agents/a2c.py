@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import torch
 
+from ldlf.rl.agents.config import A2CConfig
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
-from ldlf.rl.config import A2CConfig
 
 __all__ = ["A2C", "A2CConfig"]
 

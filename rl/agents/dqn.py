@@ -46,10 +46,10 @@ import numpy as np
 import torch
 from torch import nn
 
+from ldlf.rl.agents.config import DQNConfig
 from ldlf.rl.agents.offpolicy import ProductLearner
 from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
 from ldlf.rl.agents.rollout import EpisodeRecord
-from ldlf.rl.config import DQNConfig
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 __all__ = ["DQNConfig", "DQN", "DQNProgress", "ReplayBuffer", "QBatch", "dqn_loss"]

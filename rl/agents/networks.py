@@ -38,7 +38,7 @@ from torch import nn
 from torch.distributions import Categorical
 
 from ldlf.errors import ConfigError
-from ldlf.rl.config import NETWORK_KINDS  # the accepted ``kind`` values of make_network
+from ldlf.rl.agents.config import NETWORK_KINDS  # the accepted ``kind`` values of make_network
 
 __all__ = [
     "ActorCritic",

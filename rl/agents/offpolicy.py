@@ -9,7 +9,7 @@ state of task ``t`` has the global id ``offsets[t] + j``.
 
 Episodes are recorded as :class:`~rl.agents.rollout.EpisodeRecord` (with their task) by an
 :class:`EpisodeTracker`; :func:`moving_mean` and :func:`steps_to_threshold` turn them into
-the curves and figures the experiments report (``rl.train`` writes the files).
+the curves and figures the experiments report (``rl.training.train`` writes the files).
 """
 
 from __future__ import annotations

@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import torch
 
+from ldlf.rl.agents.config import PPOConfig
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
-from ldlf.rl.config import PPOConfig
 
 __all__ = ["PPO", "PPOConfig", "ppo_loss"]
 

@@ -43,9 +43,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from torch import nn
 
 from ldlf.errors import ConfigError
+from ldlf.rl.agents.config import ActorCriticConfig
 from ldlf.rl.agents.counterfactual_critic import CounterfactualCritic
 from ldlf.rl.agents.networks import ActorCritic, make_network
-from ldlf.rl.config import ActorCriticConfig
 
 __all__ = [
     "RolloutAgent",

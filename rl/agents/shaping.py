@@ -47,7 +47,7 @@ import torch
 
 from ldlf.automata import DFA
 from ldlf.errors import ConfigError
-from ldlf.rl.config import SHAPING_KINDS
+from ldlf.rl.agents.config import SHAPING_KINDS
 
 __all__ = ["AutomatonPotential", "acceptance_distances", "SHAPING_KINDS"]
 

@@ -39,8 +39,8 @@ from gymnasium.vector import VectorEnv
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.agents.config import HRMConfig
 from ldlf.rl.agents.tables import TableModule
-from ldlf.rl.config import HRMConfig
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs import SapientinoVectorEnv, order_formula
 from ldlf.rl.envs.maps import SapientinoMap

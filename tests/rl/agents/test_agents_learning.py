@@ -1,6 +1,6 @@
 """Slow: the shared-head A2C agent learns the two-colour SapientinoCase task.
 
-Threshold from examples/train/two_colors (A2C defaults of ``rl.train.Args``: 128 envs,
+Threshold from examples/train/two_colors (A2C defaults of ``rl.training.train.Args``: 128 envs,
 8-step rollouts, RMSprop 1e-2, GAE 0.95): the moving success rate over 100 episodes of the
 shared network reached 0.9 at 0.88M, 0.89M and 1.00M steps on seeds 0, 1 and 2.  The test
 asks for 0.9 within 1.5M steps on seed 0 and stops as soon as it gets there.
@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from ldlf.rl.agents import A2C, UpdateStats
-from ldlf.rl.train import Args, train
+from ldlf.rl.training.train import Args, train
 
 ROOT = Path(__file__).resolve().parents[3]
 STEPS, LEVEL, WINDOW = 1_500_000, 0.9, 100

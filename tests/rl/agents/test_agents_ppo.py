@@ -21,7 +21,7 @@ from ldlf.rl.agents import (
 )
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.product import GoalProduct
-from ldlf.rl.train import Args, train
+from ldlf.rl.training.train import Args, train
 
 torch.set_num_threads(1)
 ROOT = Path(__file__).resolve().parents[3]

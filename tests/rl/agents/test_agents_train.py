@@ -1,4 +1,5 @@
-"""rl.train and ldlf.cli.train_command: smoke runs of every entry point with tiny budgets, files,
+"""rl.training.train and ldlf.cli.train_command: smoke runs of every entry point with tiny
+budgets, files,
 curves, error handling (exit 1, no traceback), and the slow learning test."""
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import torch
 
 from ldlf.cli.train_command import cmd_train, register
 from ldlf.rl.agents import A2CConfig, EpisodeRecord
-from ldlf.rl.train import Args, plot_curves, success_curve, train, write_csv
+from ldlf.rl.training.train import Args, plot_curves, success_curve, train, write_csv
 
 torch.set_num_threads(1)
 

@@ -13,11 +13,11 @@ import torch
 
 from ldlf.cli import main
 from ldlf.errors import ConfigError
-from ldlf.rl.config import Args, DQNConfig, HRMConfig, QConfig, algorithm
+from ldlf.rl.training.config import Args, DQNConfig, HRMConfig, QConfig, algorithm
 
 torch.set_num_threads(1)
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples" / "maps" / "two_colors.txt")
 
 

@@ -1,6 +1,6 @@
 """A training run's whole state on disk (``checkpoint.pt``), for ``ldlf train --resume``.
 
-:func:`rl.train.train` with ``args.out`` saves a checkpoint every ``args.checkpoint_every``
+:func:`rl.training.train.train` with ``args.out`` saves a checkpoint every ``args.checkpoint_every``
 updates and after the last one; with ``args.resume`` it continues the run from the newest.
 A checkpoint holds everything the continuation depends on, so that a run stopped and
 resumed makes exactly the episodes and weights of the run never stopped:
@@ -10,7 +10,7 @@ resumed makes exactly the episodes and weights of the run never stopped:
   episodes' return and length sums, every finished episode's record;
 * the environments' (their ``get_state()``): each robot's position, heading, speed and step
   count, the base env's generator, and the automaton states of the product wrapper;
-* the run's :class:`~rl.config.Args` (as ``args.json`` has them).
+* the run's :class:`~rl.training.config.Args` (as ``args.json`` has them).
 
 It is written to a temporary file in the same folder, flushed to disk and renamed over the
 old one (:func:`os.replace` is atomic), so a kill leaves the previous checkpoint or the new
@@ -37,7 +37,7 @@ import torch
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.checkpoint import CheckpointError, load_object
-from ldlf.rl.config import RESUMABLE_FIELDS, Args
+from ldlf.rl.training.config import RESUMABLE_FIELDS, Args
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -178,7 +178,7 @@ def _shown(value: Any) -> str:
 def check_resumable(saved: Args, args: Args) -> None:
     """Raise unless ``args`` continue the run of ``saved``.
 
-    Only :data:`~rl.config.RESUMABLE_FIELDS` may differ (the budget, outputs, checkpoints).
+    Only :data:`~rl.training.config.RESUMABLE_FIELDS` may differ (the budget, outputs, checkpoints).
 
     Raises:
         ConfigError: one sentence naming the first flag that differs.

@@ -1,6 +1,6 @@
-"""Run folders written by :func:`rl.train.train`, read back: episodes and learning curves.
+"""Run folders written by :func:`rl.training.train.train`, read back: episodes and learning curves.
 
-:func:`read_episodes` is the inverse of :func:`rl.train.write_csv`; :func:`plot_runs` draws
+:func:`read_episodes` is the inverse of :func:`rl.training.train.write_csv`; :func:`plot_runs` draws
 the learning curves of several runs on one figure (``ldlf plot``): the success rate of the
 last ``window`` episodes (each run's own ``--window`` unless given) against environment
 steps, one line per run, labelled with the run's folder name.
@@ -8,7 +8,7 @@ steps, one line per run, labelled with the run's folder name.
 Example:
     >>> import tempfile, torch; torch.set_num_threads(1)
     >>> from pathlib import Path
-    >>> from ldlf.rl.train import Args, train
+    >>> from ldlf.rl.training.train import Args, train
     >>> out = Path(tempfile.mkdtemp())
     >>> res = train(Args(steps=64, num_envs=2, max_episode_steps=20, out=str(out / "a")))
     >>> read_episodes(out / "a" / "episodes.csv") == res.episodes
@@ -29,7 +29,7 @@ import numpy as np
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import EpisodeRecord
-from ldlf.rl.train import plot_curves, success_curve
+from ldlf.rl.training.train import plot_curves, success_curve
 
 __all__ = ["read_episodes", "plot_runs", "PLOT_FORMATS"]
 
@@ -39,7 +39,7 @@ _COLUMNS = ["step", "env", "return", "length", "success", "terminated"]
 
 
 def read_episodes(path: str | Path) -> list[EpisodeRecord]:
-    """The episodes of an ``episodes.csv`` written by :func:`rl.train.write_csv`.
+    """The episodes of an ``episodes.csv`` written by :func:`rl.training.train.write_csv`.
 
     Raises:
         ConfigError: not such a file (``FILE:LINE: expected ..., actually ...``).

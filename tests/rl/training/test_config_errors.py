@@ -14,7 +14,7 @@ from ldlf.rl.goals import resolve_goals
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.product import check_rules
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _spec(name: str) -> RewardSpec:

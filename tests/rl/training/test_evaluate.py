@@ -1,4 +1,4 @@
-"""ldlf.rl.evaluate through ``ldlf evaluate``: greedy episodes of a run, success rate and
+"""ldlf.rl.training.evaluate through ``ldlf evaluate``: greedy episodes of a run, success rate and
 means, seeded, rendered to PNG/GIF; bad input is one sentence and exit status 1."""
 
 from __future__ import annotations
@@ -14,12 +14,12 @@ from PIL import Image
 
 from ldlf.cli import main
 from ldlf.rl.agents.networks import FlatActorCritic
-from ldlf.rl.config import Args
-from ldlf.rl.evaluate import draw_trajectory, evaluate, load_run
+from ldlf.rl.training.config import Args
+from ldlf.rl.training.evaluate import draw_trajectory, evaluate, load_run
 
 torch.set_num_threads(1)
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples/maps/two_colors.txt")
 TINY = ["--num-envs", "2", "--max-episode-steps", "30", "--hidden", "8", "--log-every", "0"]
 # two_colors.txt from the start (1, 1) facing east: to red (2, 5), beep, to green (6, 3), beep

@@ -1,4 +1,4 @@
-"""ldlf.rl.resume through ``ldlf train --resume``: a run stopped and resumed equals the run
+"""ldlf.rl.training.resume through ``ldlf train --resume``: a run stopped and resumed equals the run
 never stopped (episodes.csv and model parameters identical), checkpoints are replaced
 atomically, bad resume input is one sentence and exit status 1."""
 
@@ -15,11 +15,11 @@ import pytest
 import torch
 
 from ldlf.cli import main
-from ldlf.rl.resume import CHECKPOINT_NAME, read_checkpoint
+from ldlf.rl.training.resume import CHECKPOINT_NAME, read_checkpoint
 
 torch.set_num_threads(1)
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 TINY = ["--num-envs", "4", "--max-episode-steps", "40", "--hidden", "16", "--log-every", "0"]
 
 
@@ -171,7 +171,7 @@ def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
 def test_ctrl_c_names_the_resume_command(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import ldlf.rl.train as train_module
+    import ldlf.rl.training.train as train_module
 
     real = train_module.save_checkpoint
     saved: list[int] = []

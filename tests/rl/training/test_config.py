@@ -1,4 +1,5 @@
-"""ldlf.rl.config and the command line generated from it: every field a flag, defaults equal,
+"""ldlf.rl.training.config and the command line generated from it: every field a flag,
+defaults equal,
 per-trainer defaults, round trips through args.json."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import pytest
 
 from ldlf.cli.train_command import agent_fields, args_from_namespace, flag_of, register, run_fields
 from ldlf.errors import ConfigError
-from ldlf.rl.config import ALGORITHMS, A2CConfig, Args, PPOConfig, algorithm_of
+from ldlf.rl.training.config import ALGORITHMS, A2CConfig, Args, PPOConfig, algorithm_of
 
 
 def _parser() -> argparse.ArgumentParser:

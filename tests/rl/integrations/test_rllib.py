@@ -18,7 +18,7 @@ import ray  # noqa: E402
 from ray.rllib.core.columns import Columns  # noqa: E402
 from ray.rllib.core.rl_module.rl_module import RLModuleSpec  # noqa: E402
 
-from ldlf.rl.rllib import (  # noqa: E402
+from ldlf.rl.integrations.rllib import (  # noqa: E402
     ENV_NAME,
     MultiHeadRLModule,
     make_product_env,
@@ -26,7 +26,7 @@ from ldlf.rl.rllib import (  # noqa: E402
     register_product_env,
 )
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _module(network: str) -> tuple[MultiHeadRLModule, object]:

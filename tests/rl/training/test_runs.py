@@ -1,4 +1,5 @@
-"""ldlf.rl.runs through ``ldlf plot``: episodes.csv read back exactly, the curves of several
+"""ldlf.rl.training.runs through ``ldlf plot``: episodes.csv read back exactly, the curves of
+several
 runs on one figure with the run names as legend; bad input is one sentence, exit 1."""
 
 from __future__ import annotations
@@ -12,9 +13,9 @@ import torch
 from PIL import Image
 
 from ldlf.cli import main
-from ldlf.rl import runs as runs_module
-from ldlf.rl.runs import read_episodes
-from ldlf.rl.train import success_curve
+from ldlf.rl.training import runs as runs_module
+from ldlf.rl.training.runs import read_episodes
+from ldlf.rl.training.train import success_curve
 
 torch.set_num_threads(1)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import torch
 
-from ldlf.rl.train import Args, train
+from ldlf.rl.training.train import Args, train
 
 
 def test_steps_are_calls_minus_autoreset_calls() -> None:

@@ -1,6 +1,7 @@
 """Greedy (or sampled) episodes of a trained policy (``ldlf evaluate``), and drawings of them.
 
-:func:`load_run` reads what :func:`rl.train.train` wrote: a run folder (its ``model.pt`` and
+:func:`load_run` reads what :func:`rl.training.train.train` wrote: a run folder (its
+``model.pt`` and
 ``args.json``) or a ``model.pt`` with the ``args.json`` beside it; the settings rebuild the
 environment and the network, the file fills in the weights.  :func:`evaluate` runs
 ``episodes`` episodes on single product environments, acting greedily (the most probable
@@ -19,7 +20,7 @@ Only actor-critic runs (``a2c``, ``ppo``) have a policy network to act with; oth
 
 Example:
     >>> import tempfile, torch; torch.set_num_threads(1)
-    >>> from ldlf.rl.train import Args, train
+    >>> from ldlf.rl.training.train import Args, train
     >>> out = tempfile.mkdtemp()
     >>> _ = train(Args(steps=64, num_envs=2, max_episode_steps=20, out=out))
     >>> args, net = load_run(out)
@@ -40,11 +41,11 @@ import torch
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import ActorCritic, EpisodeRecord, network_for_spaces
 from ldlf.rl.agents.checkpoint import load_into
-from ldlf.rl.config import ActorCriticConfig, Args
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_rgb
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.render import write_gif, write_png
-from ldlf.rl.train import env_factory, make_goals
+from ldlf.rl.training.config import ActorCriticConfig, Args
+from ldlf.rl.training.train import env_factory, make_goals
 
 __all__ = ["Evaluation", "Step", "load_run", "evaluate", "draw_trajectory"]
 

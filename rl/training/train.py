@@ -1,22 +1,23 @@
 """Train an agent on SapientinoCase with a temporal goal: run, curves, files.
 
 A thin, typed layer over :mod:`rl.agents` in cleanrl's style: the settings are one
-:class:`~rl.config.Args` (the run's fields, ``agent`` the trainer's config; the command line
+:class:`~rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
+command line
 is generated from them), :func:`train` builds the product-MDP vector environment and the
-agent of ``args.algo`` (the :class:`~rl.config.Algorithm`'s ``build`` factory, e.g.
+agent of ``args.algo`` (the :class:`~rl.training.config.Algorithm`'s ``build`` factory, e.g.
 :func:`build_a2c`, :func:`build_ppo`), runs its ``learn``, and returns a
 :class:`TrainResult` with the learning curve (one row per finished episode).  With
 ``args.out`` set, it writes ``episodes.csv`` (the curve), ``model.pt`` (the network's
 ``state_dict``), ``args.json``, ``learning_curve.png`` (when matplotlib is installed) and,
 every ``args.checkpoint_every`` updates and at the end, ``checkpoint.pt``: the whole training
-state, from which ``args.resume`` continues the run exactly (:mod:`rl.resume`).
+state, from which ``args.resume`` continues the run exactly (:mod:`rl.training.resume`).
 
 Nothing is printed here: pass ``callback(agent, stats)`` to report progress (the command
 line and the example scripts do).
 
 Example:
     >>> import torch; torch.set_num_threads(1)
-    >>> from ldlf.rl.config import A2CConfig
+    >>> from ldlf.rl.training.config import A2CConfig
     >>> res = train(Args(steps=256, num_envs=2, agent=A2CConfig(n_steps=8), seed=0))
     >>> res.steps >= 256, res.network.kind
     (True, 'shared')
@@ -53,12 +54,12 @@ from ldlf.rl.agents.checkpoint import load_into
 from ldlf.rl.agents.offpolicy import moving_mean
 from ldlf.rl.agents.shaping import AutomatonPotential
 from ldlf.rl.agents.transfer import load_weights
-from ldlf.rl.config import VECTOR_KINDS, Args, algorithm_of
 from ldlf.rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.goals import Goals, resolve_goals
 from ldlf.rl.labelers import IndexLabeler
-from ldlf.rl.resume import (
+from ldlf.rl.training.config import VECTOR_KINDS, Args, algorithm_of
+from ldlf.rl.training.resume import (
     CHECKPOINT_NAME,
     check_resumable,
     read_checkpoint,
@@ -102,7 +103,7 @@ class Agent(Protocol):
     To be checkpointed and resumed (``--resume``) an agent also offers ``get_state() ->
     dict`` (tensors, numbers, strings, lists and dicts of them: what a weights-only
     ``torch.load`` reads) and ``set_state(dict)``, as :class:`~rl.agents.rollout.RolloutAgent`
-    does, on environments that offer the same pair (:func:`rl.resume.unsupported` says
+    does, on environments that offer the same pair (:func:`rl.training.resume.unsupported` says
     which lack them).  ``ldlf evaluate`` acts with ``network`` when it is an
     :class:`~rl.agents.networks.ActorCritic` (a2c, ppo).
     """
@@ -126,7 +127,7 @@ class Agent(Protocol):
 
 AC = TypeVar("AC", bound=RolloutAgent)
 
-#: ``build(envs, args) -> Agent``: what an :class:`~rl.config.Algorithm`'s ``build`` names
+#: ``build(envs, args) -> Agent``: what an :class:`~rl.training.config.Algorithm`'s ``build`` names
 AgentFactory = Callable[[VectorEnv, Args], Agent]
 
 

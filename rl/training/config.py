@@ -1,0 +1,309 @@
+"""Training settings: the run's :class:`Args` and one frozen config dataclass per trainer.
+
+These dataclasses are the single source of every training setting and its default: the
+``ldlf train`` command line is *generated* from them (cleanrl's ``Args`` idea), one flag
+per field, ``--`` plus the field name with ``_`` written ``-`` (``num_envs`` is
+``--num-envs``), the help text and choices from the field's :func:`setting` metadata, the
+default from the field's default.  Nothing here imports torch, so building the parser is
+cheap.
+
+* :class:`Args` -- what every run has: the map and goal, the network kind, the budget, the
+  vector environment, seed, outputs, shaping -- and ``agent``, the config of the trainer.
+* one config per trainer, registered in :data:`ALGORITHMS` under its ``--algo`` name (and
+  its ``--options`` value): :class:`A2CConfig` (``a2c``), :class:`PPOConfig` (``ppo``),
+  :class:`DQNConfig` (``dqn``), :class:`QConfig` (``q``) and :class:`HRMConfig` (``q`` with
+  ``--options automaton``: tabular Q-learning of the automaton's options).  Settings that
+  several trainers share (``learning_rate``, ``gamma``, ``counterfactual``...) are one flag
+  whose default depends on the trainer.
+
+To add a trainer: write its config dataclass here with :func:`setting` fields and register an
+:class:`Algorithm` whose ``build`` names (as ``"module:function"``) the function that makes
+the agent (see ``rl.training.train.AgentFactory``); the agent configs live in
+:mod:`ldlf.rl.agents.config`.
+
+Example:
+    >>> a = Args(agent=PPOConfig(clip_coef=0.1), steps=1000)
+    >>> a.algo, a.agent.clip_coef, a.agent.learning_rate == PPOConfig().learning_rate
+    ('ppo', 0.1, True)
+    >>> Args().agent == A2CConfig()
+    True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ldlf.errors import ConfigError
+from ldlf.rl.agents.config import (
+    NETWORK_KINDS,
+    OPTIMIZERS,
+    SHAPING_KINDS,
+    A2CConfig,
+    ActorCriticConfig,
+    DQNConfig,
+    HRMConfig,
+    PPOConfig,
+    QConfig,
+    TabularConfig,
+    check_choices,
+    check_positive,
+    setting,
+)
+
+__all__ = [
+    "Args",
+    "A2CConfig",
+    "PPOConfig",
+    "ActorCriticConfig",
+    "DQNConfig",
+    "TabularConfig",
+    "QConfig",
+    "HRMConfig",
+    "OPTIONS",
+    "Algorithm",
+    "ALGORITHMS",
+    "ConfigError",
+    "NETWORK_KINDS",
+    "VECTOR_KINDS",
+    "OPTIMIZERS",
+    "SHAPING_KINDS",
+    "setting",
+    "algorithm",
+    "algorithm_of",
+    "RESUMABLE_FIELDS",
+]
+
+#: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
+#: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
+VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
+#: ``Args.options`` values: primitive actions, or the options of the goal automaton's edges
+OPTIONS: tuple[str, ...] = ("none", "automaton")
+#: the trainers that learn off-policy from the batched product (no shaping, no sync vector)
+OFF_POLICY: tuple[str, ...] = ("dqn", "q")
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A trainer that ``ldlf train --algo NAME`` can run.
+
+    Attributes:
+        name: the ``--algo`` value.
+        config: its config dataclass (frozen, :func:`setting` fields, all with defaults).
+        build: ``"module:function"`` of the agent factory (imported when a run starts, so
+            that the parser needs no torch); see ``rl.training.train.AgentFactory``.
+        summary: one line for ``--help``.
+        options: the ``--options`` value this trainer runs with (``"none"``: primitive
+            actions).
+    """
+
+    name: str
+    config: type
+    build: str
+    summary: str
+    options: str = "none"
+
+    @property
+    def key(self) -> str:
+        """Its key in :data:`ALGORITHMS`: the name, with ``+options`` if it has options."""
+        return self.name if self.options == "none" else f"{self.name}+{self.options}"
+
+
+#: the trainers by :attr:`Algorithm.key` (``--algo`` name, ``+options``), in ``--help`` order
+ALGORITHMS: dict[str, Algorithm] = {
+    a.key: a
+    for a in (
+        Algorithm("a2c", A2CConfig, "ldlf.rl.training.train:build_a2c", "synchronous A2C"),
+        Algorithm("ppo", PPOConfig, "ldlf.rl.training.train:build_ppo", "PPO, clipped"),
+        Algorithm("dqn", DQNConfig, "ldlf.rl.training.train:build_dqn", "DQN, multi-head Q"),
+        Algorithm("q", QConfig, "ldlf.rl.training.train:build_q", "tabular Q-learning"),
+        Algorithm(
+            "q",
+            HRMConfig,
+            "ldlf.rl.training.train:build_hrm",
+            "with --options automaton: HRM, Q-learning of the automaton's options",
+            options="automaton",
+        ),
+    )
+}
+
+
+def algorithm(name: str, options: str = "none") -> Algorithm:
+    """The trainer of ``--algo name --options options``.
+
+    Raises:
+        ConfigError: no such trainer, or it has no such options.
+
+    Example:
+        >>> algorithm("q", "automaton").config.__name__
+        'HRMConfig'
+    """
+    names = tuple(dict.fromkeys(a.name for a in ALGORITHMS.values()))
+    if name not in names:
+        raise ConfigError(f"expected algo in {names}, actually: {name!r}")
+    key = name if options == "none" else f"{name}+{options}"
+    if key not in ALGORITHMS:
+        with_options = [a.name for a in ALGORITHMS.values() if a.options == options]
+        raise ConfigError(
+            f"expected --options {options} with --algo {' or '.join(with_options) or '(none)'}"
+            f", actually: --algo {name} (it has no {options} options)"
+        )
+    return ALGORITHMS[key]
+
+
+def algorithm_of(config: object) -> Algorithm:
+    """The registered :class:`Algorithm` whose config class is ``type(config)``."""
+    for a in ALGORITHMS.values():
+        if type(config) is a.config:
+            return a
+    raise ConfigError(
+        f"expected an agent config among {[a.config.__name__ for a in ALGORITHMS.values()]}, "
+        f"actually: {type(config).__name__}"
+    )
+
+
+#: the fields of :class:`Args` that a resumed run may set differently from the run it continues
+RESUMABLE_FIELDS: tuple[str, ...] = ("steps", "out", "resume", "checkpoint_every", "window")
+
+
+@dataclass(frozen=True)
+class Args:
+    """Every setting of a training run (``ldlf train``'s flags are its fields).
+
+    ``agent`` is the trainer's config; its class picks the trainer (:attr:`algo`).  The
+    other fields are the run's: see the ``help`` of each field (``ldlf train --help``).
+    """
+
+    map: str | None = setting(
+        None,
+        "SapientinoCase map file (default: the built-in two-colour map, the same as "
+        "examples/maps/two_colors.txt)",
+        metavar="FILE",
+    )
+    colors: tuple[str, ...] | None = setting(
+        None, "goal colour order, comma-separated (default: the map legend's order)"
+    )
+    spec: str | None = setting(
+        None, "reward-spec file over the map's colour atoms (replaces --colors)", metavar="FILE"
+    )
+    network: str = setting(
+        "shared", "network: heads per automaton state or flat", choices=NETWORK_KINDS
+    )
+    hidden: tuple[int, ...] = setting((64, 64), "hidden layer sizes, comma-separated")
+    steps: int = setting(1_500_000, "environment steps (all sub-environments together)")
+    num_envs: int = setting(128, "parallel sub-environments")
+    max_episode_steps: int = setting(400, "truncate episodes after this many steps")
+    vector: str = setting(
+        "batched",
+        "sync: SyncVectorEnv of wrapped envs; batched: the numpy batch",
+        choices=VECTOR_KINDS,
+    )
+    seed: int = setting(0, "seeds the weights, the environments and the action sampling")
+    out: str | None = setting(
+        None,
+        "write episodes.csv, model.pt, args.json and learning_curve.png here",
+        metavar="DIR",
+    )
+    window: int = setting(100, "episodes in the moving success rate")
+    init_from: str | None = setting(
+        None, "start from the weights of an earlier run's model.pt", metavar="MODEL"
+    )
+    shaping: float = setting(
+        0.0, "scale of the automaton-distance shaping (0: off)", metavar="SCALE"
+    )
+    shaping_kind: str = setting(
+        "potential",
+        "potential: gamma*phi(q')-phi(q), optimal policies unchanged, a sink takes back the "
+        "progress; progress: each stage paid once when entered, never taken back",
+        choices=SHAPING_KINDS,
+    )
+    options: str = setting(
+        "none",
+        "automaton: learn one option per edge of the goal automaton and a policy over them "
+        "(HRM; with --algo q)",
+        choices=OPTIONS,
+    )
+    resume: str | None = setting(
+        None,
+        "continue the interrupted run in RUN from its last checkpoint, writing there unless "
+        "--out is given (--resume alone: the --out folder); flags given must agree with the "
+        "run's, --steps may extend it",
+        metavar="RUN",
+        bare="",
+    )
+    checkpoint_every: int = setting(
+        50,
+        "with --out: save the whole training state (checkpoint.pt, replaced atomically) every "
+        "K updates and at the end, for --resume; 0: never",
+        metavar="K",
+    )
+    agent: Any = field(default_factory=A2CConfig, metadata={"agent": True})
+
+    def __post_init__(self) -> None:
+        """Validate what the library below would report less clearly."""
+        check_choices(self)
+        check_positive(self, "steps", "num_envs", "max_episode_steps", "window")
+        if self.checkpoint_every < 0:
+            raise ConfigError(f"expected checkpoint_every >= 0, actually: {self.checkpoint_every}")
+        if self.resume == "":  # --resume alone: the run in --out
+            if self.out is None:
+                raise ConfigError("expected --resume RUN, or --resume with --out RUN")
+            object.__setattr__(self, "resume", self.out)
+        if self.resume is not None and self.out is None:
+            object.__setattr__(self, "out", self.resume)
+        trainer = algorithm_of(self.agent)
+        if trainer.options != self.options:
+            raise ConfigError(
+                f"expected the config of --algo {trainer.name} --options {self.options}, "
+                f"actually: {type(self.agent).__name__} (it runs with --options "
+                f"{trainer.options})"
+            )
+        if trainer.name in OFF_POLICY:
+            if self.vector != "batched":
+                raise ConfigError(
+                    f"expected --vector batched with --algo {trainer.name} (it reads the "
+                    f"letters of the batched wrapper), actually: --vector {self.vector}"
+                )
+            if self.shaping:
+                raise ConfigError(
+                    f"expected --shaping 0 with --algo {trainer.name} (shaping is for the "
+                    f"actor-critic trainers), actually: --shaping {self.shaping}"
+                )
+        if self.colors is not None:
+            object.__setattr__(self, "colors", tuple(self.colors))
+        hidden = tuple(int(h) for h in self.hidden)
+        if any(h < 1 for h in hidden):
+            raise ConfigError(f"expected positive hidden sizes, actually: {list(hidden)}")
+        object.__setattr__(self, "hidden", hidden)
+
+    @property
+    def algo(self) -> str:
+        """The ``--algo`` name of :attr:`agent`."""
+        return algorithm_of(self.agent).name
+
+    @property
+    def learner(self) -> str:
+        """A short name of the learner: ``"a2c shared"``, ``"q + crm"``, ``"q + hrm"``..."""
+        if self.options == "automaton":
+            return "q + hrm"
+        text = self.algo if self.algo == "q" else f"{self.algo} {self.network}"
+        return text + (" + crm" if self.algo in OFF_POLICY and self.agent.counterfactual else "")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (for ``args.json``): the run's fields, ``algo`` and ``agent``."""
+        d = dataclasses.asdict(self)
+        return {"algo": self.algo, **d}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Args:
+        """The inverse of :meth:`to_dict` (extra keys, e.g. results, are ignored)."""
+        algo = algorithm(str(d.get("algo", "a2c")), str(d.get("options", "none")))
+        names = {f.name for f in dataclasses.fields(algo.config)}
+        agent = algo.config(**{k: v for k, v in dict(d.get("agent", {})).items() if k in names})
+        run = {f.name for f in dataclasses.fields(cls)} - {"agent"}
+        kw: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run
+        }
+        return cls(**kw, agent=agent)
