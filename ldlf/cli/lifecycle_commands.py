@@ -4,9 +4,11 @@ Plugged into the ``ldlf`` command line by :func:`register` (one line in :mod:`ld
 parser builder).  Building the parsers imports no torch; the commands import the library
 when they run.
 
-* ``ldlf evaluate RUN|MODEL`` -- greedy episodes of the trained policy
+* ``ldlf evaluate RUN|MODEL`` -- greedy episodes of the trained policy of any trainer
   (:func:`ldlf.rl.training.evaluate.evaluate`): success rate, mean return and mean length on
-  standard output; ``--render FILE.png|FILE.gif`` draws the first episode.
+  standard output (``--json``: one JSON object with ``success_rate``, ``mean_return``,
+  ``mean_length``, ``episodes``); ``--render FILE.png|FILE.gif`` draws the first episode of
+  a SapientinoCase run.
 * ``ldlf plot RUN... --out FILE`` -- the learning curves of the runs on one figure
   (:func:`ldlf.rl.training.runs.plot_runs`), legend = run names.
 
@@ -17,6 +19,7 @@ sentence and exit status 1 (reported by :func:`ldlf.cli.main`).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from typing import TextIO
 
@@ -28,10 +31,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "evaluate",
         help="greedy episodes of a trained policy: success rate, return, length",
-        description="Run greedy episodes (the most probable action of the automaton "
-        "state's policy head) of a run of ldlf train --out, rebuilt from its args.json and "
-        "model.pt. Episode i is reset with seed SEED+i; from the map's start cell the "
-        "episodes are all alike unless --random-start.",
+        description="Run greedy episodes of a run of ldlf train --out (any trainer: the most "
+        "probable action of the automaton state's policy head for a2c/ppo, the largest Q of "
+        "the acting head for dqn and q, the greedy option and its greedy action for HRM), "
+        "rebuilt from its args.json and model.pt. Episode i is reset with seed SEED+i; from "
+        "the map's start cell the episodes are all alike unless --random-start.",
     )
     p.add_argument("target", metavar="RUN_OR_MODEL", help="a run folder, or its model.pt")
     p.add_argument("--episodes", type=int, default=20, help="episodes (default: 20)")
@@ -44,8 +48,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument(
         "--sample",
         action="store_true",
-        help="sample the actions from the policy (seeded by --seed) as in training, instead "
-        "of the most probable one",
+        help="act as in training (seeded by --seed): sample the policy (a2c, ppo), or "
+        "epsilon-greedily (dqn, q, HRM), instead of greedily",
+    )
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object (success_rate, mean_return, mean_length, episodes, ...) "
+        "instead of the text",
     )
     p.add_argument(
         "--max-episode-steps",
@@ -121,8 +131,22 @@ def cmd_evaluate(
     how = "sampled" if ns.sample else "greedy"
     start = "random starts" if ns.random_start else "the map's start"
     last = ns.seed + ns.episodes - 1
+    if ns.json:
+        record = {
+            **ev.summary(),
+            "run": str(ns.target),
+            "learner": args.learner,
+            "greedy": not ns.sample,
+            "seeds": [ns.seed, last],
+            "random_start": bool(ns.random_start),
+        }
+        if ns.render is not None:
+            draw_trajectory(args, ev.trajectory, ns.render)
+            record["render"] = ns.render
+        print(json.dumps(record), file=out)
+        return 0
     print(
-        f"evaluated {ns.target} ({args.algo} {args.network}): {ns.episodes} {how} episodes, "
+        f"evaluated {ns.target} ({args.learner}): {ns.episodes} {how} episodes, "
         f"seeds {ns.seed}..{last}, {start}",
         file=out,
     )

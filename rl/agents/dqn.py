@@ -48,6 +48,7 @@ from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
 from ldlf.rl.agents.offpolicy import ProductLearner
+from ldlf.rl.agents.policy import QNetworkPolicy
 from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
 from ldlf.rl.agents.rollout import EpisodeRecord
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -249,6 +250,21 @@ class DQN(ProductLearner[DQNProgress]):
         explore = self.rng.random(len(best)) < epsilon
         return np.where(explore, self.rng.integers(0, q.shape[1], size=len(best)), best)
 
+    def policy(self, greedy: bool = True, seed: int = 0, task: int = 0) -> QNetworkPolicy:
+        """The policy of the live network on task ``task``: argmax Q of the acting head.
+
+        ``greedy=False``: ε-greedy with the schedule's final ``epsilon_end``.  See
+        :mod:`rl.agents.policy`.
+        """
+        return QNetworkPolicy(
+            self.network,
+            self.observe,
+            lambda automata: self.product.global_ids(task, automata),
+            greedy=greedy,
+            epsilon=self.config.epsilon_end,
+            seed=seed,
+        )
+
     def batch(self, idx: np.ndarray) -> QBatch:
         """The Q-learning samples of stored transitions ``idx`` (all acting states with CRM)."""
         b = self.buffer
@@ -334,11 +350,11 @@ class DQN(ProductLearner[DQNProgress]):
         self,
         total_steps: int,
         callback: Callable[[Any, DQNProgress], bool | None] | None = None,
-        log_every: int = 10_000,
+        log_every: int | None = None,
     ) -> list[DQNProgress]:
         """Train until :attr:`global_step` reaches ``total_steps``.
 
-        ``callback(agent, progress)`` every ``log_every`` steps and at the end (returning
-        False stops).
+        ``callback(agent, progress)`` every ``log_every`` steps (default
+        :attr:`report_every`) and at the end (returning False stops).
         """
         return super().learn(total_steps, callback, log_every)

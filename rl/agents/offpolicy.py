@@ -192,6 +192,7 @@ class ProductLearner(Generic[P]):
         num_updates: updates made (what an update is is the learner's).
         vector_steps: vector steps made.
         episodes: every finished episode, in order.
+        report_every: environment steps between the progress reports of :meth:`learn`.
     """
 
     def __init__(
@@ -209,6 +210,8 @@ class ProductLearner(Generic[P]):
         self.num_updates = 0
         self.vector_steps = 0
         self.episodes: list[EpisodeRecord] = []
+        #: environment steps between two progress reports of :meth:`learn`
+        self.report_every = 10_000
         self._trackers = [EpisodeTracker(t, w.num_envs) for t, w in enumerate(self.product.tasks)]
         #: per task: current observations, joint ids, and which rows reset at the next step
         self._state: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
@@ -270,13 +273,14 @@ class ProductLearner(Generic[P]):
         self,
         total_steps: int,
         callback: Callable[[Any, P], bool | None] | None = None,
-        log_every: int = 10_000,
+        log_every: int | None = None,
     ) -> list[P]:
         """Train until :attr:`global_step` reaches ``total_steps`` (or the callback stops).
 
-        ``callback(agent, progress)`` every ``log_every`` steps and at the end; returning
-        False stops.
+        ``callback(agent, progress)`` every ``log_every`` steps (default
+        :attr:`report_every`) and at the end; returning False stops.
         """
+        log_every = self.report_every if log_every is None else int(log_every)
         if total_steps < 0:
             raise ConfigError(f"expected total_steps >= 0, actually: {total_steps}")
         out: list[P] = []

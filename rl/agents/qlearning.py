@@ -37,6 +37,7 @@ from gymnasium import spaces
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import QConfig
 from ldlf.rl.agents.offpolicy import ProductLearner
+from ldlf.rl.agents.policy import QTablePolicy
 from ldlf.rl.agents.rollout import EpisodeRecord
 from ldlf.rl.agents.tables import TableModule
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -233,6 +234,20 @@ class TabularQ(ProductLearner[QProgress]):
         explore = self.rng.random(len(s)) < self.config.epsilon
         rand = self.rng.integers(0, values.shape[1], size=len(s))
         return np.where(explore, rand, best)
+
+    def policy(self, greedy: bool = True, seed: int = 0, task: int = 0) -> QTablePolicy:
+        """The policy of the live table on task ``task``: its largest entry, ties at random.
+
+        ``greedy=False``: ε-greedy with ``config.epsilon``.  See :mod:`rl.agents.policy`.
+        """
+        return QTablePolicy(
+            self.q,
+            self.observe,
+            lambda automata: self.product.global_ids(task, automata),
+            greedy=greedy,
+            epsilon=self.config.epsilon,
+            seed=seed,
+        )
 
     # -- learning -------------------------------------------------------------------------
     def update(

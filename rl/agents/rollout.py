@@ -46,6 +46,7 @@ from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import ActorCriticConfig
 from ldlf.rl.agents.counterfactual_critic import CounterfactualCritic
 from ldlf.rl.agents.networks import ActorCritic, make_network
+from ldlf.rl.agents.policy import ActorCriticPolicy
 
 __all__ = [
     "RolloutAgent",
@@ -433,6 +434,14 @@ class RolloutAgent:
         self._ep_return = state["ep_return"].numpy().astype(np.float64)
         self._ep_length = state["ep_length"].numpy().astype(np.int64)
         self.episodes = [EpisodeRecord(*e) for e in state["episodes"]]
+
+    # -- acting ----------------------------------------------------------------------------
+    def policy(self, greedy: bool = True, seed: int = 0) -> ActorCriticPolicy:
+        """The policy of the live network: its most probable action, or sampled (``greedy=False``).
+
+        See :mod:`rl.agents.policy`; its sampling has its own generator (seeded by ``seed``).
+        """
+        return ActorCriticPolicy(self.network, self._tensors, greedy=greedy, seed=seed)
 
     # -- observations ----------------------------------------------------------------------
     def _tensors(self, obs: Any) -> tuple[torch.Tensor, torch.Tensor]:

@@ -63,6 +63,7 @@ __all__ = [
     "HRM",
     "HRMProgress",
     "HRMResult",
+    "HRMPolicy",
     "make_hrm",
     "make_sapientino_hrm",
     "make_office_hrm",
@@ -171,6 +172,8 @@ class HRM:
         #: vector steps made (each one batch update of every option)
         self.num_updates = 0
         self.episodes: list[EpisodeRecord] = []
+        #: environment steps between the progress reports of :meth:`learn`
+        self.report_every = 10_000
         #: both tables as a module (sharing their memory; saved as ``model.pt``)
         self.network = TableModule("hrm-tables", q_options=self.q_options, q_high=self.q_high)
 
@@ -188,6 +191,14 @@ class HRM:
         """Actions ``[B]`` of the running options' policies."""
         eps = 0.0 if greedy else self.config.epsilon
         return greedy_with_ties(self.q_options[option, env_state], None, eps, self.rng)
+
+    def policy(self, greedy: bool = True, seed: int = 0) -> HRMPolicy:
+        """The policy of the live tables: the greedy option, then its greedy action.
+
+        ``greedy=False``: ε-greedy at both levels with ``config.epsilon``.  See
+        :class:`HRMPolicy` and :mod:`ldlf.rl.agents.policy`.
+        """
+        return HRMPolicy(self, greedy=greedy, seed=seed)
 
     def framework_options(self) -> list[Option]:
         """The learned options as :class:`~ldlf.rl.options.option.Option` objects.
@@ -286,7 +297,7 @@ class HRM:
         self,
         total_steps: int,
         callback: Callable[[HRM, HRMProgress], bool | None] | None = None,
-        callback_every: int = 10_000,
+        callback_every: int | None = None,
     ) -> HRMResult:
         """Run until ``total_steps`` transitions more have been learned from.
 
@@ -294,8 +305,10 @@ class HRM:
             total_steps: the budget of environment transitions (all sub-environments).
             callback: ``callback(agent, progress)`` every ``callback_every`` transitions
                 and at the end; ``False`` stops.
-            callback_every: see ``callback``.
+            callback_every: see ``callback`` (default :attr:`report_every`).
         """
+        if callback_every is None:
+            callback_every = self.report_every
         c = self.config
         envs, n = self.envs, self.envs.num_envs
         obs, _ = envs.reset(seed=self.seed)
@@ -372,6 +385,44 @@ class HRM:
                 if callback(self, report) is False:
                     break
         return HRMResult(self.global_step, tuple(self.episodes))
+
+
+class HRMPolicy:
+    """How an :class:`HRM` acts: an option per automaton state, run until the state changes.
+
+    At an episode's start and whenever a row's joint automaton state changes, the policy
+    over options of the new state picks an option (the greedy one among those that start
+    there, ties broken at random by the policy's seeded generator); every step then takes
+    the running option's greedy action, as :meth:`HRM.learn` executes options.
+
+    Args:
+        agent: the learner (its tables are read live, not copied).
+        greedy: greedy choices (True) or ε-greedy ones with ``agent.config.epsilon``.
+        seed: seeds the tie-breaking and the exploration.
+    """
+
+    def __init__(self, agent: HRM, *, greedy: bool = True, seed: int = 0) -> None:
+        """Start with no running option."""
+        self.agent, self.greedy = agent, bool(greedy)
+        self.rng = np.random.default_rng(int(seed))
+        self._option: np.ndarray = np.zeros(0, dtype=np.int64)
+        self._joint: np.ndarray = np.zeros(0, dtype=np.int64)
+
+    def act(self, obs: Any, episode_start: np.ndarray) -> np.ndarray:
+        """The running options' actions for the batch ``obs`` (see the class docstring)."""
+        a = self.agent
+        s = a.env_states(obs["obs"])
+        q = a.automaton.joint_ids(obs["automata"])
+        if self._option.shape != q.shape:
+            self._option, self._joint = np.full(q.shape, -1, dtype=np.int64), q.copy()
+        eps = 0.0 if self.greedy else a.config.epsilon
+        need = np.asarray(episode_start, dtype=bool) | (q != self._joint) | (self._option < 0)
+        if need.any():
+            self._option[need] = greedy_with_ties(
+                a.q_high[q[need], s[need]], a.available[q[need]], eps, self.rng
+            )
+        self._joint = q.copy()
+        return greedy_with_ties(a.q_options[self._option, s], None, eps, self.rng)
 
 
 def make_hrm(

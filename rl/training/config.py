@@ -165,7 +165,16 @@ def algorithm_of(config: object) -> Algorithm:
 
 
 #: the fields of :class:`Args` that a resumed run may set differently from the run it continues
-RESUMABLE_FIELDS: tuple[str, ...] = ("steps", "out", "resume", "checkpoint_every", "window")
+RESUMABLE_FIELDS: tuple[str, ...] = (
+    "steps",
+    "out",
+    "resume",
+    "checkpoint_every",
+    "window",
+    "eval_every",
+    "eval_episodes",
+    "tensorboard",
+)
 
 
 @dataclass(frozen=True)
@@ -239,12 +248,35 @@ class Args:
         "K updates and at the end, for --resume; 0: never",
         metavar="K",
     )
+    eval_every: int | None = setting(
+        None,
+        "greedy evaluation every STEPS environment steps on evaluation environments of "
+        "their own (eval.csv); default: every tenth of --steps with --out, else never; 0: never "
+        "(with --out the end of training is still evaluated)",
+        metavar="STEPS",
+    )
+    eval_episodes: int = setting(
+        20,
+        "greedy episodes per evaluation, seeded apart from the training environments "
+        "(0: no evaluation at all)",
+        metavar="N",
+    )
+    tensorboard: str | None = setting(
+        None,
+        "also log to TensorBoard: one sub-folder per run in DIR (Stable-Baselines3's "
+        "convention; needs the tensorboard package, pip install 'ldlf[tb]')",
+        metavar="DIR",
+    )
     agent: Any = field(default_factory=A2CConfig, metadata={"agent": True})
 
     def __post_init__(self) -> None:
         """Validate what the library below would report less clearly."""
         check_choices(self)
         check_positive(self, "steps", "num_envs", "max_episode_steps", "window")
+        for name in ("eval_every", "eval_episodes"):
+            value = getattr(self, name)
+            if value is not None and value < 0:
+                raise ConfigError(f"expected {name} >= 0, actually: {value}")
         if self.checkpoint_every < 0:
             raise ConfigError(f"expected checkpoint_every >= 0, actually: {self.checkpoint_every}")
         if self.resume == "":  # --resume alone: the run in --out
@@ -282,6 +314,18 @@ class Args:
     def algo(self) -> str:
         """The ``--algo`` name of :attr:`agent`."""
         return algorithm_of(self.agent).name
+
+    @property
+    def eval_period(self) -> int:
+        """Environment steps between two greedy evaluations (0: none during training).
+
+        ``eval_every`` if given, else a tenth of ``steps`` for a run with ``out``.
+        """
+        if self.eval_episodes == 0:
+            return 0
+        if self.eval_every is not None:
+            return int(self.eval_every)
+        return max(1, self.steps // 10) if self.out is not None else 0
 
     @property
     def learner(self) -> str:

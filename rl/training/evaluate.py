@@ -1,30 +1,30 @@
 """Greedy (or sampled) episodes of a trained policy (``ldlf evaluate``), and drawings of them.
 
 :func:`load_run` reads what :func:`rl.training.train.train` wrote: a run folder (its
-``model.pt`` and
-``args.json``) or a ``model.pt`` with the ``args.json`` beside it; the settings rebuild the
-environment and the network, the file fills in the weights.  :func:`evaluate` runs
-``episodes`` episodes on single product environments, acting greedily (the most probable
-action of the policy head of the current automaton state), episode ``i`` reset with seed
-``seed + i``; SapientinoCase is deterministic from its start cell, so the greedy episodes
-differ only with ``random_start`` (a random empty start cell and heading, drawn from that
-seed).  With ``sample`` the actions are drawn from the policy as in training (seeded too):
-a policy can succeed by sampling and loop forever greedily (turning back and forth on a
-cell), which the two figures side by side show.
+``model.pt`` and ``args.json``) or a ``model.pt`` with the ``args.json`` beside it; the
+settings rebuild the environment and the learner of the run's trainer (any registered one:
+a2c, ppo, dqn, q, HRM...), the file fills in its weights or tables.  :func:`evaluate` runs
+``episodes`` episodes of the learner's policy (``agent.policy``, :mod:`rl.agents.policy`) on
+single product environments, episode ``i`` reset with seed ``seed + i``
+(:func:`~rl.training.evaluation.run_episodes`), acting greedily: the most probable action
+of the policy head of the current automaton state (A2C, PPO), the largest Q of the acting
+head (DQN, tabular Q), the greedy option and its greedy action (HRM).  SapientinoCase is
+deterministic from its start cell, so the greedy episodes differ only with ``random_start``
+(a random empty start cell and heading, drawn from that seed) or where a table breaks ties.
+With ``sample`` the agent acts as in training (seeded too): sampled from the policy, or
+ε-greedy for the Q-learners.  A policy can succeed by sampling and loop forever greedily
+(turning back and forth on a cell), which the two figures side by side show.
 
-:func:`draw_trajectory` draws an episode: a PNG of the map with the path and the beeps
-drawn over it, or an animated GIF of every step (Pillow).
-
-Only actor-critic runs (``a2c``, ``ppo``) have a policy network to act with; other runs are a
-:class:`~ldlf.errors.ConfigError`.
+:func:`draw_trajectory` draws an episode of a SapientinoCase run: a PNG of the map with the
+path and the beeps drawn over it, or an animated GIF of every step (Pillow).
 
 Example:
     >>> import tempfile, torch; torch.set_num_threads(1)
     >>> from ldlf.rl.training.train import Args, train
     >>> out = tempfile.mkdtemp()
     >>> _ = train(Args(steps=64, num_envs=2, max_episode_steps=20, out=out))
-    >>> args, net = load_run(out)
-    >>> ev = evaluate(args, net, episodes=3)
+    >>> args, agent = load_run(out)
+    >>> ev = evaluate(args, agent, episodes=3)
     >>> len(ev.episodes), ev.mean_length <= 20
     (3, True)
 """
@@ -34,20 +34,24 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-import torch
+from gymnasium.vector import SyncVectorEnv, VectorEnv
+from torch import nn
 
 from ldlf.errors import ConfigError
-from ldlf.rl.agents import ActorCritic, EpisodeRecord, network_for_spaces
+from ldlf.rl.agents import ActorCritic
 from ldlf.rl.agents.checkpoint import load_into
+from ldlf.rl.agents.policy import ActorCriticPolicy, Policy
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_rgb
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.render import write_gif, write_png
-from ldlf.rl.training.config import ActorCriticConfig, Args
-from ldlf.rl.training.train import env_factory, make_goals
+from ldlf.rl.training.config import Args
+from ldlf.rl.training.evaluation import Evaluation, run_episodes
+from ldlf.rl.training.train import build_agent, env_factory, make_goals
 
-__all__ = ["Evaluation", "Step", "load_run", "evaluate", "draw_trajectory"]
+__all__ = ["Evaluation", "Step", "load_run", "evaluate", "draw_trajectory", "policy_of"]
 
 
 @dataclass(frozen=True)
@@ -61,40 +65,14 @@ class Step:
     beep: bool
 
 
-@dataclass(frozen=True)
-class Evaluation:
-    """The greedy episodes of :func:`evaluate`.
+def load_run(path: str | Path) -> tuple[Args, Any]:
+    """The settings and the trained learner of a run folder or of its ``model.pt``.
 
-    Attributes:
-        episodes: one record per episode (``step``: the steps made by its end, ``env``: its
-            index).
-        trajectory: the robot after the reset and after every step of the first episode.
-    """
-
-    episodes: tuple[EpisodeRecord, ...]
-    trajectory: tuple[Step, ...]
-
-    @property
-    def success_rate(self) -> float:
-        """The fraction of episodes that satisfied every goal."""
-        return float(np.mean([bool(e.success) for e in self.episodes]))
-
-    @property
-    def mean_return(self) -> float:
-        """The mean undiscounted return."""
-        return float(np.mean([e.ret for e in self.episodes]))
-
-    @property
-    def mean_length(self) -> float:
-        """The mean episode length in steps."""
-        return float(np.mean([e.length for e in self.episodes]))
-
-
-def load_run(path: str | Path) -> tuple[Args, ActorCritic]:
-    """The settings and the trained network of a run folder or of its ``model.pt``.
+    The learner is rebuilt by its trainer's factory on one environment and given the
+    weights (or tables) of ``model.pt``; its ``policy(greedy, seed)`` acts.
 
     Raises:
-        ConfigError: no ``args.json`` beside the model, or a run without a policy network.
+        ConfigError: no ``args.json`` beside the model, or a trainer without a policy.
         ldlf.rl.agents.checkpoint.CheckpointError: a ``model.pt`` that does not fit its
             ``args.json``, or is no checkpoint.
         OSError: a file cannot be read.
@@ -113,18 +91,36 @@ def load_run(path: str | Path) -> tuple[Args, ActorCritic]:
         args = Args.from_dict(json.loads(meta.read_text(encoding="utf-8")))
     except (ValueError, TypeError, AttributeError) as e:
         raise ConfigError(f"{meta}: expected the args.json of ldlf train, actually: {e}") from None
-    if not isinstance(args.agent, ActorCriticConfig):
+    agent, envs = build_agent(replace(args, num_envs=1, init_from=None, resume=None, out=None))
+    envs.close()  # the policy reads observations given to it, never these environments
+    if not callable(getattr(agent, "policy", None)):
         raise ConfigError(
-            f"{where} is a {args.algo} run: ldlf evaluate acts with the policy network of an "
-            "actor-critic run (a2c, ppo)"
+            f"{where} is a {args.algo} run, whose learner has no policy(greedy, seed) to act "
+            "with (every registered trainer must offer one)"
         )
-    env = env_factory(args)()
-    net = network_for_spaces(
-        args.network, env.observation_space, env.action_space, hidden=args.hidden
-    )
-    env.close()
-    load_into(net, model)
-    return args, net
+    load_into(agent.network, model)
+    return args, agent
+
+
+def policy_of(acting: Any, *, greedy: bool = True, seed: int = 0) -> Policy:
+    """The policy of a learner (its ``policy(greedy, seed)``) or of an actor-critic network."""
+    if isinstance(acting, ActorCritic):
+
+        def tensors(obs: Any) -> Any:
+            import torch
+
+            x = np.asarray(obs["obs"], dtype=np.float32)
+            q = np.asarray(obs["automata"], dtype=np.int64)
+            return torch.from_numpy(x.reshape(len(x), -1)), torch.from_numpy(q)
+
+        return ActorCriticPolicy(acting, tensors, greedy=greedy, seed=seed)
+    if isinstance(acting, nn.Module) or not callable(getattr(acting, "policy", None)):
+        raise ConfigError(
+            f"expected a learner with a policy(greedy, seed) or an ActorCritic network, "
+            f"actually: {type(acting).__name__}"
+        )
+    policy: Policy = acting.policy(greedy=greedy, seed=seed)
+    return policy
 
 
 def _robot(base: object) -> Step:
@@ -137,7 +133,7 @@ def _robot(base: object) -> Step:
 
 def evaluate(
     args: Args,
-    network: ActorCritic,
+    acting: Any,
     *,
     episodes: int = 20,
     seed: int = 0,
@@ -145,17 +141,18 @@ def evaluate(
     max_episode_steps: int | None = None,
     sample: bool = False,
 ) -> Evaluation:
-    """Run greedy episodes of ``network`` on the environment of ``args``.
+    """Run greedy episodes of a learner (or an actor-critic network) on the env of ``args``.
 
     Args:
-        args: the run's settings (map, goals, episode limit).
-        network: the policy.
+        args: the run's settings (environment, goals, episode limit).
+        acting: the learner of :func:`load_run` (anything with ``policy(greedy, seed)``) or
+            an :class:`~rl.agents.networks.ActorCritic`.
         episodes: how many (>= 1).
         seed: episode ``i`` is reset with ``seed + i``.
         random_start: start each episode on a random empty cell with a random heading.
         max_episode_steps: the episode limit (default: the run's).
-        sample: sample the actions from the policy (a generator seeded with ``seed``), as
-            in training, instead of acting greedily.
+        sample: act as in training (sampled, or ε-greedy), seeded with ``seed``, instead of
+            greedily.
 
     Raises:
         ConfigError: ``episodes`` < 1.
@@ -164,42 +161,36 @@ def evaluate(
         raise ConfigError(f"expected episodes >= 1, actually: {episodes}")
     if max_episode_steps is not None:
         args = replace(args, max_episode_steps=max_episode_steps)
-    env = env_factory(args)()
-    base = env.unwrapped
-    beep_action = int(base.dynamics.beep_action)  # type: ignore[attr-defined]
-    records: list[EpisodeRecord] = []
+    policy = policy_of(acting, greedy=not sample, seed=seed)
+    envs = SyncVectorEnv([env_factory(args)])
+    base = envs.envs[0].unwrapped
+    drawn = all(hasattr(base, a) for a in ("motion", "heading_index", "position", "dynamics"))
     trajectory: list[Step] = []
-    steps = 0
-    network.eval()
+
+    def watch(first: int, _: VectorEnv, actions: np.ndarray | None) -> None:
+        if first != 0 or not drawn:
+            return
+        step = _robot(base)
+        if actions is not None:
+            beep = int(base.dynamics.beep_action)  # type: ignore[attr-defined]
+            step = replace(step, beep=int(actions[0]) == beep)
+        trajectory.append(step)
+
     options = {"random_start": True} if random_start else None
-    generator = torch.Generator().manual_seed(seed)
     try:
-        for i in range(episodes):
-            obs, info = env.reset(seed=seed + i, options=options)
-            if i == 0:
-                trajectory.append(_robot(base))
-            ret, length, done = 0.0, 0, False
-            terminated = False
-            while not done:
-                x = torch.as_tensor(np.asarray(obs["obs"], dtype=np.float32)).reshape(1, -1)
-                q = torch.as_tensor(np.asarray(obs["automata"], dtype=np.int64)).reshape(1, -1)
-                with torch.no_grad():
-                    logits = network(x, q)[0]
-                if sample:
-                    probs = torch.softmax(logits, dim=1)
-                    action = int(torch.multinomial(probs, 1, generator=generator).item())
-                else:
-                    action = int(logits.argmax(dim=1).item())
-                obs, reward, terminated, truncated, info = env.step(action)
-                ret, length, done = ret + float(reward), length + 1, terminated or truncated
-                if i == 0:
-                    trajectory.append(replace(_robot(base), beep=action == beep_action))
-            steps += length
-            success = bool(np.all(info["satisfied"])) if "satisfied" in info else None
-            records.append(EpisodeRecord(steps, i, ret, length, success, bool(terminated)))
+        ev = run_episodes(
+            policy,
+            envs,
+            episodes,
+            seed=seed,
+            max_steps=args.max_episode_steps,
+            options=options,
+            watch=watch,
+        )
     finally:
-        env.close()
-    return Evaluation(tuple(records), tuple(trajectory))
+        envs.close()
+    # the watcher saw the steps of the first chunk, which is the first episode alone
+    return Evaluation(ev.episodes, tuple(trajectory[: ev.episodes[0].length + 1]))
 
 
 def draw_trajectory(

@@ -52,6 +52,7 @@ from ldlf.rl.agents import (
 )
 from ldlf.rl.agents.checkpoint import load_into
 from ldlf.rl.agents.offpolicy import moving_mean
+from ldlf.rl.agents.policy import Policy
 from ldlf.rl.agents.shaping import AutomatonPotential
 from ldlf.rl.agents.transfer import load_weights
 from ldlf.rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
@@ -59,6 +60,13 @@ from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.goals import Goals, resolve_goals
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.training.config import VECTOR_KINDS, Args, algorithm_of
+from ldlf.rl.training.evaluation import (
+    EVAL_NAME,
+    EvalRow,
+    Evaluator,
+    eval_seed,
+    read_eval_csv,
+)
 from ldlf.rl.training.resume import (
     CHECKPOINT_NAME,
     check_resumable,
@@ -83,6 +91,7 @@ __all__ = [
     "build_hrm",
     "make_vector_env",
     "env_factory",
+    "build_agent",
     "make_goals",
     "goals_of",
     "success_curve",
@@ -104,8 +113,16 @@ class Agent(Protocol):
     dict`` (tensors, numbers, strings, lists and dicts of them: what a weights-only
     ``torch.load`` reads) and ``set_state(dict)``, as :class:`~rl.agents.rollout.RolloutAgent`
     does, on environments that offer the same pair (:func:`rl.training.resume.unsupported` says
-    which lack them).  ``ldlf evaluate`` acts with ``network`` when it is an
-    :class:`~rl.agents.networks.ActorCritic` (a2c, ppo).
+    which lack them).
+
+    Every registered trainer's agent offers ``policy(greedy=True, seed=0) ->``
+    :class:`~rl.agents.policy.Policy`: how it acts on a batch of product observations
+    without learning, on its live weights, with a generator of its own (acting must not move
+    the training's draws).  ``ldlf evaluate``, the evaluations during training
+    (``--eval-every``) and every learning figure use it; a saved run's ``model.pt`` (the
+    ``network``'s ``state_dict``) and ``args.json`` must be enough to rebuild it.  An agent
+    that calls back only every so many environment steps (the off-policy learners) has a
+    ``report_every`` attribute, which :func:`train` lowers to the evaluation period.
     """
 
     #: every finished episode, in order
@@ -122,6 +139,10 @@ class Agent(Protocol):
 
     def learn(self, total_steps: int, callback: Any = None) -> object:
         """Train until ``total_steps`` environment steps; ``callback(agent, stats)``."""
+        ...
+
+    def policy(self, greedy: bool = True, seed: int = 0) -> Policy:
+        """The agent's policy (greedy, or the behaviour policy of training)."""
         ...
 
 
@@ -148,6 +169,9 @@ class TrainResult:
         plot_skipped: why no PNG was written (e.g. matplotlib missing), or None.
         checkpoint_skipped: why no checkpoint was written though one was asked for, or None.
         resumed_at: the step count of the checkpoint a resumed run continued, or None.
+        evaluations: the greedy evaluations made (``eval.csv``'s rows), the final one last.
+        final_eval: the evaluation at the end of training (with ``args.out``, or when
+            evaluations were asked for), or None.
     """
 
     args: Args
@@ -161,6 +185,8 @@ class TrainResult:
     plot_skipped: str | None = None
     checkpoint_skipped: str | None = None
     resumed_at: int | None = None
+    evaluations: list[EvalRow] = field(default_factory=list)
+    final_eval: EvalRow | None = None
 
     def success_rate(self, last: int | None = None) -> float:
         """The success rate over the ``last`` episodes (default ``args.window``); nan if none."""
@@ -335,6 +361,49 @@ def _factory(args: Args) -> AgentFactory:
     return factory
 
 
+def build_agent(args: Args) -> tuple[Agent, VectorEnv]:
+    """The agent of ``args`` (its trainer's factory) on a new vector env of ``args``.
+
+    Returns:
+        The agent and its environments (the caller closes them).
+    """
+    envs = make_vector_env(args)
+    try:
+        return _factory(args)(envs, args), envs
+    except BaseException:
+        envs.close()
+        raise
+
+
+def _evaluator(args: Args, resumed_at: int | None) -> Evaluator | None:
+    """The greedy evaluations of the run, or None if it makes none.
+
+    On evaluation environments of their own (``make_vector_env`` with at most
+    ``eval_episodes`` sub-environments), episodes seeded from :func:`eval_seed`; a resumed
+    run keeps the rows of its ``eval.csv`` up to its checkpoint.
+    """
+    period, final = args.eval_period, args.eval_episodes > 0 and args.out is not None
+    if args.eval_episodes == 0 or (period == 0 and not final):
+        return None
+    path = None if args.out is None else Path(args.out) / EVAL_NAME
+    rows: list[EvalRow] = []
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if resumed_at is not None and path.is_file():
+            rows = [r for r in read_eval_csv(path) if r.step <= resumed_at]
+    n = min(args.eval_episodes, args.num_envs)
+    eval_args = replace(args, num_envs=n)
+    return Evaluator(
+        lambda: make_vector_env(eval_args),
+        args.eval_episodes,
+        eval_seed(args.seed, args.num_envs),
+        args.max_episode_steps,
+        period,
+        path,
+        rows,
+    )
+
+
 def _checkpointer(args: Args, agent: Agent, envs: VectorEnv) -> Callable[[], None] | None:
     """Saves ``out/checkpoint.pt`` when the run has an ``out`` folder and can be saved."""
     if args.out is None or args.checkpoint_every == 0 or unsupported(agent, envs) is not None:
@@ -344,31 +413,57 @@ def _checkpointer(args: Args, agent: Agent, envs: VectorEnv) -> Callable[[], Non
     return lambda: save_checkpoint(out / CHECKPOINT_NAME, agent, envs, args)
 
 
-def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None) -> TrainResult:
+def train(
+    args: Args,
+    callback: Callable[[Any, Any], bool | None] | None = None,
+    *,
+    on_eval: Callable[[EvalRow], None] | None = None,
+) -> TrainResult:
     """Run one training (see the module docstring).
 
     Args:
         args: the settings.
         callback: ``callback(agent, stats)`` after every update (progress, early stop).
+        on_eval: ``on_eval(row)`` after every greedy evaluation (before ``callback``).
 
     Returns:
         The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
+
+    Raises:
+        ldlf.LdlfError: bad settings or files; ``--tensorboard`` without the tensorboard
+            package.
     """
     start = time.perf_counter()
     saved = None
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
         check_resumable(saved.args, args)
+    board = None
+    if args.tensorboard is not None:
+        from ldlf.rl.training.tensorboard import TensorBoardLog
+
+        board = TensorBoardLog.for_run(args)
     envs = make_vector_env(args)
+    evaluator = _evaluator(args, None if saved is None else saved.steps)
     try:
         # a resumed run's weights come from its checkpoint, not from --init-from again
         agent = _factory(args)(envs, args if saved is None else replace(args, init_from=None))
         if saved is not None:
             restore(agent, envs, saved)
+        if evaluator is not None and evaluator.period and hasattr(agent, "report_every"):
+            agent.report_every = min(int(agent.report_every), evaluator.period)
         names = goals_of(envs)[0]
         checkpoint = _checkpointer(args, agent, envs)
         every = max(1, args.checkpoint_every)
         done: list[int] = []  # multiples of K passed, as of the last report
+
+        def evaluated(agent: Any) -> None:
+            assert evaluator is not None
+            row = evaluator.evaluate(agent)
+            if board is not None:
+                board.evaluation(row)
+            if on_eval is not None:
+                on_eval(row)
 
         def step(agent: Any, stats: Any) -> bool | None:
             # at the report that crosses a multiple of K updates (tabular Q reports every
@@ -376,6 +471,10 @@ def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None)
             k = int(stats.update) // every
             if not done:
                 done.append((int(stats.update) - 1) // every)
+            if evaluator is not None and evaluator.due(int(agent.global_step)):
+                evaluated(agent)
+            if board is not None:
+                board.progress(agent, stats, args.window)
             if checkpoint is not None and k > done[0]:
                 done[0] = k
                 checkpoint()
@@ -384,8 +483,18 @@ def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None)
         agent.learn(args.steps, step)
         if checkpoint is not None:
             checkpoint()
+        final = None
+        if evaluator is not None:
+            rows = evaluator.rows
+            if not rows or rows[-1].step != agent.global_step:
+                evaluated(agent)
+            final = evaluator.rows[-1]
     finally:
         envs.close()
+        if evaluator is not None:
+            evaluator.close()
+        if board is not None:
+            board.close()
     result = TrainResult(
         args,
         list(agent.episodes),
@@ -395,7 +504,11 @@ def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None)
         time.perf_counter() - start,
         names,
         resumed_at=None if saved is None else saved.steps,
+        evaluations=[] if evaluator is None else list(evaluator.rows),
+        final_eval=final,
     )
+    if board is not None:
+        result.files["tensorboard"] = board.path
     if args.out is not None:
         _write_outputs(result, Path(args.out))
         if checkpoint is not None:
@@ -456,6 +569,7 @@ def plot_curves(
     center: str = "mean",
     threshold: float | None = None,
     log_x: bool = False,
+    points: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> str | None:
     """A PNG of one curve per label; ``curves[label]`` is ``[runs, len(grid)]`` or 1-D.
 
@@ -471,6 +585,8 @@ def plot_curves(
         center: what line stands for several runs.
         threshold: a dotted horizontal line at this level (e.g. 0.9), if set.
         log_x: a logarithmic step axis.
+        points: curves on x values of their own, ``label -> (steps, values)`` (e.g. the
+            greedy evaluations of ``eval.csv``), drawn as lines with markers.
 
     Returns:
         None when written, else why not (matplotlib missing).
@@ -496,6 +612,8 @@ def plot_curves(
         (line,) = ax.plot(grid, mid, label=shown if n > 1 else label)
         if n > 1:
             ax.fill_between(grid, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+    for label, (xs, ys) in (points or {}).items():
+        ax.plot(xs, ys, marker="o", markersize=3, label=label)
     if threshold is not None:
         ax.axhline(threshold, color="grey", linestyle=":", linewidth=1)
     if log_x:
@@ -530,13 +648,28 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         "goal_names": list(result.goal_names),
         "episodes": len(result.episodes),
         "final_success_rate": result.success_rate(),
+        "final_eval": None if result.final_eval is None else result.final_eval.to_dict(),
     }
+    if result.evaluations:
+        files["eval"] = out / EVAL_NAME
     files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
     grid = np.linspace(0, result.steps, 101)
     curve = success_curve(result.episodes, grid, a.window)
     png = out / "learning_curve.png"
     where = Path(a.map).name if a.map else "two colours"
-    why = plot_curves({a.learner: curve}, grid, png, title=f"{a.learner} on {where}, seed {a.seed}")
+    greedy = {
+        f"{a.learner}, greedy evaluation": (
+            np.array([r.step for r in result.evaluations], dtype=np.float64),
+            np.array([r.success_rate for r in result.evaluations]),
+        )
+    }
+    why = plot_curves(
+        {f"{a.learner}, training episodes (moving {a.window})": curve},
+        grid,
+        png,
+        title=f"{a.learner} on {where}, seed {a.seed}",
+        points=greedy if result.evaluations else None,
+    )
     if why is None:
         files["png"] = png
     result.plot_skipped = why
