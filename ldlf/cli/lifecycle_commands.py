@@ -10,7 +10,8 @@ when they run.
   ``mean_length``, ``episodes``); ``--render FILE.png|FILE.gif`` draws the first episode of
   a SapientinoCase run.
 * ``ldlf plot RUN... --out FILE`` -- the learning curves of the runs on one figure
-  (:func:`ldlf.rl.training.runs.plot_runs`), legend = run names.
+  (:func:`ldlf.rl.training.runs.plot_runs`), legend = run names: the moving training
+  success and the greedy evaluations of ``eval.csv`` (``--curves``).
 
 Bad input (no such run, a file that is not a model, a run without a policy) is one
 sentence and exit status 1 (reported by :func:`ldlf.cli.main`).
@@ -76,8 +77,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     q = sub.add_parser(
         "plot",
         help="overlay the learning curves of runs",
-        description="Draw the success rate (moving window) against environment steps of "
-        "runs of ldlf train --out, one line per run, labelled with the folder name.",
+        description="Draw the success rate (moving window over the training episodes) and "
+        "the greedy evaluations (eval.csv) against environment steps of runs of ldlf train "
+        "--out, one line per run, labelled with the folder name.",
     )
     q.add_argument("runs", nargs="+", metavar="RUN", help="run folders (with episodes.csv)")
     q.add_argument("--out", required=True, metavar="FILE", help="the figure (.png, .svg, .pdf)")
@@ -86,6 +88,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         type=int,
         default=None,
         help="episodes in the moving success rate (default: each run's --window)",
+    )
+    q.add_argument(
+        "--curves",
+        choices=("both", "training", "greedy"),
+        default="both",
+        help="training: the moving success of the training episodes; greedy: the greedy "
+        "evaluations of each run's eval.csv; both (default): the two, where a run has an "
+        "eval.csv",
     )
     q.set_defaults(run=cmd_plot)
 
@@ -166,6 +176,6 @@ def cmd_plot(ns: argparse.Namespace, out: TextIO | None = None) -> int:
     out = sys.stdout if out is None else out
     from ldlf.rl.training.runs import plot_runs
 
-    plot_runs(ns.runs, ns.out, window=ns.window)
+    plot_runs(ns.runs, ns.out, window=ns.window, curves=ns.curves)
     print(f"wrote plot: {ns.out} ({len(ns.runs)} run{'' if len(ns.runs) == 1 else 's'})", file=out)
     return 0

@@ -12,9 +12,11 @@ several trainers share is one flag whose default depends on ``--algo``; a flag o
 trainer than the chosen one is a usage error.  Two flags are the command's own:
 ``--log-every`` and ``--threads``.
 
-Progress goes to standard error every ``--log-every`` updates; the final summary (success
-rate and mean return over the last ``--window`` episodes, files written) goes to standard
-output.  Exit status: 0 on success, 1 on bad input (unreadable map or spec, unknown colours,
+Progress goes to standard error every ``--log-every`` updates (with the last greedy
+evaluation's success rate and step, ``greedy 0.85@120000``, once there is one); the final
+summary (success rate and mean return over the last ``--window`` training episodes, the
+final greedy evaluation, files written) goes to standard output.  Exit status: 0 on
+success, 1 on bad input (unreadable map or spec, unknown colours,
 bad values) with a one-line message and no traceback, 2 on bad usage (argparse).
 """
 
@@ -242,6 +244,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     window = max(1, args.window)
 
     shown = [0]  # the update count of the last progress line
+    greedy: list[Any] = []  # the last greedy evaluation (an EvalRow)
 
     def progress(agent: Any, stats: UpdateStats) -> None:
         # a line once the update count reaches the next multiple of --log-every (the
@@ -250,9 +253,10 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
             shown[0] = stats.update - stats.update % ns.log_every
             eps = agent.episodes[-window:]
             rate = sum(bool(e.success) for e in eps) / len(eps) if eps else float("nan")
+            last = f"  greedy {greedy[-1].success_rate:4.2f}@{greedy[-1].step}" if greedy else ""
             print(
                 f"step {stats.step:>9}  episodes {len(agent.episodes):>6}  "
-                f"success@{window} {rate:5.2f}  {stats.progress()}  "
+                f"success@{window} {rate:5.2f}{last}  {stats.progress()}  "
                 f"{time.perf_counter() - start:6.1f}s",
                 file=err,
                 flush=True,
@@ -261,7 +265,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     try:
         if args.init_from is not None:  # fail early, before building environments
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
-        result = train(args, progress)
+        result = train(args, progress, on_eval=greedy.append)
     except (LdlfError, OSError) as e:
         msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
         name = getattr(e, "filename", None)
@@ -283,6 +287,14 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
         f"{result.mean_return():.3f}",
         file=out,
     )
+    if result.final_eval is not None:
+        f = result.final_eval
+        print(
+            f"greedy evaluation at step {f.step} ({f.episodes} episodes on evaluation "
+            f"environments): success rate {f.success_rate:.3f}; mean return "
+            f"{f.mean_return:.3f}; mean length {f.mean_length:.1f}",
+            file=out,
+        )
     for kind, path in result.files.items():
         print(f"wrote {kind}: {path}", file=out)
     for note in (result.plot_skipped, result.checkpoint_skipped):

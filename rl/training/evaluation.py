@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -285,6 +286,8 @@ class Evaluator:
     period: int = 0
     path: Path | None = None
     rows: list[EvalRow] = field(default_factory=list)
+    #: wall-clock seconds spent evaluating (building the environments included)
+    seconds: float = 0.0
     _envs: VectorEnv | None = None
 
     def due(self, step: int) -> bool:
@@ -296,6 +299,7 @@ class Evaluator:
 
     def evaluate(self, agent: Any) -> EvalRow:
         """Evaluate ``agent.policy(greedy=True)`` now; the row is kept and written."""
+        start = time.perf_counter()
         if self._envs is None:
             self._envs = self.make_envs()
         policy = agent.policy(greedy=True, seed=self.seed)
@@ -306,6 +310,7 @@ class Evaluator:
         self.rows.append(row)
         if self.path is not None:
             write_eval_csv(self.rows, self.path)
+        self.seconds += time.perf_counter() - start
         return row
 
     def close(self) -> None:

@@ -2,8 +2,10 @@
 
 :func:`read_episodes` is the inverse of :func:`rl.training.train.write_csv`; :func:`plot_runs` draws
 the learning curves of several runs on one figure (``ldlf plot``): the success rate of the
-last ``window`` episodes (each run's own ``--window`` unless given) against environment
-steps, one line per run, labelled with the run's folder name.
+last ``window`` training episodes (each run's own ``--window`` unless given) against
+environment steps, one line per run, labelled with the run's folder name, and the greedy
+evaluation success of the runs' ``eval.csv`` (``curves``: ``"both"``, ``"training"`` or
+``"greedy"``).
 
 Example:
     >>> import tempfile, torch; torch.set_num_threads(1)
@@ -29,9 +31,13 @@ import numpy as np
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.training.evaluation import EVAL_NAME, read_eval_csv
 from ldlf.rl.training.train import plot_curves, success_curve
 
-__all__ = ["read_episodes", "plot_runs", "PLOT_FORMATS"]
+__all__ = ["read_episodes", "plot_runs", "PLOT_FORMATS", "CURVES"]
+
+#: what ``ldlf plot --curves`` draws: training episodes and greedy evaluations, or one of them
+CURVES = ("both", "training", "greedy")
 
 #: the file kinds ``ldlf plot --out`` writes (by matplotlib)
 PLOT_FORMATS = (".png", ".svg", ".pdf")
@@ -89,6 +95,7 @@ def plot_runs(
     *,
     window: int | None = None,
     labels: Sequence[str] | None = None,
+    curves: str = "both",
 ) -> None:
     """Draw the learning curves of the run folders ``runs`` into the image ``out``.
 
@@ -97,10 +104,13 @@ def plot_runs(
         out: a ``.png``, ``.svg`` or ``.pdf`` file.
         window: episodes in the moving success rate (default: each run's ``--window``).
         labels: the legend (default: each folder's name, or its path where names repeat).
+        curves: ``"training"`` (the moving success of the training episodes), ``"greedy"``
+            (the greedy evaluations of ``eval.csv``) or ``"both"`` (the greedy ones of the
+            runs that have an ``eval.csv``).
 
     Raises:
-        ConfigError: no runs, a folder without ``episodes.csv``, another image kind, or
-            matplotlib missing.
+        ConfigError: no runs, a folder without ``episodes.csv`` (or without ``eval.csv``
+            for ``curves="greedy"``), another image kind, or matplotlib missing.
         OSError: a file cannot be read or written.
     """
     target = Path(out)
@@ -110,6 +120,8 @@ def plot_runs(
         )
     if not runs:
         raise ConfigError("expected at least one run folder")
+    if curves not in CURVES:
+        raise ConfigError(f"expected curves in {CURVES}, actually: {curves!r}")
     if window is not None and window < 1:
         raise ConfigError(f"expected window >= 1, actually: {window}")
     folders = [Path(r) for r in runs]
@@ -117,20 +129,38 @@ def plot_runs(
     if labels is None:
         labels = names if len(set(names)) == len(names) else [str(f) for f in folders]
     episodes = []
-    for f in folders:
+    greedy: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for f, label in zip(folders, labels, strict=True):
         csv_file = f / "episodes.csv"
         if not csv_file.is_file():
             raise ConfigError(
                 f"{f} has no episodes.csv: expected a run folder written by ldlf train --out"
             )
         episodes.append(read_episodes(csv_file))
+        evals = f / EVAL_NAME
+        if curves == "greedy" and not evals.is_file():
+            raise ConfigError(
+                f"{f} has no {EVAL_NAME}: expected a run of ldlf train --out with greedy "
+                "evaluations (--eval-every) for --curves greedy"
+            )
+        if curves != "training" and evals.is_file():
+            rows = read_eval_csv(evals)
+            greedy[f"{label}, greedy" if curves == "both" else label] = (
+                np.array([r.step for r in rows], dtype=np.float64),
+                np.array([r.success_rate for r in rows]),
+            )
     last = max((e[-1].step for e in episodes if e), default=1)
+    last = max([last, *(int(xs[-1]) for xs, _ in greedy.values() if len(xs))])
     grid = np.linspace(0, last, 201)
-    curves: dict[str, np.ndarray] = {}
-    for f, label, eps in zip(folders, labels, episodes, strict=True):
-        w = _window_of(f) if window is None else window
-        curves[label] = success_curve(eps, grid, w)
+    lines: dict[str, np.ndarray] = {}
+    if curves != "greedy":
+        for f, label, eps in zip(folders, labels, episodes, strict=True):
+            w = _window_of(f) if window is None else window
+            lines[f"{label}, training" if greedy else label] = success_curve(eps, grid, w)
     shown = f"last {window} episodes" if window is not None else "each run's --window"
-    why = plot_curves(curves, grid, target, title=f"success rate over the {shown}")
+    title = f"success rate over the {shown}" + (", greedy evaluations" if greedy else "")
+    if curves == "greedy":
+        title = "greedy evaluation success rate"
+    why = plot_curves(lines, grid, target, title=title, points=greedy or None)
     if why is not None:  # matplotlib missing
         raise ConfigError(f"cannot plot: {why.partition(';')[0]}")

@@ -172,6 +172,7 @@ class TrainResult:
         evaluations: the greedy evaluations made (``eval.csv``'s rows), the final one last.
         final_eval: the evaluation at the end of training (with ``args.out``, or when
             evaluations were asked for), or None.
+        eval_seconds: the part of ``wall_time`` spent in the evaluations.
     """
 
     args: Args
@@ -187,6 +188,7 @@ class TrainResult:
     resumed_at: int | None = None
     evaluations: list[EvalRow] = field(default_factory=list)
     final_eval: EvalRow | None = None
+    eval_seconds: float = 0.0
 
     def success_rate(self, last: int | None = None) -> float:
         """The success rate over the ``last`` episodes (default ``args.window``); nan if none."""
@@ -506,6 +508,7 @@ def train(
         resumed_at=None if saved is None else saved.steps,
         evaluations=[] if evaluator is None else list(evaluator.rows),
         final_eval=final,
+        eval_seconds=0.0 if evaluator is None else evaluator.seconds,
     )
     if board is not None:
         result.files["tensorboard"] = board.path
@@ -645,6 +648,7 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         "steps": result.steps,
         "updates": result.updates,
         "wall_time_s": round(result.wall_time, 2),
+        "eval_wall_time_s": round(result.eval_seconds, 2),
         "goal_names": list(result.goal_names),
         "episodes": len(result.episodes),
         "final_success_rate": result.success_rate(),

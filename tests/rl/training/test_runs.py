@@ -14,6 +14,7 @@ from PIL import Image
 
 from ldlf.cli import main
 from ldlf.rl.training import runs as runs_module
+from ldlf.rl.training.evaluation import read_eval_csv
 from ldlf.rl.training.runs import read_episodes
 from ldlf.rl.training.train import success_curve
 
@@ -45,18 +46,24 @@ def test_cli_plot_overlays_the_runs_named_by_their_folders(
     real = runs_module.plot_curves
 
     def spy(curves: dict[str, np.ndarray], grid: np.ndarray, path: Path, **kw: Any) -> Any:
-        seen.update(curves=curves, grid=grid)
+        seen.update(curves=curves, grid=grid, points=kw.get("points"))
         return real(curves, grid, path, **kw)
 
     monkeypatch.setattr(runs_module, "plot_curves", spy)
     out = tmp_path / "curves.png"
     assert main(["plot", str(folders / "seed0"), str(folders / "seed1"), "--out", str(out)]) == 0
     assert Image.open(out).format == "PNG"
-    assert list(seen["curves"]) == ["seed0", "seed1"]
+    # the runs evaluated greedily (by default with --out): both curves of each
+    assert list(seen["curves"]) == ["seed0, training", "seed1, training"]
+    assert list(seen["points"]) == ["seed0, greedy", "seed1, greedy"]
     last = read_episodes(folders / "seed1" / "episodes.csv")[-1].step
-    assert seen["grid"][-1] == last  # the longest run's last episode
-    for name, curve in seen["curves"].items():
-        eps = read_episodes(folders / name / "episodes.csv")
+    evals = read_eval_csv(folders / "seed1" / "eval.csv")
+    assert seen["grid"][-1] == max(last, evals[-1].step)  # the longest run's last figure
+    steps, rates = seen["points"]["seed1, greedy"]
+    assert steps.tolist() == [r.step for r in evals]
+    assert rates.tolist() == [r.success_rate for r in evals]
+    for label, curve in seen["curves"].items():
+        eps = read_episodes(folders / label.split(",")[0] / "episodes.csv")
         assert np.array_equal(curve, success_curve(eps, seen["grid"], 5), equal_nan=True)
 
 
