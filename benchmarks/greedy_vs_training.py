@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from ldlf.rl.agents.offpolicy import steps_to_threshold
-from ldlf.rl.training.config import Args, DQNConfig, HRMConfig, QConfig
+from ldlf.rl.training.config import A2CConfig, Args, DQNConfig, HRMConfig, QConfig
 from ldlf.rl.training.results import steps_to_success, summarise_groups, write_tables
 from ldlf.rl.training.train import train
 
@@ -33,7 +33,10 @@ LEARNERS = {
     "q + crm": lambda: {"agent": QConfig(counterfactual=True)},
     "q + hrm": lambda: {"agent": HRMConfig(), "options": "automaton"},
     "dqn + crm": lambda: {"agent": DQNConfig(counterfactual=True)},
+    # ldlf train's default trainer (not run unless asked: --learners a2c)
+    "a2c": lambda: {"agent": A2CConfig()},
 }
+DEFAULT = ["q + crm", "q + hrm", "dqn + crm"]
 
 
 def first(value: float | int | None) -> str:
@@ -46,7 +49,7 @@ def main() -> None:
     p.add_argument("--seeds", type=int, nargs="+", default=[0])
     p.add_argument("--eval-every", type=int, default=5_000)
     p.add_argument("--eval-episodes", type=int, default=20)
-    p.add_argument("--learners", nargs="+", default=list(LEARNERS), choices=list(LEARNERS))
+    p.add_argument("--learners", nargs="+", default=DEFAULT, choices=list(LEARNERS))
     p.add_argument("--out", default="/tmp/greedy_vs_training", help="the run folders")
     p.add_argument("--name", default="greedy_vs_training", help="results/NAME.{csv,json}")
     a = p.parse_args()

@@ -144,14 +144,17 @@ def test_a_failed_checkpoint_write_keeps_the_old_one(
 
 def test_a_tabular_q_run_resumed_equals_the_run_never_stopped(tmp_path: Path) -> None:
     run = ["--algo", "q", "--num-envs", "4", "--seed", "2", "--log-every", "0"]
-    run += ["--checkpoint-every", "100"]
+    run += ["--checkpoint-every", "100", "--eval-every", "1000", "--eval-episodes", "3"]
     assert main(["train", *run, "--steps", "12000", "--out", str(tmp_path / "full")]) == 0
     assert main(["train", *run, "--steps", "5000", "--out", str(tmp_path / "part")]) == 0
     assert main(["train", "--resume", str(tmp_path / "part"), "--steps", "12000"]) == 0
     _same_run(tmp_path / "full", tmp_path / "part")
+    # the greedy evaluations too: the rows up to the checkpoint kept, the later ones added
+    full = (tmp_path / "full" / "eval.csv").read_text()
+    assert (tmp_path / "part" / "eval.csv").read_text() == full and len(full.splitlines()) == 13
 
 
-def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
+def test_a_dqn_run_says_it_cannot_be_resumed_and_q_can_be_evaluated(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     run = ["train", "--steps", "200", "--num-envs", "2", "--log-every", "0"]
@@ -163,9 +166,8 @@ def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
     assert "has no checkpoint.pt to resume from" in capsys.readouterr().err
     assert main([*run, "--algo", "q", "--out", str(tmp_path / "q")]) == 0
     capsys.readouterr()
-    assert main(["evaluate", str(tmp_path / "q")]) == 1
-    err = capsys.readouterr().err
-    assert "is a q run: ldlf evaluate acts with the policy network of an actor-critic run" in err
+    assert main(["evaluate", str(tmp_path / "q"), "--json", "--episodes", "2"]) == 0
+    assert '"episodes": 2' in capsys.readouterr().out
 
 
 def test_ctrl_c_names_the_resume_command(
