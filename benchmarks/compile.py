@@ -64,7 +64,7 @@ from pathlib import Path
 import peers  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
-DEFAULT_BENCH_DIR = Path(os.environ.get("LDLF_BENCH_DIR", "/work/shared/benchmarks"))
+DEFAULT_BENCH_DIR = Path(os.environ.get("LDLF_BENCH_DIR", REPO / "benchmarks" / "families"))
 DEFAULT_OUT = REPO / "benchmarks" / "results"
 TOOL_TITLE = {"ldlf": "ldlf", "ltlf2dfa": "LTLf2DFA", "flloat": "FLLOAT", "lydia": "Lydia"}
 TOOL_COLOR = {

@@ -449,7 +449,7 @@ def parse(text: str, *, filename: str | None = None) -> F.Formula:
     """Parse LTLf/LDLf text into an interned formula.
 
     Args:
-        text: the formula, in the syntax of DESIGN.md.
+        text: the formula, in the syntax of docs/design.md.
         filename: named in error messages when given.
 
     Raises:

@@ -1,6 +1,6 @@
 """Reward-specification files: one named formula with a reward per line.
 
-The format (DESIGN.md, "Reward specification files")::
+The format (docs/design.md, "Reward specification files")::
 
     # Sapientino: visit red, then green, then blue
     rgb:   F(red & F(green & F blue))      @ 1.0

@@ -1,7 +1,7 @@
 """Temporal goals for the product-MDP wrappers: resolving goal lists and caching DFAs.
 
 A *goal* is a named LTLf/LDLf formula with a reward.  The wrappers accept goals as a
-reward-specification file (DESIGN.md, "Reward specification files"), or as a list whose items
+reward-specification file (docs/design.md, "Reward specification files"), or as a list whose items
 are :class:`~ldlf.spec.RewardSpec` objects or ``(formula, reward)`` pairs (formula text or a
 parsed :class:`~ldlf.Formula`).  :func:`resolve_goals` turns any of these into
 :class:`Goal` objects, each with its minimal DFA taken from a :class:`DFACache`.

@@ -25,6 +25,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
@@ -131,9 +132,7 @@ def main() -> None:
     summary = summarise(runs, args.last)
     print(json.dumps(summary, indent=2))
     (args.out / "deliberation_cost.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary}, indent=1)
     )
     path = args.out / "deliberation_cost.png"
     plot(runs, path)

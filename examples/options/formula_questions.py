@@ -29,6 +29,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.errors import LdlfError  # noqa: E402
 from ldlf.rl.envs.sapientino import SapientinoCase, SapientinoLabeler  # noqa: E402
@@ -269,7 +270,7 @@ def main() -> None:
                 f"sapientino {name:<15} {kind:<16} Monte Carlo {cell['monte_carlo']:.3f} "
                 f"± {cell['ci95']:.3f}  learned {cell['learned']:.3f}"
             )
-    out = {"args": {k: str(v) for k, v in vars(args).items()}, "four_rooms": rooms}
+    out = {"args": recorded_args(args), "four_rooms": rooms}
     out["sapientino"] = sapi
     (args.out / "formula_questions.json").write_text(json.dumps(out, indent=1))
     path = args.out / "formula_questions.png"

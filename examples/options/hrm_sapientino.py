@@ -26,6 +26,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.hrm import HRM, HRMConfig, make_office_hrm, make_sapientino_hrm
 from ldlf.rl.training.train import success_curve
@@ -176,7 +177,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     stem = "hrm_sapientino" + (f"_{args.tag}" if args.tag else "")
     payload = {
-        "args": {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
+        "args": recorded_args(args),
         "config": config.__dict__,
         "summary": {name: summary(runs) for name, runs in results.items()},
         "runs": results,

@@ -35,6 +35,7 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options import (  # noqa: E402
     TIE_BREAKS,
@@ -254,7 +255,7 @@ def main() -> None:
             flush=True,
         )
     report = {
-        "args": {k: v if isinstance(v, int) else str(v) for k, v in vars(args).items()},
+        "args": recorded_args(args),
         "part 1 (Fig. 10 setting)": {k: v for k, v in part1.items() if not k.startswith("_")},
         "part 2 (zero reward, goal +1)": [
             {k: v for k, v in r.items() if not k.startswith("_")} for r in part2

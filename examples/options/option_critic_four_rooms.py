@@ -26,6 +26,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.actor_critic import TabularActorCritic  # noqa: E402
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
@@ -241,9 +242,7 @@ def main() -> None:
     print(json.dumps(summary, indent=2))
     stem = "option_critic_four_rooms" + (args.tag and f"_{args.tag}")
     (args.out / f"{stem}.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary}, indent=1)
     )
     save_runs(runs, args.out / f"{stem}_runs.npz")
     path = args.out / f"{stem}.png"

@@ -31,6 +31,7 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.batched import (  # noqa: E402
     BatchedActorCritic,
@@ -178,9 +179,7 @@ def main() -> None:
         )
     stem = "option_critic_goal_change" + (args.tag and f"_{args.tag}")
     (args.out / f"{stem}.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary}, indent=1)
     )
     np.savez_compressed(
         args.out / f"{stem}_curves.npz",

@@ -23,6 +23,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 import torch
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.option_critic import TabularOptionCritic  # noqa: E402
@@ -83,9 +84,7 @@ def main() -> None:
             f"last 50 {np.mean(last):.1f} (per seed {np.round(last, 1).tolist()})"
         )
     (args.out / "option_critic_torch_four_rooms.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary, "runs": runs}
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary, "runs": runs})
     )
 
     import matplotlib

@@ -27,6 +27,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.discovery import (  # noqa: E402
     betweenness_bottlenecks,
@@ -178,7 +179,7 @@ def main() -> None:
         )
     (args.out / "option_discovery.json").write_text(
         json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, **report, "curves": curves},
+            {"args": recorded_args(args), **report, "curves": curves},
             default=list,
         )
     )

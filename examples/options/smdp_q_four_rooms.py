@@ -23,6 +23,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options import (  # noqa: E402
     FourRoomsEnv,
@@ -86,9 +87,7 @@ def main() -> None:
         }
     print(json.dumps(summary, indent=2))
     (args.out / "smdp_q_four_rooms.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary}, indent=1
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary}, indent=1)
     )
 
     import matplotlib

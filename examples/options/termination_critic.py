@@ -36,6 +36,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.models import exact_option_models, smdp_value_iteration  # noqa: E402
@@ -234,9 +235,7 @@ def main() -> None:
     summary = summarise(runs, args.last)
     print(json.dumps(summary, indent=2))
     (args.out / "termination_critic.json").write_text(
-        json.dumps(
-            {"args": {k: str(v) for k, v in vars(args).items()}, "summary": summary, "runs": runs}
-        )
+        json.dumps({"args": recorded_args(args), "summary": summary, "runs": runs})
     )
     path = args.out / "termination_critic.png"
     plot(runs, path, smooth=min(25, args.episodes))

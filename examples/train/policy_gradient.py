@@ -28,7 +28,7 @@ table.  Every run uses one torch thread; ``--jobs`` runs go in parallel processe
 Example (a smoke run)::
 
     python examples/train/policy_gradient.py --maps two_colors --variants a2c sb3-a2c \
-        --seeds 0 --budget 2000 --out /tmp/pg
+        --seeds 0 --budget 2000 --out out/pg
 """
 
 from __future__ import annotations

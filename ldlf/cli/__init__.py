@@ -1,4 +1,4 @@
-"""The ``ldlf`` command line: a thin layer over the library (DESIGN.md, "Command line").
+"""The ``ldlf`` command line: a thin layer over the library (docs/design.md, "Command line").
 
 One function per subcommand (``cmd_<name>(args) -> exit status``), registered by one
 ``_add_<name>`` function in :func:`_build_parser`; the subcommands on top of

@@ -244,7 +244,8 @@ def test_handpicked(text: str) -> None:
 
 
 def test_empty_trace_conventions() -> None:
-    """DESIGN.md: `a` and `true` reject the empty trace; `G a`, `!a`, `WX a`, `tt` accept it."""
+    """docs/design.md: `a` and `true` reject the empty trace; `G a`, `!a`, `WX a`, `tt` accept
+    it."""
     for text in ("a", "true", "X a", "F a", "last"):
         assert not automata.compile(text).accepts([]), text
     for text in ("G a", "!a", "WX a", "tt", "end", "!true"):

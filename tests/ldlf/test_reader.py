@@ -1,4 +1,4 @@
-"""The parser: the examples of DESIGN.md, precedence and associativity, and located errors."""
+"""The parser: the examples of docs/design.md, precedence and associativity, and located errors."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """The reference semantics: hand-written truth tables, hand-checked LDLf cases, and laws.
 
-The truth tables are written from the definitions in DESIGN.md (position n is the end of a
+The truth tables are written from the definitions in docs/design.md (position n is the end of a
 trace of n letters).  The laws (fixpoint unfoldings, dualities, regex algebra) are a second,
 structurally different characterisation of the same semantics, checked on random formulas
 and traces at *every* position, so a slip in one operator of the evaluator cannot hide.
@@ -23,7 +23,7 @@ A, B, C, AB, E = {"a"}, {"b"}, {"c"}, {"a", "b"}, set()
 
 # (formula, trace, expected) -- every operator, the empty trace first
 TRUTH_TABLE = [
-    # constants and atoms on the empty trace (DESIGN.md: "Consequences")
+    # constants and atoms on the empty trace (docs/design.md: "Consequences")
     ("a", [], False),
     ("true", [], False),
     ("false", [], False),
@@ -316,7 +316,7 @@ def test_regex_laws(r1, r2, phi, t) -> None:  # type: ignore[no-untyped-def]
 @SMALL
 @given(formulas("ltlf", AB2, max_leaves=5), traces(AB2))
 def test_ltlf_against_the_design_translation_by_hand(phi, t) -> None:  # type: ignore[no-untyped-def]
-    # The DESIGN.md equations written out here, independently of ldlf.translate.
+    # The docs/design.md equations written out here, independently of ldlf.translate.
     f = FACTORY
     true_step = f.rprop(f.ptrue())
     not_end = f.not_(f.end())
