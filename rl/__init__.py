@@ -9,11 +9,36 @@ Example:
     MultiDiscrete([4])
 """
 
-from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goal, resolve_goals
-from ldlf.rl.labelers import FunctionLabeler, IndexLabeler, InfoKeyLabeler, UnionLabeler
-from ldlf.rl.product import GoalProduct
-from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
-from ldlf.rl.wrapper import LabelError, TemporalGoalWrapper, joint_index, one_hot_automata
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goal, resolve_goals
+    from ldlf.rl.labelers import FunctionLabeler, IndexLabeler, InfoKeyLabeler, UnionLabeler
+    from ldlf.rl.product import GoalProduct
+    from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
+    from ldlf.rl.wrapper import LabelError, TemporalGoalWrapper, joint_index, one_hot_automata
+
+# Imported on first use: ``ldlf train``'s parser reads ``ldlf.rl.training.config``, which
+# must load without gymnasium or torch (the core install has neither).
+_LAZY: dict[str, str] = {
+    "DEFAULT_DFA_CACHE": "ldlf.rl.goals",
+    "DFACache": "ldlf.rl.goals",
+    "Goal": "ldlf.rl.goals",
+    "resolve_goals": "ldlf.rl.goals",
+    "FunctionLabeler": "ldlf.rl.labelers",
+    "IndexLabeler": "ldlf.rl.labelers",
+    "InfoKeyLabeler": "ldlf.rl.labelers",
+    "UnionLabeler": "ldlf.rl.labelers",
+    "GoalProduct": "ldlf.rl.product",
+    "VectorTemporalGoalWrapper": "ldlf.rl.vector_wrapper",
+    "LabelError": "ldlf.rl.wrapper",
+    "TemporalGoalWrapper": "ldlf.rl.wrapper",
+    "joint_index": "ldlf.rl.wrapper",
+    "one_hot_automata": "ldlf.rl.wrapper",
+}
 
 __all__ = [
     "TemporalGoalWrapper",
@@ -31,3 +56,12 @@ __all__ = [
     "UnionLabeler",
     "IndexLabeler",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import the module that defines ``name`` on first use (gymnasium loads then)."""
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value

@@ -37,10 +37,7 @@ def _modules() -> list[str]:
         names.add(package)
         path = importlib.import_module(package).__path__
         for info in pkgutil.iter_modules(path, package + "."):
-            # ldlf's path includes the checkout root (ldlf/__init__): its files (setup.py,
-            # _ldlf_gymnasium.py) are not modules of the package
-            at_root = Path(getattr(info.module_finder, "path", "")).resolve() == ROOT
-            if not info.ispkg and not at_root:
+            if not info.ispkg:
                 names.add(info.name)
     missing = {m for m, needs in OPTIONAL.items() if importlib.util.find_spec(needs) is None}
     return sorted(n for n in names - missing if n.rsplit(".", 1)[-1] != "__main__")

@@ -56,7 +56,7 @@ def test_the_pattern_finds_machine_paths() -> None:
 def test_licence_matches_the_metadata() -> None:
     meta = (ROOT / "pyproject.toml").read_text()
     licence = (ROOT / "LICENSE").read_text()
-    assert re.search(r'^license = \{ text = "MIT" \}$', meta, re.MULTILINE)
+    assert re.search(r'^license = "MIT"$', meta, re.MULTILINE)
     assert licence.startswith("MIT License")
 
 

@@ -165,6 +165,10 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the packages of the ``rl`` extra: without them ``train``, ``evaluate`` and ``plot`` say so
+RL_EXTRA_MODULES = frozenset({"torch", "gymnasium", "matplotlib", "PIL", "networkx"})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ldlf`` command line.
 
@@ -189,6 +193,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return run(args)
     except (LdlfError, OSError) as e:
         print(f"ldlf {args.command}: {error_message(e)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ModuleNotFoundError as e:
+        if e.name is None or e.name.split(".")[0] not in RL_EXTRA_MODULES:
+            return report_bug(args.command, sys.stderr)
+        print(
+            f"ldlf {args.command}: needs the rl extra (pip install 'ldlf[rl]'); "
+            f"{e.name.split('.')[0]} is not installed",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     except MemoryError:
         # the frames that held the memory are gone by now, so printing works again

@@ -50,7 +50,7 @@ from ldlf.rl.options.evaluation import (
 )
 from ldlf.rl.options.execution import Execution, env_stepper, execute_option
 from ldlf.rl.options.formula_gvf import FormulaHorde, FormulaQuestion, spec_questions
-from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
+from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv
 from ldlf.rl.options.grid import GridLayout, parse_grid
 from ldlf.rl.options.gvf import GVF, gvf_values
 from ldlf.rl.options.hallway import (
@@ -172,7 +172,6 @@ __all__ = [
     "primitive_option",
     "primitive_options",
     "q_from_values",
-    "register_four_rooms",
     "shortest_path_policy",
     "smdp_value_iteration",
     "sweeps_to_tolerance",

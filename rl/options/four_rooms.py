@@ -14,7 +14,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal, TypeAlias
 
-import gymnasium as gym
 import numpy as np
 
 from ldlf.rl.envs.maps import SapientinoMap
@@ -28,7 +27,6 @@ __all__ = [
     "FourRoomsEnv",
     "Slip",
     "grid_transition_model",
-    "register_four_rooms",
 ]
 
 #: where a failed move goes: one of the other three directions (Sutton et al. 1999), or a
@@ -55,8 +53,6 @@ FOUR_ROOMS_MAP = """\
 #.....#.....#
 #############
 """
-
-ENV_ID = "ldlf/FourRooms-v0"
 
 
 def grid_transition_model(
@@ -201,14 +197,3 @@ class FourRoomsEnv(TabularEnv):
                 f"expected a state in [0, {self.layout.num_states}), actually: {state}"
             )
         return self.layout.cells[int(state)]
-
-
-def register_four_rooms() -> str:
-    """Registers ``ldlf/FourRooms-v0`` with gymnasium (idempotent; not done at import).
-
-    Returns:
-        The environment id.
-    """
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="ldlf.rl.options.four_rooms:FourRoomsEnv")
-    return ENV_ID

@@ -1,33 +1,35 @@
-"""The gymnasium ids are known in a fresh interpreter, without importing ldlf first.
+"""One registry of gymnasium ids, registered on import of ``ldlf.rl.envs``.
 
-Gymnasium 1.x has no plugin entry points; the wheel ships ``_ldlf_gymnasium.pth``, which
-``site`` processes at start-up.  ``site.addsitedir`` processes a folder's ``.pth`` files the
-same way, so the checkout's own ``.pth`` line is tested in every environment; where the
-package is installed as a wheel (CI), the plain ``import gymnasium; gymnasium.make(...)``
-is run as well.
+Gymnasium's documented conventions: ``import ldlf.rl.envs`` then ``gymnasium.make(id)``, or
+``gymnasium.make("ldlf.rl.envs:" + id)`` in a fresh interpreter (gymnasium imports the
+module named before the colon).  ldlf installs no start-up hook: a plain ``import
+gymnasium`` knows none of its ids.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 import gymnasium as gym
 import pytest
 
-from ldlf.rl.envs import ENV_ID, FOUR_ROOMS_ID, MAX_EPISODE_STEPS, OFFICE_ENV_ID, SapientinoCase
+from ldlf.rl.envs import (
+    ENV_ID,
+    FOUR_ROOMS_ID,
+    MAX_EPISODE_STEPS,
+    OFFICE_ENV_ID,
+    SapientinoCase,
+    register_envs,
+)
+from ldlf.rl.envs.registration import ENV_SPECS
 
-ROOT = Path(__file__).resolve().parents[3]
-PTH = "_ldlf_gymnasium.pth"
-
-MAKE_BOTH = (
+MAKE_ALL = (
     "import gymnasium, sys\n"
     "assert 'ldlf' not in sys.modules, 'imported before make'\n"
-    "env = gymnasium.make('ldlf/SapientinoCase-v0')\n"
+    "env = gymnasium.make('ldlf.rl.envs:ldlf/SapientinoCase-v0')\n"
     "obs, _ = env.reset(seed=0)\n"
     "n = 0\n"
     "while True:\n"
@@ -35,75 +37,40 @@ MAKE_BOTH = (
     "    _, _, terminated, truncated, _ = env.step(3)\n"
     "    if terminated or truncated: break\n"
     "assert n == 400 and truncated, n\n"
-    "rooms = gymnasium.make('ldlf/FourRooms-v0')\n"
+    "rooms = gymnasium.make('ldlf.rl.envs:ldlf/FourRooms-v0')\n"
     "gymnasium.make('ldlf/OfficeWorld-v0').reset(seed=0)\n"
     "assert 0 <= rooms.reset(seed=0)[0] < 104\n"
     "print('ok', type(env.unwrapped).__name__, type(rooms.unwrapped).__name__)\n"
 )
 
 
-def _hook_module():
-    spec = importlib.util.spec_from_file_location(
-        "_ldlf_gymnasium_checkout", ROOT / "_ldlf_gymnasium.py"
-    )
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def _run(
-    code: str, cwd: Path, env: dict[str, str] | None = None
-) -> subprocess.CompletedProcess[str]:
+def _run(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     return subprocess.run(
         [sys.executable, "-c", code], cwd=cwd, env=env, capture_output=True, text=True, timeout=120
     )
 
 
-def test_pth_line_registers_on_gymnasium_import_in_a_fresh_interpreter(tmp_path: Path) -> None:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LDLF_NO_GYMNASIUM_HOOK")}
-    code = f"import site; site.addsitedir({str(ROOT)!r})\n" + MAKE_BOTH
-    done = _run(code, tmp_path, env)
+def test_module_prefixed_id_makes_the_env_in_a_fresh_interpreter(tmp_path: Path) -> None:
+    done = _run(MAKE_ALL, tmp_path)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["ok", "SapientinoCase", "FourRoomsEnv"]
 
 
-def test_hook_can_be_switched_off(tmp_path: Path) -> None:
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env["LDLF_NO_GYMNASIUM_HOOK"] = "1"
-    code = (
-        f"import sys; sys.path.insert(0, {str(ROOT)!r})\n"
-        "import _ldlf_gymnasium; _ldlf_gymnasium.install()\n"
-        "import gymnasium\n"
-        "assert 'ldlf/SapientinoCase-v0' not in gymnasium.registry\n"
-    )
-    done = _run(code, tmp_path, env)
+def test_plain_gymnasium_import_registers_nothing_of_ldlf(tmp_path: Path) -> None:
+    done = _run("import gymnasium; print('ldlf/SapientinoCase-v0' in gymnasium.registry)", tmp_path)
     assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False"]
 
 
-def test_installed_wheel_registers_without_any_ldlf_import(tmp_path: Path) -> None:
-    site_dirs = {sysconfig.get_path("purelib"), sysconfig.get_path("platlib")}
-    if not any((Path(d) / PTH).is_file() for d in site_dirs):
-        pytest.skip(f"ldlf is not installed from a wheel here (no {PTH}: editable or checkout)")
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LDLF_NO_GYMNASIUM_HOOK")}
-    done = _run(MAKE_BOTH, tmp_path, env)
-    assert done.returncode == 0, done.stderr
-
-
-def test_hook_table_agrees_with_the_package_registration() -> None:
-    hook = _hook_module()
-    assert set(hook.ENV_SPECS) == {ENV_ID, OFFICE_ENV_ID, FOUR_ROOMS_ID}
-    for env_id, kwargs in hook.ENV_SPECS.items():
+def test_import_registers_every_id_of_the_one_registry() -> None:
+    assert register_envs() == (ENV_ID, OFFICE_ENV_ID, FOUR_ROOMS_ID) == tuple(ENV_SPECS)
+    for env_id, kwargs in ENV_SPECS.items():
         spec = gym.spec(env_id)
         assert spec.entry_point == kwargs["entry_point"]
         assert spec.vector_entry_point == kwargs.get("vector_entry_point")
         assert spec.max_episode_steps == kwargs.get("max_episode_steps")
-    hook.register_envs()  # idempotent: every id is known already
-
-
-def test_shipped_pth_is_the_one_line_the_hook_documents() -> None:
-    assert (ROOT / PTH).read_text() == "import _ldlf_gymnasium; _ldlf_gymnasium.install()\n"
-    assert PTH in (ROOT / "MANIFEST.in").read_text()
+    assert ENV_SPECS[ENV_ID]["max_episode_steps"] == MAX_EPISODE_STEPS
 
 
 def test_direct_construction_is_bounded_like_the_registered_id() -> None:

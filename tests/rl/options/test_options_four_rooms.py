@@ -8,8 +8,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from ldlf.rl.envs import FOUR_ROOMS_ID
 from ldlf.rl.envs.maps import MapError
-from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv, register_four_rooms
+from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv
 from ldlf.rl.options.grid import parse_grid
 from ldlf.rl.options.hallway import hallway_options
 from ldlf.rl.options.models import exact_option_models
@@ -128,10 +129,8 @@ def test_sampled_transitions_follow_the_model() -> None:
     np.testing.assert_allclose(counts / counts.sum(), env.mdp.transitions[s, 3], atol=0.03)
 
 
-def test_register_and_make() -> None:
-    env_id = register_four_rooms()
-    assert env_id == "ldlf/FourRooms-v0" and register_four_rooms() == env_id
-    env = gym.make(env_id, goal=(9, 7))
+def test_registered_id_makes_the_env() -> None:
+    env = gym.make(FOUR_ROOMS_ID, goal=(9, 7))
     obs, _ = env.reset(seed=0)
     assert 0 <= obs < 104
     env.close()
