@@ -151,7 +151,7 @@ def test_a_tabular_q_run_resumed_equals_the_run_never_stopped(tmp_path: Path) ->
     _same_run(tmp_path / "full", tmp_path / "part")
 
 
-def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
+def test_a_dqn_run_says_it_cannot_be_resumed_and_a_q_run_is_evaluated(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     run = ["train", "--steps", "200", "--num-envs", "2", "--log-every", "0"]
@@ -163,9 +163,8 @@ def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
     assert "has no checkpoint.pt to resume from" in capsys.readouterr().err
     assert main([*run, "--algo", "q", "--out", str(tmp_path / "q")]) == 0
     capsys.readouterr()
-    assert main(["evaluate", str(tmp_path / "q")]) == 1
-    err = capsys.readouterr().err
-    assert "is a q run: ldlf evaluate acts with the policy network of an actor-critic run" in err
+    assert main(["evaluate", str(tmp_path / "q")]) == 0
+    assert "greedy episodes" in capsys.readouterr().out
 
 
 def test_ctrl_c_names_the_resume_command(
