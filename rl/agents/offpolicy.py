@@ -285,11 +285,13 @@ class ProductLearner(Generic[P]):
             raise ConfigError(f"expected total_steps >= 0, actually: {total_steps}")
         out: list[P] = []
         cpu0 = time.process_time()
-        next_log = self.global_step + log_every
+        # at multiples of log_every: a resumed run reports (and is evaluated) at the steps
+        # of the run never stopped
+        next_log = (self.global_step // log_every + 1) * log_every
         while self.global_step < total_steps:
             self.step()
             if self.global_step >= next_log or self.global_step >= total_steps:
-                next_log += log_every
+                next_log = (self.global_step // log_every + 1) * log_every
                 p = self.report(time.process_time() - cpu0)
                 out.append(p)
                 if callback is not None and callback(self, p) is False:
