@@ -72,13 +72,31 @@ def test_layer_imports_point_down_only(folder: str) -> None:
     assert not bad, "\n".join(bad)
 
 
-# sub-layers of ``rl/``: the product MDP (its top-level modules and ``envs``) below the agents,
-# the agents below the training application, training below the integrations
+# sub-layers of ``rl/``, lowest first: the product MDP (its top-level modules), the tabular
+# MDP machinery, the environments, the options framework, GVFs, the agents (HRM among them,
+# over options), option-critic (its neural variant reuses the agents' layer_init), the
+# training application, the integrations.  Each sub-package imports only those before it.
+RL_ORDER = (
+    "tabular",
+    "envs",
+    "options",
+    "gvf",
+    "agents",
+    "option_critic",
+    "training",
+    "integrations",
+)
 RL_SUBLAYERS = {
-    "rl/agents": ("ldlf.rl.training", "ldlf.rl.integrations"),
-    "rl/training": ("ldlf.rl.integrations",),
-    "rl/envs": ("ldlf.rl.agents", "ldlf.rl.training", "ldlf.rl.integrations"),
+    f"rl/{name}": tuple(f"ldlf.rl.{above}" for above in RL_ORDER[i + 1 :])
+    for i, name in enumerate(RL_ORDER)
 }
+
+
+def test_every_rl_sub_package_has_a_layer() -> None:
+    packages = {p.parent.name for p in (ROOT / "rl").glob("*/__init__.py")}
+    assert packages == set(RL_ORDER)
+
+
 PRODUCT_MDP = ("goals", "product", "wrapper", "vector_wrapper", "labelers", "counterfactual")
 
 
@@ -97,7 +115,8 @@ def test_rl_sublayers_point_down_only(folder: str) -> None:
 @pytest.mark.parametrize("module", PRODUCT_MDP)
 def test_product_mdp_imports_no_learner(module: str) -> None:
     path = ROOT / "rl" / f"{module}.py"
-    forbidden = ("ldlf.rl.agents", "ldlf.rl.training", "ldlf.rl.integrations", "ldlf.rl.options")
+    # (its docstring examples wrap an environment of ldlf.rl.envs)
+    forbidden = tuple(f"ldlf.rl.{name}" for name in RL_ORDER if name != "envs")
     bad = [
         f"{module}.py:{line}: imports {n}"
         for line, n in _imports(path)

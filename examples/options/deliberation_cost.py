@@ -27,8 +27,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic  # noqa: E402
 
 
 def run(job: tuple[float, int, int]) -> dict:

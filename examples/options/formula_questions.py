@@ -3,7 +3,7 @@
 Every formula of a spec file asks "will it be satisfied, and how soon?" under a target
 policy: the probability (continuation 1) and the discounted time ``E[gamma^T]`` of the
 first satisfaction, GVFs over the product with the formula's DFA
-(:mod:`ldlf.rl.options.formula_gvf`).  One uniformly random behaviour stream teaches all
+(:mod:`ldlf.rl.gvf.formula_gvf`).  One uniformly random behaviour stream teaches all
 of them at once, off-policy.
 
 * Four rooms (Sutton, Precup & Singh 1999 dynamics, no goal): the target policy heads for
@@ -32,8 +32,10 @@ import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
 from ldlf.errors import LdlfError  # noqa: E402
+from ldlf.rl.agents.product_states import GridHeadingStates  # noqa: E402
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.envs.sapientino import SapientinoCase, SapientinoLabeler  # noqa: E402
-from ldlf.rl.options.formula_gvf import (  # noqa: E402
+from ldlf.rl.gvf.formula_gvf import (  # noqa: E402
     QUESTIONS,
     FormulaHorde,
     FormulaQuestion,
@@ -42,11 +44,9 @@ from ldlf.rl.options.formula_gvf import (  # noqa: E402
     grid_labels,
     spec_questions,
 )
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.gvf.horde import behaviour_stream  # noqa: E402
 from ldlf.rl.options.hallway import shortest_path_policy  # noqa: E402
-from ldlf.rl.options.horde import behaviour_stream  # noqa: E402
-from ldlf.rl.options.product_states import GridHeadingStates  # noqa: E402
-from ldlf.rl.options.sampling import sample_index  # noqa: E402
+from ldlf.rl.tabular.sampling import sample_index  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 #: the Sapientino target policy over (left, right, forward, noop, beep)

@@ -1,6 +1,6 @@
 """HRM (automaton-derived options) on SapientinoCase and the office world: steps to 0.9.
 
-For each map (or office task) and seed, tabular HRM (:mod:`ldlf.rl.options.hrm`) learns on
+For each map (or office task) and seed, tabular HRM (:mod:`ldlf.rl.agents.hrm`) learns on
 the batched environment with the goal compiled from LTLf/LDLf.  Two success rates:
 
 * **training**: the moving rate over the last 100 finished training episodes (the
@@ -28,7 +28,8 @@ from pathlib import Path
 import numpy as np
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.hrm import HRM, HRMConfig, make_office_hrm, make_sapientino_hrm
+from ldlf.rl.agents.hrm import HRM, HRMConfig
+from ldlf.rl.training.hrm_tasks import make_office_hrm, make_sapientino_hrm
 from ldlf.rl.training.train import success_curve
 
 EXAMPLES = Path(__file__).resolve().parents[1]

@@ -24,16 +24,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options import (  # noqa: E402
-    FourRoomsEnv,
     exact_option_models,
-    greedy_policy,
     hallway_options,
     option_values,
     smdp_value_iteration,
-    value_iteration,
 )
 from ldlf.rl.options.interruption import evaluate_interruption  # noqa: E402
+from ldlf.rl.tabular import greedy_policy, value_iteration  # noqa: E402
 
 
 def main() -> None:

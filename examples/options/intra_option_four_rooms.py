@@ -29,8 +29,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options import (  # noqa: E402
-    FourRoomsEnv,
     exact_option_models,
     hallway_options,
     option_values,

@@ -15,7 +15,7 @@ episodes restart uniformly after the goal, H only): max |Q - Q*| over the hallwa
 as a curve over 30 seeds, for both hallway tie-breaks, instead of one snapshot.
 
 Both use the visit-count step size 1 / n(s, o)^0.6 per run; the runs are vectorised
-(``ldlf.rl.options.batched``).
+(``ldlf.rl.option_critic.batched``).
 
 Usage::
 
@@ -37,21 +37,19 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
+from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.batched import BatchedIntraOptionQ, GoalGridRuns  # noqa: E402
 from ldlf.rl.options import (  # noqa: E402
     TIE_BREAKS,
-    FourRoomsEnv,
-    TabularMDP,
     evaluate_with_models,
     exact_option_models,
-    greedy_policy,
     hallway_options,
     option_values,
     primitive_options,
     smdp_value_iteration,
-    value_iteration,
 )
-from ldlf.rl.options.batched import BatchedIntraOptionQ, GoalGridRuns  # noqa: E402
 from ldlf.rl.options.models import markov_option_arrays  # noqa: E402
+from ldlf.rl.tabular import TabularMDP, greedy_policy, value_iteration  # noqa: E402
 
 GAMMA = 0.9
 GOAL = (9, 7)

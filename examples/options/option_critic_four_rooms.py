@@ -28,9 +28,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.actor_critic import TabularActorCritic  # noqa: E402
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.actor_critic import TabularActorCritic  # noqa: E402
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic  # noqa: E402
 
 START_GOAL = (9, 7)
 AGENTS = ("AC", "OC-4", "OC-8")

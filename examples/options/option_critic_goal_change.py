@@ -11,7 +11,7 @@ exploration, not stated in the paper, is epsilon-greedy 0.01 on Q_Omega here).  
 (our choice, the same as the one-run learners' defaults): critic and SARSA 0.5, policies
 0.25, terminations 0.25.  Episodes are cut at 1000 steps.
 
-The tabular learners run vectorised across runs (``ldlf.rl.options.batched``), one process.
+The tabular learners run vectorised across runs (``ldlf.rl.option_critic.batched``), one process.
 
 Usage::
 
@@ -33,15 +33,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.batched import (  # noqa: E402
+from ldlf.rl.envs.four_rooms import SLIPS, FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.batched import (  # noqa: E402
     BatchedActorCritic,
     BatchedLearner,
     BatchedOptionCritic,
     BatchedSarsa,
     run_goal_change,
 )
-from ldlf.rl.options.four_rooms import SLIPS, FourRoomsEnv  # noqa: E402
-from ldlf.rl.options.option_critic import OptionCriticConfig  # noqa: E402
+from ldlf.rl.option_critic.tabular import OptionCriticConfig  # noqa: E402
 
 FIRST_GOAL = (9, 7)
 AGENTS = ("SARSA(0)", "AC-PG", "OC-4", "OC-8")

@@ -25,9 +25,9 @@ import numpy as np  # noqa: E402
 import torch
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from ldlf.rl.options.option_critic import TabularOptionCritic  # noqa: E402
-from ldlf.rl.options.option_critic_torch import TorchOptionCritic, one_hot_encoder  # noqa: E402
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.neural import TorchOptionCritic, one_hot_encoder  # noqa: E402
+from ldlf.rl.option_critic.tabular import TabularOptionCritic  # noqa: E402
 
 
 def train(kind: str, seed: int, episodes: int, lr: float) -> dict:

@@ -29,18 +29,18 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.discovery import (  # noqa: E402
     betweenness_bottlenecks,
     bottleneck_options,
     partition_bottlenecks,
     state_graph,
 )
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options.hallway import hallway_options  # noqa: E402
-from ldlf.rl.options.mdp import sweeps_to_tolerance  # noqa: E402
 from ldlf.rl.options.models import exact_option_models, smdp_value_iteration  # noqa: E402
 from ldlf.rl.options.option import Option, primitive_options  # noqa: E402
 from ldlf.rl.options.smdp_q import SMDPQLearning  # noqa: E402
+from ldlf.rl.tabular.mdp import sweeps_to_tolerance  # noqa: E402
 
 START = (1, 1)
 GAMMA = 0.9

@@ -29,18 +29,17 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
 from ldlf.rl.options import (  # noqa: E402
     TIE_BREAKS,
-    FourRoomsEnv,
     OptionModels,
     concatenate_option_models,
     exact_option_models,
     hallway_options,
     primitive_options,
     smdp_value_iteration,
-    sweeps_to_tolerance,
-    value_iteration,
 )
+from ldlf.rl.tabular import sweeps_to_tolerance, value_iteration  # noqa: E402
 
 TOLERANCES = (1e-2, 1e-4, 1e-6)
 START = (1, 1)

@@ -3,7 +3,7 @@
 Harutyunyan et al. (2019) optimise terminations for predictability, independently of the
 option policies: each option's termination logits descend the entropy of its
 termination-state distribution, while critic and option policies learn as in option-critic.
-Here the tabular version with the exact gradient (:mod:`ldlf.rl.options.termination_critic`)
+Here the tabular version with the exact gradient (:mod:`ldlf.rl.option_critic.termination_critic`)
 runs beside tabular option-critic (Bacon et al. 2017) with ``eta = 0`` and with a
 deliberation cost (Harb et al. 2018) on four-rooms: 4 options, goal in the east hallway
 (9, 7), uniform starts, gamma = 0.99 (the setting of ``deliberation_cost.py``).
@@ -38,15 +38,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
-from ldlf.rl.options.four_rooms import FourRoomsEnv  # noqa: E402
-from ldlf.rl.options.models import exact_option_models, smdp_value_iteration  # noqa: E402
-from ldlf.rl.options.option import Option, primitive_options  # noqa: E402
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic  # noqa: E402
-from ldlf.rl.options.termination_critic import (  # noqa: E402
+from ldlf.rl.envs.four_rooms import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic  # noqa: E402
+from ldlf.rl.option_critic.termination_critic import (  # noqa: E402
     ActorTerminationCritic,
     predictability,
     termination_distribution,
 )
+from ldlf.rl.options.models import exact_option_models, smdp_value_iteration  # noqa: E402
+from ldlf.rl.options.option import Option, primitive_options  # noqa: E402
 
 GOAL = (9, 7)
 

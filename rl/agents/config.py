@@ -275,9 +275,9 @@ class QConfig(TabularConfig):
 class HRMConfig(TabularConfig):
     """HRM: tabular Q-learning of the automaton's options (``--algo q --options automaton``).
 
-    One option per edge of the goal automaton (``rl.options.automaton``), every option
+    One option per edge of the goal automaton (``ldlf.rl.agents.automaton_options``), every option
     learned from every transition, and a policy over options per automaton state
-    (``rl.options.hrm.HRM``).  Defaults measured on Sapientino
+    (``ldlf.rl.agents.hrm.HRM``).  Defaults measured on Sapientino
     (``examples/options/hrm_sapientino.py``): epsilon 0.05 and optimistic initial values 1.0
     (``q_init`` of the policy over options, ``option_q_init`` of the options' policies); with
     Q-learning's gamma 0.9, epsilon 0.1 and 2.0 two colours took 64-80k steps, not 17-18k.

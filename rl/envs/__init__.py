@@ -1,4 +1,4 @@
-"""Environments: SapientinoCase and the office world (single and batched), labelers, maps.
+"""Environments: SapientinoCase, the office world (single and batched), the four rooms.
 
 The gymnasium ids ``ldlf/SapientinoCase-v0`` (a 400-step ``TimeLimit``, the step limit of
 the seed paper's experiments), ``ldlf/OfficeWorld-v0`` (1000 steps, the reward-machine
@@ -17,6 +17,8 @@ Built directly, ``SapientinoCase(...)`` truncates after ``max_episode_steps=400`
 from __future__ import annotations
 
 from ldlf.rl.envs.dynamics import ContinuousDynamics, DiscreteDynamics
+from ldlf.rl.envs.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv
+from ldlf.rl.envs.grid import GridLayout, parse_grid
 from ldlf.rl.envs.maps import MapError, SapientinoMap, load_map, parse_map
 from ldlf.rl.envs.office import OFFICE_ATOMS, OfficeLabeler, OfficeVectorEnv, OfficeWorld
 from ldlf.rl.envs.registration import ENV_ID, FOUR_ROOMS_ID, OFFICE_ENV_ID, register_envs
@@ -46,6 +48,10 @@ __all__ = [
     "OFFICE_ATOMS",
     "OFFICE_ENV_ID",
     "FOUR_ROOMS_ID",
+    "FOUR_ROOMS_MAP",
+    "FourRoomsEnv",
+    "GridLayout",
+    "parse_grid",
     "MAX_EPISODE_STEPS",
     "register_envs",
 ]

@@ -39,7 +39,7 @@ ENV_SPECS: MappingProxyType[str, dict[str, Any]] = MappingProxyType(
             "vector_entry_point": "ldlf.rl.envs.office:OfficeVectorEnv",
             "max_episode_steps": 1000,
         },
-        FOUR_ROOMS_ID: {"entry_point": "ldlf.rl.options.four_rooms:FourRoomsEnv"},
+        FOUR_ROOMS_ID: {"entry_point": "ldlf.rl.envs.four_rooms:FourRoomsEnv"},
     }
 )
 

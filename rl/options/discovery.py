@@ -28,9 +28,9 @@ import networkx as nx
 import numpy as np
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.mdp import TabularMDP, greedy_policy
 from ldlf.rl.options.option import Option
 from ldlf.rl.options.subgoal import exact_subgoal_values
+from ldlf.rl.tabular.mdp import TabularMDP, greedy_policy
 
 __all__ = [
     "betweenness_bottlenecks",

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from ldlf.rl.options.option import Activation, OptionBase
-from ldlf.rl.options.records import Step
+from ldlf.rl.tabular.records import TabularStep
 
 __all__ = ["Stepper", "Execution", "env_stepper", "execute_option"]
 
@@ -48,7 +48,7 @@ class Execution:
     duration: int
     terminated: bool
     truncated: bool
-    transitions: tuple[Step, ...] = field(repr=False)
+    transitions: tuple[TabularStep, ...] = field(repr=False)
     max_depth: int = 1
 
 
@@ -86,7 +86,7 @@ def execute_option(
     if not option.initiates(state):
         raise ValueError(f"expected a state in the initiation set of {option!r}, actually: {state}")
     stack: list[Activation] = [option.activate(state)]
-    transitions: list[Step] = []
+    transitions: list[TabularStep] = []
     total, discount, deepest = 0.0, 1.0, 1
     terminated = truncated = False
     start = state
@@ -106,7 +106,7 @@ def execute_option(
             continue
         action = int(choice)
         next_state, reward, terminated, truncated = step(action)
-        transitions.append(Step(state, action, float(reward), int(next_state), terminated))
+        transitions.append(TabularStep(state, action, float(reward), int(next_state), terminated))
         total += discount * reward
         discount *= gamma
         state = int(next_state)

@@ -26,8 +26,8 @@ from typing import Literal, TypeAlias
 
 import numpy as np
 
-from ldlf.rl.options.four_rooms import grid_transition_model
-from ldlf.rl.options.grid import GridLayout
+from ldlf.rl.envs.four_rooms import grid_transition_model
+from ldlf.rl.envs.grid import GridLayout
 from ldlf.rl.options.option import Option
 
 __all__ = [
@@ -219,8 +219,8 @@ def hallway_options(
         ValueError: If the map has no rooms with hallways, or ``tie_break`` is unknown.
 
     Example:
-        >>> from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP
-        >>> from ldlf.rl.options.grid import parse_grid
+        >>> from ldlf.rl.envs.four_rooms import FOUR_ROOMS_MAP
+        >>> from ldlf.rl.envs.grid import parse_grid
         >>> layout = parse_grid(FOUR_ROOMS_MAP)
         >>> paper = hallway_options(layout)
         >>> lowest = hallway_options(layout, tie_break="lowest_action")

@@ -13,14 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ldlf.rl.options.evaluation import (
+from ldlf.rl.options.models import exact_option_models, markov_option_arrays, option_values
+from ldlf.rl.options.option import Option
+from ldlf.rl.options.policy_values import (
     check_option_policy,
     evaluate_pair_chain,
     evaluate_with_models,
 )
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.models import exact_option_models, markov_option_arrays, option_values
-from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.mdp import TabularMDP
 
 __all__ = ["InterruptionResult", "interruption_mask", "evaluate_interruption"]
 

@@ -17,10 +17,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.models import markov_option_arrays
 from ldlf.rl.options.option import Option
-from ldlf.rl.options.schedules import VisitStepSize
+from ldlf.rl.tabular.mdp import TabularMDP
+from ldlf.rl.tabular.schedules import VisitStepSize
 
 __all__ = ["IntraOptionQLearning", "consistent_options"]
 

@@ -20,10 +20,10 @@ import numpy as np
 
 from ldlf.rl.options.execution import Execution
 from ldlf.rl.options.intra_option import consistent_options
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.models import OptionModels, markov_option_arrays
 from ldlf.rl.options.option import Option, OptionBase
-from ldlf.rl.options.schedules import VisitStepSize
+from ldlf.rl.tabular.mdp import TabularMDP
+from ldlf.rl.tabular.schedules import VisitStepSize
 
 __all__ = ["SMDPModelLearner", "IntraOptionModelLearner"]
 

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ldlf.rl.options.mdp import SweepResult, TabularMDP, iterate_backups
 from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.mdp import SweepResult, TabularMDP, iterate_backups
 
 __all__ = [
     "OptionModels",
@@ -206,7 +206,7 @@ def smdp_value_iteration(
         initial: Starting values (zeros by default).
 
     Returns:
-        The :class:`~rl.options.mdp.SweepResult`; values are optimal for the option set.
+        The :class:`~ldlf.rl.tabular.mdp.SweepResult`; values are optimal for the option set.
 
     Raises:
         ValueError: If some non-terminal state has no available option.

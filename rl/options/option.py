@@ -15,7 +15,7 @@ from typing import Any, TypeAlias
 
 import numpy as np
 
-from ldlf.rl.options.sampling import sample_index
+from ldlf.rl.tabular.sampling import sample_index
 
 __all__ = [
     "Activation",

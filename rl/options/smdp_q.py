@@ -15,9 +15,9 @@ import numpy as np
 
 from ldlf.rl.options.execution import Execution, env_stepper, execute_option
 from ldlf.rl.options.option import OptionBase
-from ldlf.rl.options.records import Episode
-from ldlf.rl.options.sampling import epsilon_greedy
-from ldlf.rl.options.schedules import VisitStepSize
+from ldlf.rl.tabular.records import TabularEpisode
+from ldlf.rl.tabular.sampling import epsilon_greedy
+from ldlf.rl.tabular.schedules import VisitStepSize
 
 __all__ = ["SMDPQLearning"]
 
@@ -115,7 +115,7 @@ class SMDPQLearning:
 
     def run_episode(
         self, env: gym.Env, *, seed: int | None = None, max_steps: int = 10_000
-    ) -> Episode:
+    ) -> TabularEpisode:
         """Plays and learns from one episode.
 
         Args:
@@ -124,7 +124,7 @@ class SMDPQLearning:
             max_steps: Primitive-step budget of the episode.
 
         Returns:
-            The :class:`~ldlf.rl.options.records.Episode`.
+            The :class:`~ldlf.rl.tabular.records.TabularEpisode`.
         """
         state, _ = env.reset(seed=seed)
         step = env_stepper(env)
@@ -152,4 +152,4 @@ class SMDPQLearning:
             terminated = run.terminated
             if run.terminated or run.truncated:
                 break
-        return Episode(steps, total, ret, terminated, tuple(durations))
+        return TabularEpisode(steps, total, ret, terminated, tuple(durations))

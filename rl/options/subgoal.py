@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ldlf.rl.options.mdp import TabularMDP, iterate_backups
 from ldlf.rl.options.option import Option
-from ldlf.rl.options.schedules import VisitStepSize
+from ldlf.rl.tabular.mdp import TabularMDP, iterate_backups
+from ldlf.rl.tabular.schedules import VisitStepSize
 
 __all__ = ["SubgoalOptionLearner", "exact_subgoal_values", "subgoal_policy_values"]
 

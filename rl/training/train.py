@@ -277,9 +277,9 @@ def build_q(envs: VectorEnv, args: Args) -> Agent:
 
 
 def build_hrm(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.options.hrm.HRM` of ``args`` (``--algo q --options automaton``)."""
-    from ldlf.rl.options.hrm import HRM
-    from ldlf.rl.options.product_states import GridHeadingStates
+    """The :class:`~ldlf.rl.agents.hrm.HRM` of ``args`` (``--algo q --options automaton``)."""
+    from ldlf.rl.agents.hrm import HRM
+    from ldlf.rl.agents.product_states import GridHeadingStates
 
     wrapper = _batched(envs)
     states = GridHeadingStates.from_env(wrapper)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from ldlf.errors import ConfigError
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
 from ldlf.rl.options.discovery import (
     betweenness_bottlenecks,
     bottleneck_options,
@@ -14,7 +15,6 @@ from ldlf.rl.options.discovery import (
     partition_bottlenecks,
     state_graph,
 )
-from ldlf.rl.options.four_rooms import FourRoomsEnv
 from ldlf.rl.options.hallway import hallway_options
 from ldlf.rl.options.models import exact_option_models, smdp_value_iteration
 from ldlf.rl.options.option import primitive_options

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from options_helpers import chain_mdp
+from tabular_helpers import chain_mdp
 
 from ldlf.rl.options.execution import env_stepper, execute_option
 from ldlf.rl.options.option import (
@@ -14,7 +14,7 @@ from ldlf.rl.options.option import (
     primitive_option,
     primitive_options,
 )
-from ldlf.rl.options.tabular_env import TabularEnv
+from ldlf.rl.tabular.env import TabularEnv
 
 
 def chain_env(n: int = 6) -> TabularEnv:

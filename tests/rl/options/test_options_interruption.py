@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from options_helpers import random_mdp, random_options
+from tabular_helpers import random_mdp, random_options
 
-from ldlf.rl.options.four_rooms import FourRoomsEnv
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
 from ldlf.rl.options.hallway import hallway_options
 from ldlf.rl.options.interruption import evaluate_interruption, interruption_mask
-from ldlf.rl.options.mdp import greedy_policy, value_iteration
 from ldlf.rl.options.models import exact_option_models, option_values, smdp_value_iteration
 from ldlf.rl.options.option import primitive_options
+from ldlf.rl.tabular.mdp import greedy_policy, value_iteration
 
 
 def uniform_policy(available: np.ndarray) -> np.ndarray:

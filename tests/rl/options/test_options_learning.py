@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from options_helpers import random_mdp, random_options
+from tabular_helpers import random_mdp, random_options
 
 from ldlf.rl.options.execution import env_stepper, execute_option
 from ldlf.rl.options.intra_option import IntraOptionQLearning
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.model_learning import IntraOptionModelLearner, SMDPModelLearner
 from ldlf.rl.options.models import exact_option_models, option_values, smdp_value_iteration
 from ldlf.rl.options.option import Option, primitive_options
@@ -18,7 +17,8 @@ from ldlf.rl.options.subgoal import (
     exact_subgoal_values,
     subgoal_policy_values,
 )
-from ldlf.rl.options.tabular_env import TabularEnv
+from ldlf.rl.tabular.env import TabularEnv
+from ldlf.rl.tabular.mdp import TabularMDP
 
 
 def random_stream(mdp: TabularMDP, steps: int, seed: int):

@@ -6,10 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from options_helpers import chain_mdp, random_mdp, random_options
+from tabular_helpers import chain_mdp, random_mdp, random_options
 
-from ldlf.rl.options.evaluation import evaluate_pair_chain, evaluate_with_models
-from ldlf.rl.options.mdp import TabularMDP, evaluate_policy, greedy_policy, value_iteration
 from ldlf.rl.options.models import (
     exact_option_model,
     exact_option_models,
@@ -18,6 +16,8 @@ from ldlf.rl.options.models import (
     smdp_value_iteration,
 )
 from ldlf.rl.options.option import Option, primitive_options
+from ldlf.rl.options.policy_values import evaluate_pair_chain, evaluate_with_models
+from ldlf.rl.tabular.mdp import TabularMDP, evaluate_policy, greedy_policy, value_iteration
 
 seeds = st.integers(0, 2**32 - 1)
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ldlf.rl.envs import FourRoomsEnv
 from ldlf.rl.options import (
-    FourRoomsEnv,
     OptionModels,
     concatenate_option_models,
     exact_option_models,
@@ -20,9 +20,8 @@ from ldlf.rl.options import (
     primitive_options,
     smdp_value_iteration,
     stumble_probabilities,
-    sweeps_to_tolerance,
-    value_iteration,
 )
+from ldlf.rl.tabular import sweeps_to_tolerance, value_iteration
 
 GOAL = (9, 9)  # inside the lower-right room
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from ldlf.errors import ConfigError, ParseError, SpecError
-from ldlf.rl.options.formula_gvf import (
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
+from ldlf.rl.gvf.formula_gvf import (
     FormulaHorde,
     FormulaQuestion,
     answer,
@@ -17,9 +18,8 @@ from ldlf.rl.options.formula_gvf import (
     grid_labels,
     spec_questions,
 )
-from ldlf.rl.options.four_rooms import FourRoomsEnv
+from ldlf.rl.gvf.horde import Horde, behaviour_stream
 from ldlf.rl.options.hallway import shortest_path_policy
-from ldlf.rl.options.horde import Horde, behaviour_stream
 
 TWO_ROOMS = """\
 ; two rooms joined by the hallway (3, 2)

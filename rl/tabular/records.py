@@ -1,20 +1,20 @@
-"""The records of the options package: one primitive step, one learning episode.
+"""The records of the tabular learners: one primitive step, one learning episode.
 
 Episodes of the batched product-MDP learners (HRM) are the project's
-:class:`ldlf.rl.agents.EpisodeRecord`, as for the policy-gradient agents; :class:`Episode`
-is the record of the tabular learners that play one environment episode at a time and also
-report how long each option ran.
+:class:`ldlf.rl.agents.EpisodeRecord`, as for the policy-gradient agents;
+:class:`TabularEpisode` is the record of the tabular learners that play one environment
+episode at a time and also report how long each option ran.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Step", "Episode"]
+__all__ = ["TabularStep", "TabularEpisode"]
 
 
 @dataclass(frozen=True)
-class Step:
+class TabularStep:
     """One primitive step ``(s, a, r, s')`` and whether the episode terminated there."""
 
     state: int
@@ -25,7 +25,7 @@ class Step:
 
 
 @dataclass(frozen=True)
-class Episode:
+class TabularEpisode:
     """What happened in one episode played with options.
 
     Attributes:

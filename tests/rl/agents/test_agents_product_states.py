@@ -7,11 +7,11 @@ import pytest
 
 from ldlf import automata
 from ldlf.rl import TemporalGoalWrapper
+from ldlf.rl.agents.product_states import GridHeadingStates, ProductStates, TabularProductEnv
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler, order_formula
 from ldlf.rl.envs.maps import parse_map
 from ldlf.rl.options.execution import env_stepper, execute_option
-from ldlf.rl.options.product_states import GridHeadingStates, ProductStates, TabularProductEnv
 from ldlf.rl.product import GoalProduct
 
 
@@ -67,7 +67,8 @@ def test_product_index_and_split_are_inverse() -> None:
 
 
 def test_an_automaton_option_runs_with_call_and_return_over_product_states() -> None:
-    from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
+    from ldlf.rl.agents.config import HRMConfig
+    from ldlf.rl.training.hrm_tasks import make_sapientino_hrm
 
     grid_map = parse_map("r = red\n---\n>.r\n")
     config = HRMConfig(option_q_init=0.0)

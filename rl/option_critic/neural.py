@@ -23,8 +23,8 @@ import torch
 from torch import nn
 
 from ldlf.rl.agents.networks import layer_init
-from ldlf.rl.options.records import Episode
-from ldlf.rl.options.sampling import sample_index
+from ldlf.rl.tabular.records import TabularEpisode
+from ldlf.rl.tabular.sampling import sample_index
 
 __all__ = [
     "OptionCriticOutput",
@@ -231,7 +231,7 @@ class TorchOptionCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> Episode:
+    ) -> TabularEpisode:
         """Plays one episode, updating after every step."""
         state, _ = env.reset(seed=seed)
         with torch.no_grad():
@@ -277,4 +277,4 @@ class TorchOptionCritic:
                 option = self._select(following.q[0].detach())
             state = nxt
         durations.append(length)
-        return Episode(steps, total, ret, bool(terminated), tuple(durations))
+        return TabularEpisode(steps, total, ret, bool(terminated), tuple(durations))

@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from options_helpers import random_mdp
+from tabular_helpers import random_mdp
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.four_rooms import FourRoomsEnv
-from ldlf.rl.options.hallway import hallway_options
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.option_critic import OptionCriticConfig, sigmoid
-from ldlf.rl.options.termination_critic import (
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, sigmoid
+from ldlf.rl.option_critic.termination_critic import (
     ActorTerminationCritic,
     predictability,
     termination_distribution,
     termination_entropy_gradient,
 )
+from ldlf.rl.options.hallway import hallway_options
+from ldlf.rl.tabular.mdp import TabularMDP
 
 
 def _entropy(mdp: TabularMDP, pi: np.ndarray, nu: np.ndarray, mu: np.ndarray) -> float:

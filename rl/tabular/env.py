@@ -1,4 +1,4 @@
-"""A gymnasium environment that samples from a :class:`~rl.options.mdp.TabularMDP`."""
+"""A gymnasium environment that samples from a :class:`~ldlf.rl.tabular.mdp.TabularMDP`."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.sampling import sample_from_cdf
+from ldlf.rl.tabular.mdp import TabularMDP
+from ldlf.rl.tabular.sampling import sample_from_cdf
 
 __all__ = ["TabularEnv"]
 

@@ -6,7 +6,7 @@ wall leaves the agent in place.  Bacon, Harb & Precup (2017) slip differently: a
 move "transitions randomly to one of the empty adjacent cells" (``slip="empty_neighbour"``;
 the intended cell is one of them when it is free).  Entering the goal gives
 ``goal_reward`` and ends the episode; every other transition gives ``step_reward``.  The
-same dynamics are exposed as an exact :class:`~rl.options.mdp.TabularMDP` for planning.
+same dynamics are exposed as an exact :class:`~ldlf.rl.tabular.mdp.TabularMDP` for planning.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ from typing import Literal, TypeAlias
 
 import numpy as np
 
+from ldlf.rl.envs.grid import MOVES, Cell, GridLayout, parse_grid
 from ldlf.rl.envs.maps import SapientinoMap
-from ldlf.rl.options.grid import MOVES, Cell, GridLayout, parse_grid
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.tabular_env import TabularEnv
+from ldlf.rl.tabular.env import TabularEnv
+from ldlf.rl.tabular.mdp import TabularMDP
 
 __all__ = [
     "FOUR_ROOMS_MAP",
@@ -71,7 +71,7 @@ def grid_transition_model(
         The ``(S, 4, S)`` array.
 
     Example:
-        >>> from ldlf.rl.options.grid import parse_grid
+        >>> from ldlf.rl.envs.grid import parse_grid
         >>> layout = parse_grid("---\n...\n")  # a corridor of three cells
         >>> grid_transition_model(layout, 2 / 3, "empty_neighbour")[0, 3].round(3).tolist()
         [0.0, 1.0, 0.0]
@@ -108,7 +108,7 @@ class FourRoomsEnv(TabularEnv):
     0 = up, 1 = down, 2 = left, 3 = right.
 
     Args:
-        grid_map: A map in the project's format (:mod:`ldlf.rl.options.grid`): the text, a
+        grid_map: A map in the project's format (:mod:`ldlf.rl.envs.grid`): the text, a
             :class:`~pathlib.Path` to a map file, or a parsed map.
         goal: Goal cell ``(x, y)``, overriding the map's ``goal`` cell; ``None`` keeps it.
         start: Start cell ``(x, y)``, overriding the map's start; if neither exists,

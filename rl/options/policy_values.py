@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.models import OptionModels, exact_option_models
 from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.mdp import TabularMDP
 
 __all__ = [
     "PairValues",

@@ -1,6 +1,6 @@
 """Horde (Sutton et al. 2011): many GVFs learned off-policy and in parallel from one stream.
 
-Each demon answers one scalar :class:`~ldlf.rl.options.gvf.GVF` with a linear prediction
+Each demon answers one scalar :class:`~ldlf.rl.gvf.gvf.GVF` with a linear prediction
 ``v_k(s) = theta_k . phi(s)`` over shared features (one-hot features make it tabular).  The
 behaviour policy ``b`` produces a single stream of transitions; demon ``k`` reweights each
 one by the importance ratio ``rho_k = pi_k(a|s) / b(a|s)``.  Two updates, vectorised over
@@ -20,7 +20,7 @@ the demons:
 
 With ``lambda = 0`` GTD is TDC and converges to the off-policy TD fixed point
 :func:`td_fixed_point`; in the tabular case both converge to
-:func:`~ldlf.rl.options.gvf.gvf_values`.
+:func:`~ldlf.rl.gvf.gvf.gvf_values`.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ from typing import Literal
 import numpy as np
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.gvf import GVF
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.sampling import sample_from_cdf
+from ldlf.rl.gvf.gvf import GVF
+from ldlf.rl.tabular.mdp import TabularMDP
+from ldlf.rl.tabular.sampling import sample_from_cdf
 
 __all__ = ["Horde", "behaviour_stream", "stationary_distribution", "td_fixed_point"]
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ldlf.rl.options import FourRoomsEnv, TabularActorCritic
-from ldlf.rl.options.batched import (
+from ldlf.rl.envs import FourRoomsEnv
+from ldlf.rl.option_critic import TabularActorCritic
+from ldlf.rl.option_critic.batched import (
     BatchedActorCritic,
     BatchedIntraOptionQ,
     BatchedOptionCritic,
@@ -15,7 +16,7 @@ from ldlf.rl.options.batched import (
     run_goal_change,
     sample_rows,
 )
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic
 
 S, A, R = 6, 3, 4
 

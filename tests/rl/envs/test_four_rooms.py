@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from ldlf.rl.envs import FOUR_ROOMS_ID
+from ldlf.rl.envs.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv
+from ldlf.rl.envs.grid import parse_grid
 from ldlf.rl.envs.maps import MapError
-from ldlf.rl.options.four_rooms import FOUR_ROOMS_MAP, FourRoomsEnv
-from ldlf.rl.options.grid import parse_grid
 from ldlf.rl.options.hallway import hallway_options
 from ldlf.rl.options.models import exact_option_models
 

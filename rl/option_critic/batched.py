@@ -5,8 +5,8 @@ time in Python takes hours on two cores.  Here every learner holds its tables fo
 runs at once (``[R, S, ...]`` arrays) and updates all runs with one NumPy operation per
 step: run ``i`` only ever touches row ``i``, so the runs stay independent, and each
 update is exactly the one-run update of its tabular counterpart
-(:class:`~ldlf.rl.options.option_critic.TabularOptionCritic`,
-:class:`~ldlf.rl.options.actor_critic.TabularActorCritic`; tests compare them).
+(:class:`~ldlf.rl.option_critic.tabular.TabularOptionCritic`,
+:class:`~ldlf.rl.option_critic.actor_critic.TabularActorCritic`; tests compare them).
 
 * :class:`GoalGridRuns`: ``R`` episodes of one grid's dynamics ``P[s, a, s']``, each run
   with its own goal cell (+1 on entering it, episode over), starts uniform over the other
@@ -30,8 +30,8 @@ from typing import Protocol
 
 import numpy as np
 
-from ldlf.rl.options.option_critic import OptionCriticConfig, sigmoid, softmax
-from ldlf.rl.options.sampling import greedy_with_ties
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, sigmoid, softmax
+from ldlf.rl.tabular.sampling import greedy_with_ties
 
 __all__ = [
     "BatchedActorCritic",
@@ -259,7 +259,7 @@ class BatchedSarsa:
 
 
 class BatchedActorCritic:
-    """:class:`~ldlf.rl.options.actor_critic.TabularActorCritic` for ``R`` runs at once.
+    """:class:`~ldlf.rl.option_critic.actor_critic.TabularActorCritic` for ``R`` runs at once.
 
     Args:
         num_runs: ``R``.
@@ -324,7 +324,7 @@ class BatchedActorCritic:
 
 
 class BatchedOptionCritic:
-    """:class:`~ldlf.rl.options.option_critic.TabularOptionCritic` for ``R`` runs at once.
+    """:class:`~ldlf.rl.option_critic.tabular.TabularOptionCritic` for ``R`` runs at once.
 
     Args:
         num_runs: ``R``.

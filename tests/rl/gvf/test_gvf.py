@@ -4,21 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from options_helpers import random_mdp, random_options
+from tabular_helpers import random_mdp, random_options
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.four_rooms import FourRoomsEnv
-from ldlf.rl.options.gvf import (
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
+from ldlf.rl.gvf.gvf import (
     GVF,
     gvf_values,
     option_reward_gvf,
     option_transition_gvf,
     successor_feature_gvf,
 )
+from ldlf.rl.gvf.horde import Horde, behaviour_stream, stationary_distribution, td_fixed_point
 from ldlf.rl.options.hallway import hallway_options
-from ldlf.rl.options.horde import Horde, behaviour_stream, stationary_distribution, td_fixed_point
-from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
 from ldlf.rl.options.models import exact_option_models, markov_option_arrays
+from ldlf.rl.tabular.mdp import TabularMDP, evaluate_policy
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """Primitive-action actor-critic baseline for the option-critic experiments.
 
-It is the single-option special case of :class:`~rl.options.option_critic.TabularOptionCritic`
+It is the single-option special case of :class:`~ldlf.rl.option_critic.tabular.TabularOptionCritic`
 (where ``Q_Omega`` reduces to ``V`` and ``Q_U`` to ``Q``), with the same step sizes::
 
     target = r + gamma V(s')
@@ -13,9 +13,9 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ldlf.rl.options.option_critic import softmax
-from ldlf.rl.options.records import Episode
-from ldlf.rl.options.sampling import sample_index
+from ldlf.rl.option_critic.tabular import softmax
+from ldlf.rl.tabular.records import TabularEpisode
+from ldlf.rl.tabular.sampling import sample_index
 
 __all__ = ["TabularActorCritic"]
 
@@ -92,7 +92,7 @@ class TabularActorCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> Episode:
+    ) -> TabularEpisode:
         """Plays one episode, learning online (``durations`` holds the episode length)."""
         state, _ = env.reset(seed=seed)
         steps, total, terminated = 0, 0.0, False
@@ -109,4 +109,4 @@ class TabularActorCritic:
             state = int(nxt)
             if terminated or truncated:
                 break
-        return Episode(steps, total, ret, bool(terminated), (steps,))
+        return TabularEpisode(steps, total, ret, bool(terminated), (steps,))

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.mdp import TabularMDP
 
 
 def random_mdp(

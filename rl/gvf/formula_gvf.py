@@ -35,8 +35,8 @@ from ldlf import Formula, load_spec
 from ldlf.automata import compile as compile_formula
 from ldlf.automata.dfa import DFA
 from ldlf.errors import ConfigError
-from ldlf.rl.options.grid import GridLayout
-from ldlf.rl.options.gvf import GVF, gvf_values
+from ldlf.rl.envs.grid import GridLayout
+from ldlf.rl.gvf.gvf import GVF, gvf_values
 
 __all__ = [
     "QUESTIONS",

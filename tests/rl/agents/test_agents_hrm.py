@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from ldlf.errors import ConfigError
+from ldlf.rl.agents.config import HRMConfig
 from ldlf.rl.envs.maps import parse_map
-from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
-from ldlf.rl.options.sampling import greedy_with_ties
+from ldlf.rl.tabular.sampling import greedy_with_ties
+from ldlf.rl.training.hrm_tasks import make_sapientino_hrm
 
 _LINE = parse_map("r = red\ng = green\n---\n>.r.g\n")
 

@@ -3,7 +3,7 @@
 Toro Icarte et al. ("Reward Machines", JAIR 2022, Sec. 5.2) learn one option per edge of
 the reward machine and a policy over options per machine state.  Here the machine is the
 goal's minimal DFA (joint DFA for several goals) and the options are those of
-:mod:`ldlf.rl.options.automaton`:
+:mod:`ldlf.rl.agents.automaton_options`:
 
 * **option policies**, ``Q_o[s, a]`` for every option ``o`` over *environment* states
   ``s``: the option ``q -> q'`` is rewarded ``success_reward`` when the letter takes ``q``
@@ -18,20 +18,16 @@ goal's minimal DFA (joint DFA for several goals) and the options are those of
 Behaviour is epsilon-greedy at both levels with random tie-breaking.  The product MDP is
 the batched one (:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`), so rewards,
 termination and success are the wrapper's; the environment observation is numbered by a
-:class:`~ldlf.rl.options.product_states.StateIndex`.
+:class:`~ldlf.rl.agents.product_states.StateIndex`.
 
-Example:
-    >>> from ldlf.rl.options.hrm import HRMConfig, make_sapientino_hrm
-    >>> agent = make_sapientino_hrm(HRMConfig(), num_envs=4, seed=0)
-    >>> agent.learn(400).steps >= 400, agent.options[0].name
-    (True, 'q0->1')
+The agents of the Sapientino and office tasks are built by
+:mod:`ldlf.rl.training.hrm_tasks` (its example runs one).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -39,23 +35,17 @@ from gymnasium.vector import VectorEnv
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.agents.automaton_options import AutomatonOption, automaton_options, option_outcomes
 from ldlf.rl.agents.config import HRMConfig
-from ldlf.rl.agents.tables import TableModule
-from ldlf.rl.counterfactual import Counterfactual
-from ldlf.rl.envs import SapientinoVectorEnv, order_formula
-from ldlf.rl.envs.maps import SapientinoMap
-from ldlf.rl.envs.office import OFFICE_ATOMS, OfficeVectorEnv
-from ldlf.rl.goals import Goals
-from ldlf.rl.labelers import IndexLabeler
-from ldlf.rl.options.automaton import AutomatonOption, automaton_options, option_outcomes
-from ldlf.rl.options.option import Option
-from ldlf.rl.options.product_states import (
-    GridCellStates,
-    GridHeadingStates,
+from ldlf.rl.agents.product_states import (
     ProductStates,
     StateIndex,
 )
-from ldlf.rl.options.sampling import greedy_with_ties
+from ldlf.rl.agents.tables import TableModule
+from ldlf.rl.counterfactual import Counterfactual
+from ldlf.rl.goals import Goals
+from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.sampling import greedy_with_ties
 from ldlf.rl.vector_wrapper import BatchLabeler, VectorTemporalGoalWrapper
 
 __all__ = [
@@ -64,8 +54,6 @@ __all__ = [
     "HRMProgress",
     "HRMResult",
     "make_hrm",
-    "make_sapientino_hrm",
-    "make_office_hrm",
 ]
 
 
@@ -195,7 +183,7 @@ class HRM:
         Over the product states of :attr:`product`: greedy policies, ``beta = 1`` off the
         source automaton state.  They run with
         :func:`~ldlf.rl.options.execution.execute_option` on a
-        :class:`~ldlf.rl.options.product_states.TabularProductEnv`.
+        :class:`~ldlf.rl.agents.product_states.TabularProductEnv`.
         """
         out = []
         eye = np.eye(self.num_actions)
@@ -397,58 +385,3 @@ def make_hrm(
     """
     wrapper = VectorTemporalGoalWrapper(envs, goals, labeler)
     return HRM(wrapper, env_states, config, seed=seed, start_letters=start_letters)
-
-
-def make_sapientino_hrm(
-    config: HRMConfig | None = None,
-    *,
-    map_file: str | Path | SapientinoMap | None = None,
-    colors: Sequence[str] | None = None,
-    seed: int = 0,
-    num_envs: int = 16,
-    max_episode_steps: int = 400,
-) -> HRM:
-    """HRM on the batched discrete SapientinoCase with the colour-order goal.
-
-    Args:
-        config: the settings.
-        map_file: a map file or parsed map (None: the built-in two-colour map).
-        colors: the goal's colour order (default: the map legend's).
-        seed: the run's seed.
-        num_envs: sub-environments of the batch.
-        max_episode_steps: their episode limit.
-    """
-    base = SapientinoVectorEnv(
-        num_envs,
-        map_file,
-        None if colors is None else list(colors),
-        max_episode_steps=max_episode_steps,
-    )
-    goals = [(order_formula(base.colors), 1.0)]
-    labeler = IndexLabeler("beep_color_index", base.map_colors)
-    states = GridHeadingStates.from_env(base)
-    # episodes start on an unlabelled state: no beep at reset
-    return make_hrm(base, goals, labeler, states, config, seed=seed, start_letters=[0])
-
-
-def make_office_hrm(
-    task: str | Path,
-    config: HRMConfig | None = None,
-    *,
-    seed: int = 0,
-    num_envs: int = 16,
-    max_episode_steps: int = 1000,
-) -> HRM:
-    """HRM on the batched office world with a task spec file (``examples/office/*.ltlf``).
-
-    Args:
-        task: the reward-spec file of the task.
-        config: the settings.
-        seed: the run's seed.
-        num_envs: sub-environments of the batch.
-        max_episode_steps: their episode limit (the papers' 1000).
-    """
-    base = OfficeVectorEnv(num_envs, max_episode_steps=max_episode_steps)
-    labeler = IndexLabeler("object_index", OFFICE_ATOMS)
-    states = GridCellStates(12, 9)
-    return make_hrm(base, str(task), labeler, states, config, seed=seed, start_letters=[0])

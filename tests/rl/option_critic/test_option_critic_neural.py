@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 import torch
 
-from ldlf.rl.options.four_rooms import FourRoomsEnv
-from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
-from ldlf.rl.options.option_critic_torch import (
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
+from ldlf.rl.option_critic.neural import (
     OptionCriticNetwork,
     OptionCriticOutput,
     TorchOptionCritic,
     one_hot_encoder,
     option_critic_losses,
 )
+from ldlf.rl.tabular.mdp import TabularMDP, evaluate_policy
 
 torch.set_num_threads(1)
 

@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.models import markov_option_arrays
 from ldlf.rl.options.option import Option
+from ldlf.rl.tabular.mdp import TabularMDP
 
 __all__ = [
     "GVF",

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from ldlf import automata
+from ldlf.rl.agents.automaton_options import automaton_options, option_outcomes
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs.sapientino import order_formula
-from ldlf.rl.options.automaton import automaton_options, option_outcomes
 from ldlf.rl.product import GoalProduct
 
 

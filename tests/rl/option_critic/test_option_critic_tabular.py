@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from options_helpers import random_mdp
+from tabular_helpers import random_mdp
 
-from ldlf.rl.options.actor_critic import TabularActorCritic
-from ldlf.rl.options.four_rooms import FourRoomsEnv
-from ldlf.rl.options.mdp import TabularMDP, evaluate_policy
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic, softmax
-from ldlf.rl.options.option_critic_exact import (
+from ldlf.rl.envs.four_rooms import FourRoomsEnv
+from ldlf.rl.option_critic.actor_critic import TabularActorCritic
+from ldlf.rl.option_critic.exact import (
     exact_option_critic,
     intra_option_policy_gradient,
     termination_gradient,
 )
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic, softmax
+from ldlf.rl.tabular.mdp import TabularMDP, evaluate_policy
 
 ONE_ROOM = """\
 g = goal

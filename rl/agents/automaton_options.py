@@ -16,7 +16,7 @@ to, the option ``q -> q'`` has
 An option's subgoal is a property of the letter only, so one environment transition
 ``(s, a, s', letter)`` tells every option what its pseudo-reward and termination would have
 been (:func:`option_outcomes`), whatever automaton state the agent was really in: the
-options are learned off-policy from all experience (:mod:`ldlf.rl.options.hrm`).
+options are learned off-policy from all experience (:mod:`ldlf.rl.agents.hrm`).
 
 The joint states and their transitions on every letter column are those of
 :class:`ldlf.rl.counterfactual.Counterfactual` (the wrappers' own product, same rules), so

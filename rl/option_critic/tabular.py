@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from ldlf.rl.options.records import Episode
-from ldlf.rl.options.sampling import epsilon_greedy, sample_index
+from ldlf.rl.tabular.records import TabularEpisode
+from ldlf.rl.tabular.sampling import epsilon_greedy, sample_index
 
 __all__ = ["OptionCriticConfig", "TabularOptionCritic", "softmax", "sigmoid"]
 
@@ -195,7 +195,7 @@ class TabularOptionCritic:
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> Episode:
+    ) -> TabularEpisode:
         """Plays one episode, learning online.
 
         Args:
@@ -205,7 +205,7 @@ class TabularOptionCritic:
             learn: Whether to update the parameters.
 
         Returns:
-            The :class:`~ldlf.rl.options.records.Episode`.
+            The :class:`~ldlf.rl.tabular.records.TabularEpisode`.
         """
         state, _ = env.reset(seed=seed)
         option = self.select_option(int(state))
@@ -232,4 +232,4 @@ class TabularOptionCritic:
                 option = self.select_option(nxt)
             state = nxt
         durations.append(length)
-        return Episode(steps, total, ret, bool(terminated), tuple(durations))
+        return TabularEpisode(steps, total, ret, bool(terminated), tuple(durations))

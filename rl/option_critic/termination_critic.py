@@ -20,7 +20,7 @@ here (the paper's estimator learns ``P^o`` with a critic; we solve for it)::
 (``d_mu = mu^T d``, the expected number of termination decisions taken in ``j``), and for
 sigmoid terminations ``dbeta / dnu = beta (1 - beta)``.
 
-:class:`ActorTerminationCritic` is tabular option-critic (:mod:`~ldlf.rl.options.option_critic`)
+:class:`ActorTerminationCritic` is tabular option-critic (:mod:`~ldlf.rl.option_critic.tabular`)
 whose termination step is replaced by a descent step on ``H`` for every option after each
 episode, with ``mu`` the option's observed start states.
 """
@@ -31,9 +31,9 @@ import gymnasium as gym
 import numpy as np
 
 from ldlf.errors import ConfigError
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.option_critic import OptionCriticConfig, TabularOptionCritic, sigmoid
-from ldlf.rl.options.records import Episode
+from ldlf.rl.option_critic.tabular import OptionCriticConfig, TabularOptionCritic, sigmoid
+from ldlf.rl.tabular.mdp import TabularMDP
+from ldlf.rl.tabular.records import TabularEpisode
 
 __all__ = [
     "ActorTerminationCritic",
@@ -143,7 +143,7 @@ class ActorTerminationCritic(TabularOptionCritic):
     """Option-critic whose terminations follow the termination critic (ACTC, tabular, exact).
 
     The critic, the policy over options and the intra-option policies learn as in
-    :class:`~ldlf.rl.options.option_critic.TabularOptionCritic` (``deliberation_cost`` is
+    :class:`~ldlf.rl.option_critic.tabular.TabularOptionCritic` (``deliberation_cost`` is
     still charged in the critic if given); after each episode every option's termination
     logits take one step ``nu -= termination_lr * dH/dnu`` on the exact model ``mdp``, with
     ``mu`` the counts of the states where the option was started (plus ``start_prior``
@@ -212,7 +212,7 @@ class ActorTerminationCritic(TabularOptionCritic):
         seed: int | None = None,
         max_steps: int = 100_000,
         learn: bool = True,
-    ) -> Episode:
+    ) -> TabularEpisode:
         """One episode of option-critic learning, then the termination critic's step."""
         episode = super().run_episode(env, seed=seed, max_steps=max_steps, learn=learn)
         if learn:

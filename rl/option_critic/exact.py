@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ldlf.rl.options.evaluation import evaluate_pair_chain
-from ldlf.rl.options.mdp import TabularMDP
-from ldlf.rl.options.option_critic import sigmoid, softmax
+from ldlf.rl.option_critic.tabular import sigmoid, softmax
+from ldlf.rl.options.policy_values import evaluate_pair_chain
+from ldlf.rl.tabular.mdp import TabularMDP
 
 __all__ = [
     "ExactOptionCritic",
