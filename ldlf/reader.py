@@ -470,21 +470,15 @@ def parse_entry(text: str) -> Entry:
 
 
 def _unpickle(cls_name: str, text: str) -> F.Node:
-    if cls_name in {
-        "Atom",
-        "PropTrue",
-        "PropFalse",
-        "TT",
-        "FF",
-        "Last",
-        "End",
-        "Start",
-    } or issubclass(getattr(F, cls_name), F.Formula):
+    # a node pickles as its class name and its text; regexes and propositions print
+    # inside a diamond's brackets, so they are read back from one
+    cls = getattr(F, cls_name)
+    if issubclass(cls, F.Formula):
         return parse(text)
     f = parse(f"<{text}>tt")
     assert isinstance(f, F.Diamond)
     r = f.regex
-    if cls_name in {"PAtom", "PTrue", "PFalse", "PNot", "PAnd", "POr"}:
+    if issubclass(cls, F.Prop):
         assert isinstance(r, F.RProp)
         return r.prop
     return r

@@ -14,6 +14,7 @@ from __future__ import annotations
 import torch
 
 from ldlf.rl.agents.config import A2CConfig
+from ldlf.rl.agents.flat_batch import flatten_rollout
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
 
 __all__ = ["A2C", "A2CConfig"]
@@ -43,12 +44,9 @@ class A2C(RolloutAgent):
     def update(self, rollout: Rollout, learning_rate: float | None = None) -> UpdateStats:
         """One gradient step on a rollout of :meth:`collect`; returns the loss terms."""
         c = self.config
-        adv, returns = self.advantages(rollout)
-        valid = rollout.valid.reshape(-1)
-        obs = rollout.obs.reshape(-1, self.network.obs_dim)[valid]
-        auto = rollout.automata.reshape(-1, rollout.automata.shape[-1])[valid]
-        actions = rollout.actions.reshape(-1)[valid]
-        adv, returns = adv.reshape(-1)[valid], returns.reshape(-1)[valid]
+        batch = flatten_rollout(rollout, *self.advantages(rollout))
+        obs, auto, actions = batch.obs, batch.automata, batch.actions
+        adv, returns = batch.advantages, batch.returns
         if c.normalize_advantage and adv.numel() > 1:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         lr = self._set_lr(learning_rate)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import torch
 
 from ldlf.rl.agents.config import PPOConfig
+from ldlf.rl.agents.flat_batch import flatten_rollout
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
 
 __all__ = ["PPO", "PPOConfig", "ppo_loss"]
@@ -86,14 +87,10 @@ class PPO(RolloutAgent):
     def update(self, rollout: Rollout, learning_rate: float | None = None) -> UpdateStats:
         """``update_epochs`` passes of minibatch steps on one rollout of :meth:`collect`."""
         c = self.config
-        adv, returns = self.advantages(rollout)
-        valid = rollout.valid.reshape(-1)
-        obs = rollout.obs.reshape(-1, self.network.obs_dim)[valid]
-        auto = rollout.automata.reshape(-1, rollout.automata.shape[-1])[valid]
-        actions = rollout.actions.reshape(-1)[valid]
-        old_logp = rollout.log_probs.reshape(-1)[valid]
-        old_values = rollout.values.reshape(-1)[valid]
-        adv, returns = adv.reshape(-1)[valid], returns.reshape(-1)[valid]
+        batch = flatten_rollout(rollout, *self.advantages(rollout))
+        obs, auto, actions = batch.obs, batch.automata, batch.actions
+        old_logp, old_values = batch.log_probs, batch.values
+        adv, returns = batch.advantages, batch.returns
         lr = self._set_lr(learning_rate)
         cf = None
         if self.counterfactual is not None:

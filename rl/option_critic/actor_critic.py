@@ -13,6 +13,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from ldlf.rl.option_critic.episode import play_episode
 from ldlf.rl.option_critic.tabular import softmax
 from ldlf.rl.tabular.records import TabularEpisode
 from ldlf.rl.tabular.sampling import sample_index
@@ -94,19 +95,19 @@ class TabularActorCritic:
         learn: bool = True,
     ) -> TabularEpisode:
         """Plays one episode, learning online (``durations`` holds the episode length)."""
-        state, _ = env.reset(seed=seed)
-        steps, total, terminated = 0, 0.0, False
-        ret, discount = 0.0, 1.0
-        while steps < max_steps:
-            action = self.act(state)
-            nxt, reward, terminated, truncated, _ = env.step(action)
+
+        def transition(s: int, o: int, a: int, r: float, s2: int, terminated: bool) -> None:
             if learn:
-                self.update(state, action, float(reward), int(nxt), bool(terminated))
-            steps += 1
-            total += float(reward)
-            ret += discount * float(reward)
-            discount *= self.gamma
-            state = int(nxt)
-            if terminated or truncated:
-                break
-        return TabularEpisode(steps, total, ret, bool(terminated), (steps,))
+                self.update(s, a, r, s2, terminated)
+
+        return play_episode(
+            env,
+            self.rng,
+            self.gamma,
+            first_option=lambda s: 0,
+            act=lambda s, o: self.act(s),
+            transition=transition,
+            next_option=lambda s: 0,
+            seed=seed,
+            max_steps=max_steps,
+        )

@@ -23,6 +23,7 @@ import torch
 from torch import nn
 
 from ldlf.rl.agents.networks import layer_init
+from ldlf.rl.option_critic.episode import play_episode
 from ldlf.rl.tabular.records import TabularEpisode
 from ldlf.rl.tabular.sampling import sample_index
 
@@ -233,28 +234,28 @@ class TorchOptionCritic:
         learn: bool = True,
     ) -> TabularEpisode:
         """Plays one episode, updating after every step."""
-        state, _ = env.reset(seed=seed)
-        with torch.no_grad():
-            option = self._select(self.net(self.encode(state)).q[0])
-        durations: list[int] = []
-        length = steps = 0
-        total, terminated = 0.0, False
-        ret, discount = 0.0, 1.0
-        while steps < max_steps:
+        following: list[OptionCriticOutput] = []  # the last step's outputs in s'
+
+        def first_option(state: int) -> int:
             with torch.no_grad():
-                action = self._sample(self.net(self.encode(state)).logits[0, option])
-            nxt, reward, terminated, truncated, _ = env.step(action)
-            both = self.net(torch.cat([self.encode(state), self.encode(nxt)]))
+                return self._select(self.net(self.encode(state)).q[0])
+
+        def act(state: int, option: int) -> int:
+            with torch.no_grad():
+                return self._sample(self.net(self.encode(state)).logits[0, option])
+
+        def transition(s: int, o: int, a: int, r: float, s2: int, terminated: bool) -> float:
+            both = self.net(torch.cat([self.encode(s), self.encode(s2)]))
             current = OptionCriticOutput(both.q[:1], both.beta[:1], both.logits[:1])
-            following = OptionCriticOutput(both.q[1:], both.beta[1:], both.logits[1:])
+            following[:] = [OptionCriticOutput(both.q[1:], both.beta[1:], both.logits[1:])]
             if learn:
                 losses = option_critic_losses(
                     current,
-                    following,
-                    option,
-                    action,
-                    float(reward),
-                    bool(terminated),
+                    following[0],
+                    o,
+                    a,
+                    r,
+                    terminated,
                     gamma=self.gamma,
                     termination_regulariser=self.xi,
                     deliberation_cost=self.eta,
@@ -263,18 +264,16 @@ class TorchOptionCritic:
                 self.optimizer.zero_grad()
                 losses.total.backward()
                 self.optimizer.step()
-            steps += 1
-            length += 1
-            total += float(reward)
-            ret += discount * float(reward)
-            discount *= self.gamma
-            if terminated or truncated:
-                break
-            beta = float(following.beta[0, option].detach())
-            if self.rng.random() < beta:
-                durations.append(length)
-                length = 0
-                option = self._select(following.q[0].detach())
-            state = nxt
-        durations.append(length)
-        return TabularEpisode(steps, total, ret, bool(terminated), tuple(durations))
+            return float(following[0].beta[0, o].detach())
+
+        return play_episode(
+            env,
+            self.rng,
+            self.gamma,
+            first_option=first_option,
+            act=act,
+            transition=transition,
+            next_option=lambda s: self._select(following[0].q[0].detach()),
+            seed=seed,
+            max_steps=max_steps,
+        )

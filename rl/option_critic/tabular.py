@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from ldlf.rl.option_critic.episode import play_episode
 from ldlf.rl.tabular.records import TabularEpisode
 from ldlf.rl.tabular.sampling import epsilon_greedy, sample_index
 
@@ -205,31 +206,23 @@ class TabularOptionCritic:
             learn: Whether to update the parameters.
 
         Returns:
-            The :class:`~ldlf.rl.tabular.records.TabularEpisode`.
+            The :class:`~ldlf.rl.tabular.records.TabularEpisode` (see
+            :func:`~ldlf.rl.option_critic.episode.play_episode`).
         """
-        state, _ = env.reset(seed=seed)
-        option = self.select_option(int(state))
-        durations: list[int] = []
-        length = steps = 0
-        total, ret, discount = 0.0, 0.0, 1.0
-        terminated = False
-        while steps < max_steps:
-            action = self.act(state, option)
-            nxt, reward, terminated, truncated, _ = env.step(action)
-            nxt = int(nxt)
+
+        def transition(s: int, o: int, a: int, r: float, s2: int, terminated: bool) -> float:
             if learn:
-                self.update(state, option, action, float(reward), nxt, bool(terminated))
-            steps += 1
-            length += 1
-            total += float(reward)
-            ret += discount * float(reward)
-            discount *= self.config.gamma
-            if terminated or truncated:
-                break
-            if self.rng.random() < self.termination(nxt, option):
-                durations.append(length)
-                length = 0
-                option = self.select_option(nxt)
-            state = nxt
-        durations.append(length)
-        return TabularEpisode(steps, total, ret, bool(terminated), tuple(durations))
+                self.update(s, o, a, r, s2, terminated)
+            return self.termination(s2, o)
+
+        return play_episode(
+            env,
+            self.rng,
+            self.config.gamma,
+            first_option=self.select_option,
+            act=self.act,
+            transition=transition,
+            next_option=self.select_option,
+            seed=seed,
+            max_steps=max_steps,
+        )
