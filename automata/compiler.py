@@ -3,7 +3,7 @@
 Two constructions, chosen per formula:
 
 * **monolithic** -- on-the-fly determinisation of LDLf2NFA for the whole formula
-  (:mod:`automata.construct`), then minimisation;
+  (:mod:`ldlf.automata.construct`), then minimisation;
 * **compositional** -- for a top-level conjunction or disjunction (after translation to
   core LDLf in NNF), compile each operand, minimise it, and combine the minimal automata
   two at a time, smallest first, by an on-the-fly product that is minimised again.  The

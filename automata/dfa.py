@@ -3,7 +3,7 @@
 A DFA's transitions are one flat table of decision-diagram rows ``(atom, low, high)`` (a
 :class:`~ldlf.automata.rows.Rows`: packed columns that read as a sequence of triples); the
 transition function of state q starts at ``roots[q]``, and a negative entry ``-1 - t`` means
-"go to state t".  Automata built by :func:`automata.compile` are minimal and numbered
+"go to state t".  Automata built by :func:`ldlf.automata.compile` are minimal and numbered
 canonically (state 0 is initial).
 """
 
@@ -319,7 +319,7 @@ class DFA:
 
     # -- exports and language operations (thin, defined in their own modules) --------------
     def to_dot(self, *, hide_sink: bool = False, name: str = "dfa") -> str:
-        """Graphviz DOT text (see :func:`automata.export.to_dot`)."""
+        """Graphviz DOT text (see :func:`ldlf.automata.export.to_dot`)."""
         from ldlf.automata.export import to_dot
 
         return to_dot(self, hide_sink=hide_sink, name=name)
@@ -332,26 +332,26 @@ class DFA:
 
     @classmethod
     def from_json(cls, text: str) -> DFA:
-        """Read :meth:`to_json` text back (see :func:`automata.edges.from_json`)."""
+        """Read :meth:`to_json` text back (see :func:`ldlf.automata.edges.from_json`)."""
         from ldlf.automata.edges import from_json
 
         return from_json(text)
 
     def to_mona(self) -> str:
-        """MONA's external DFA format (see :func:`automata.mona.to_mona`)."""
+        """MONA's external DFA format (see :func:`ldlf.automata.mona.to_mona`)."""
         from ldlf.automata.mona import to_mona
 
         return to_mona(self)
 
     @classmethod
     def from_mona(cls, text: str, *, lower: bool = False) -> DFA:
-        """Read a DFA that MONA wrote (see :func:`automata.mona.from_mona`)."""
+        """Read a DFA that MONA wrote (see :func:`ldlf.automata.mona.from_mona`)."""
         from ldlf.automata.mona import from_mona
 
         return from_mona(text, lower=lower)
 
     def to_rm(self, reward: float = 1.0, *, reward_on: str = "accepting") -> str:
-        """Reward-machine text (see :func:`automata.reward_machine.to_rm`)."""
+        """Reward-machine text (see :func:`ldlf.automata.reward_machine.to_rm`)."""
         from ldlf.automata.reward_machine import to_rm
 
         return to_rm(self, reward, reward_on=reward_on)

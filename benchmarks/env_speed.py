@@ -2,10 +2,10 @@
 
 Rows: the raw environment (both dynamics, one step per call, actions given as the
 ``np.int64`` an agent's sampler yields); the raw discrete environment under
-:class:`rl.TemporalGoalWrapper` with the map's order goal (full ``info``, and with
+:class:`ldlf.rl.TemporalGoalWrapper` with the map's order goal (full ``info``, and with
 ``goal_info=False``); a gymnasium ``SyncVectorEnv`` of 64 raw and of 64 wrapped
-environments; and the batched NumPy :class:`rl.envs.SapientinoVectorEnv` of 1,024
-environments, raw and under :class:`rl.VectorTemporalGoalWrapper`.  "env steps/s" counts
+environments; and the batched NumPy :class:`ldlf.rl.envs.SapientinoVectorEnv` of 1,024
+environments, raw and under :class:`ldlf.rl.VectorTemporalGoalWrapper`.  "env steps/s" counts
 sub-environment steps (calls x batch size); "x raw" is the time of a wrapped step over the
 time of the raw step it wraps, measured in the same run.
 

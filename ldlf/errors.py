@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from collections.abc import Callable, Sequence
+
 __all__ = [
     "LdlfError",
     "SourceError",
@@ -143,4 +146,25 @@ class ConfigError(LdlfError, ValueError):
 
     Raised where a value is checked before any work starts (environments, wrappers, goal
     lists, training configurations); the message says what was expected and what was given.
+    It names the settings by their field names (``num_envs``); :attr:`fields` lists those
+    names so that a front end can show its own (the command line's ``--num-envs``).
+
+    Attributes:
+        fields: the configuration fields the message names, in the message's words.
+
+    Example:
+        >>> e = ConfigError("expected num_envs >= 1, actually: 0", fields=["num_envs"])
+        >>> e.naming(lambda f: "--" + f.replace("_", "-"))
+        'expected --num-envs >= 1, actually: 0'
     """
+
+    def __init__(self, *args: object, fields: Sequence[str] = ()) -> None:
+        super().__init__(*args)
+        self.fields = tuple(fields)
+
+    def naming(self, name_of: Callable[[str], str]) -> str:
+        """The message with every field of :attr:`fields` called ``name_of(field)``."""
+        text = str(self)
+        for f in sorted(self.fields, key=len, reverse=True):
+            text = re.sub(rf"(?<![\w-]){re.escape(f)}(?![\w-])", name_of(f), text)
+        return text

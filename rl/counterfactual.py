@@ -6,7 +6,7 @@ automaton state ``q`` to ``δ(q, ℓ)``, with the reward and termination that th
 give that step (Toro Icarte et al., "Reward Machines: Exploiting Reward Function Structure in
 Reinforcement Learning", JAIR 2022, Sec. 5.1: counterfactual reasoning, CRM).
 :class:`Counterfactual` explores the joint automaton states of a
-:class:`~rl.product.GoalProduct` once, over the letters a labeler can emit, and turns a batch
+:class:`~ldlf.rl.product.GoalProduct` once, over the letters a labeler can emit, and turns a batch
 of letters into the experience of every state at once, in array gathers:
 
 * :attr:`Counterfactual.acting` -- the joint states in which an agent can act: the states
@@ -25,8 +25,8 @@ termination and truncation are the same for every ``q``; the learner adds them.
 
 Letters are *columns*: an index into :attr:`Counterfactual.letters`, the letter bitmasks over
 the product's atoms.  :meth:`for_wrapper` uses the columns of a
-:class:`~rl.vector_wrapper.VectorTemporalGoalWrapper` (its ``last_columns`` after a step) or,
-for a :class:`~rl.wrapper.TemporalGoalWrapper`, every letter over the goals' atoms (use
+:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` (its ``last_columns`` after a step) or,
+for a :class:`~ldlf.rl.wrapper.TemporalGoalWrapper`, every letter over the goals' atoms (use
 :meth:`column` on ``wrapper.label_mask(labels)``).
 
 Several tasks (the reward-machine papers' multi-task setting: one goal set per episode, every
@@ -187,7 +187,7 @@ class Counterfactual:
     ) -> Counterfactual:
         """The counterfactual tables of a wrapper's product.
 
-        For a :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper` the columns are the
+        For a :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` the columns are the
         wrapper's letter columns (``wrapper.column_masks``), so ``wrapper.last_columns`` after
         a step are letters of this table; otherwise every letter over the goals' atoms.
         ``start_letters``: as for the constructor.

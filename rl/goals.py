@@ -108,7 +108,7 @@ class DFACache:
     def step_table(self, formula: str | Formula) -> np.ndarray | None:
         """The dense table when the DFA has at most ``DENSE_TABLE_ATOMS`` atoms, else None.
 
-        None tells :class:`~rl.product.GoalProduct` to step that DFA symbolically: a dense
+        None tells :class:`~ldlf.rl.product.GoalProduct` to step that DFA symbolically: a dense
         table over 30 atoms would have 2**30 columns per state.
         """
         if len(self.dfa(formula).atoms) > DENSE_TABLE_ATOMS:

@@ -1,7 +1,7 @@
 """Small composable labelers: ``labeler(obs, info) -> set of atom names``.
 
 A labeler turns what an environment shows after a step (its observation and ``info``) into
-the letter the goal automata read.  :class:`~rl.wrapper.TemporalGoalWrapper` accepts any
+the letter the goal automata read.  :class:`~ldlf.rl.wrapper.TemporalGoalWrapper` accepts any
 callable; the classes here cover the common cases and compose:
 
 * :class:`FunctionLabeler` -- a plain function (with an optional reset hook);
@@ -9,7 +9,7 @@ callable; the classes here cover the common cases and compose:
 * :class:`UnionLabeler` -- the union of several labelers' letters (resets all of them);
 * :class:`IndexLabeler` -- the batched case: ``info[key]`` holds one atom index per
   sub-environment (-1 for none), as ``SapientinoVectorEnv``'s ``"beep_color_index"``; it
-  returns a boolean matrix for :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`.
+  returns a boolean matrix for :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`.
 """
 
 from __future__ import annotations

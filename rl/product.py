@@ -10,7 +10,7 @@ the DFAs (a dense-table lookup per goal) is done once per distinct transition.
 
 Letters are bitmasks over :attr:`GoalProduct.atoms`, the sorted union of the goals' atoms.
 A goal over at most :data:`DENSE_TABLE_ATOMS` atoms steps in its dense ``2**atoms`` table;
-a goal over more steps its DFA symbolically (:meth:`~automata.DFA.step_mask`: a walk of at
+a goal over more steps its DFA symbolically (:meth:`~ldlf.automata.DFA.step_mask`: a walk of at
 most one diagram node per atom, memoised per state and letter), so goals over 30-100 atoms
 work: the cost is paid once per distinct (state, letter), see ``benchmarks/wrapper_atoms.py``.
 The arrays handed out are shared between steps and read-only, so that they can go into

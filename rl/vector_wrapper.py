@@ -1,9 +1,9 @@
 """VectorTemporalGoalWrapper: the product MDP for a batched environment, in array operations.
 
-The same product as :class:`rl.wrapper.TemporalGoalWrapper` (same observations, rewards,
-termination and ``info`` arrays, see :mod:`rl.product` for the rules), computed for all
+The same product as :class:`ldlf.rl.wrapper.TemporalGoalWrapper` (same observations, rewards,
+termination and ``info`` arrays, see :mod:`ldlf.rl.product` for the rules), computed for all
 sub-environments at once.  Each sub-environment's automata are one *joint* state of the
-lazily explored :class:`~rl.product.GoalProduct`; a step is a handful of gathers in a joint
+lazily explored :class:`~ldlf.rl.product.GoalProduct`; a step is a handful of gathers in a joint
 transition table ``next[joint * columns + letter]`` and in per-transition / per-state arrays
 (rewards, automaton states, satisfaction, termination), whatever the number of goals.  The
 table is filled on demand from the product's memo, so only transitions that occur are ever
@@ -18,13 +18,13 @@ wrapper uses it for the sub-environments that *its* automata ended.  Both
 
 The labeler is batched: ``labeler(obs, info)`` returns a boolean matrix
 ``[num_envs, len(labeler.atoms)]`` (``labeler.atoms`` names its columns), e.g.
-:class:`rl.labelers.IndexLabeler`; a labeler with an ``indices(info)`` method (one atom index
+:class:`ldlf.rl.labelers.IndexLabeler`; a labeler with an ``indices(info)`` method (one atom index
 per sub-environment, -1 for none) is read without the matrix.  A matrix labeler may have up
 to 16 atoms (its letters index ``2**atoms`` table columns).
 
 After ``reset`` and every ``step``, :attr:`VectorTemporalGoalWrapper.last_columns` holds the
 letter each sub-environment's automata read, as a column of :attr:`column_masks` (the letter
-bitmasks over ``product.atoms``): what :class:`rl.counterfactual.Counterfactual` replays in
+bitmasks over ``product.atoms``): what :class:`ldlf.rl.counterfactual.Counterfactual` replays in
 every other automaton state; ``last_base_terminated`` the base environment's own
 termination at the last step (the returned ``terminated`` also includes the automata's).
 
@@ -68,13 +68,13 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
 
     Args:
         env: a vector environment (``NEXT_STEP`` autoreset, ``reset_mask`` support).
-        goals: as for :class:`~rl.wrapper.TemporalGoalWrapper`.
+        goals: as for :class:`~ldlf.rl.wrapper.TemporalGoalWrapper`.
         labeler: a batched labeler (see the module docstring).
         reward_on: ``"accepting"`` or ``"enter"``.
         terminate_on: ``"sink_or_accept"``, ``"trap"``, ``"sink"`` or ``"never"``.
         dfa_cache: where compiled DFAs come from (default
-            :data:`rl.goals.DEFAULT_DFA_CACHE`).
-        strict_labels: raise :class:`~rl.wrapper.LabelError` when a column of the labeler
+            :data:`ldlf.rl.goals.DEFAULT_DFA_CACHE`).
+        strict_labels: raise :class:`~ldlf.rl.wrapper.LabelError` when a column of the labeler
             that no goal mentions is true (default: ignore such atoms).
 
     Example:

@@ -5,9 +5,9 @@ labeler maps each observation (with its ``info``) to a set of atoms, and the tra
 labels of ``s0, s1, ...``.  After ``reset`` the automata have read the label of ``s0``;
 after each step, the label of the new observation.  The observation is
 ``{"automata": MultiDiscrete states, "obs": base observation}`` with the canonical state
-numbers of :func:`automata.compile`, so the product is Markovian and two processes agree.
+numbers of :func:`ldlf.automata.compile`, so the product is Markovian and two processes agree.
 
-Rewards and termination follow the rules of :mod:`rl.product` (``reward_on`` and
+Rewards and termination follow the rules of :mod:`ldlf.rl.product` (``reward_on`` and
 ``terminate_on``); the per-goal rewards are not summed away but reported in ``info``:
 
 * ``info["goal_rewards"]`` -- float64 array, what each goal paid at this step;
@@ -85,7 +85,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         terminate_on: ``"sink_or_accept"`` (every goal accepting or lost), ``"trap"``
             (every automaton in a trap), ``"sink"`` (some goal lost) or ``"never"``.
         dfa_cache: where compiled DFAs come from; the process-wide
-            :data:`rl.goals.DEFAULT_DFA_CACHE` when None.
+            :data:`ldlf.rl.goals.DEFAULT_DFA_CACHE` when None.
         strict_labels: raise :class:`LabelError` on atoms that no goal mentions (default:
             ignore them).
         goal_info: add the per-goal ``info`` keys at every step (default).  False skips

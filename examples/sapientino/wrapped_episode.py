@@ -1,7 +1,7 @@
 """SapientinoCase as a product MDP: a scripted solution step by step, then a random policy.
 
-The environment is wrapped with :class:`rl.TemporalGoalWrapper` and two goals: the map's
-order goal (:func:`rl.envs.order_formula`, reward 1) and ``F <first colour>`` (reward 0.1),
+The environment is wrapped with :class:`ldlf.rl.TemporalGoalWrapper` and two goals: the map's
+order goal (:func:`ldlf.rl.envs.order_formula`, reward 1) and ``F <first colour>`` (reward 0.1),
 which, under the default ``reward_on="accepting"``, pays 0.1 at every step after the first
 colour's beep -- ``info["goal_rewards"]`` shows each goal's share.  The episode ends when both
 goals are decided (accepting or lost).  The script prints

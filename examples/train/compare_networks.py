@@ -3,7 +3,7 @@
 The seed paper's comparison (Sec. 4, Figs. 7-8): A2C with one expert network per automaton
 state ("separate"), with shared layers and one output head per automaton state
 ("shared"), and here also the plain baseline that concatenates the one-hot automaton state
-to the observation ("flat").  Every run is a :func:`rl.training.train.train` call; the
+to the observation ("flat").  Every run is a :func:`ldlf.rl.training.train.train` call; the
 script writes,
 under ``--out``:
 

@@ -2,7 +2,7 @@
 
 Wired into :mod:`ldlf.cli` by one call, ``register(sub)``, on its subparsers.  Each
 subcommand is one ``cmd_<name>(args, out, err) -> exit status`` function over the library
-(:func:`automata.compile`, :meth:`automata.DFA.witness`, :meth:`automata.DFA.counterexample`).
+(:func:`ldlf.automata.compile`, :meth:`ldlf.automata.DFA.witness`, :meth:`ldlf.automata.DFA.counterexample`).
 
 Exit statuses: 0 success, 1 bad input (a formula or spec file that does not parse, a state
 limit exceeded, Graphviz missing -- nothing is written then), 2 bad usage.  ``equiv``

@@ -12,7 +12,7 @@ from __future__ import annotations
 import traceback
 from typing import TextIO
 
-from ldlf.errors import LdlfError, SourceError, StateLimitError
+from ldlf.errors import ConfigError, LdlfError, SourceError, StateLimitError
 
 __all__ = [
     "EXIT_OK",
@@ -20,6 +20,7 @@ __all__ = [
     "EXIT_USAGE",
     "EXIT_BUG",
     "BUG_HINT",
+    "flag_of",
     "format_error",
     "error_message",
     "report_bug",
@@ -31,8 +32,15 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
 EXIT_BUG = 70
 BUG_HINT = "this is a bug in ldlf, not in your input: please report it with the traceback above"
 
-#: library parameter -> the command-line flag that sets it
-_FLAGS = {"max_states": "--max-states"}
+
+def flag_of(name: str) -> str:
+    """The flag that sets a library parameter or config field: ``num_envs`` -> ``--num-envs``.
+
+    Example:
+        >>> flag_of("max_states")
+        '--max-states'
+    """
+    return "--" + name.replace("_", "-")
 
 
 def format_error(err: SourceError, *, excerpt: bool = True) -> str:
@@ -57,11 +65,15 @@ def error_message(e: LdlfError | OSError) -> str:
     Example:
         >>> error_message(StateLimitError("expected at most 2 states"))
         'expected at most 2 states (raise --max-states)'
+        >>> error_message(ConfigError("expected num_envs >= 1", fields=["num_envs"]))
+        'expected --num-envs >= 1'
         >>> error_message(FileNotFoundError(2, "No such file or directory", "g.ltlf"))
         'g.ltlf: No such file or directory'
     """
     if isinstance(e, StateLimitError):
-        return e.hint(_FLAGS["max_states"])
+        return e.hint(flag_of("max_states"))
+    if isinstance(e, ConfigError):
+        return e.naming(flag_of)
     if isinstance(e, SourceError):
         return e.render()
     if isinstance(e, OSError):

@@ -29,18 +29,14 @@ import typing
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TextIO
 
+from ldlf.cli.reporting import error_message, flag_of
 from ldlf.errors import ConfigError, LdlfError
-from ldlf.rl.training.config import ALGORITHMS, Args, algorithm
+from ldlf.rl.training.config import ALGORITHMS, Args, algorithm, shown_value
 
 if TYPE_CHECKING:  # torch is imported when the command runs, not when the parser is built
     from ldlf.rl.agents import UpdateStats
 
 __all__ = ["register", "cmd_train", "args_from_namespace", "flag_of", "run_fields", "agent_fields"]
-
-
-def flag_of(name: str) -> str:
-    """The flag of a config field: ``num_envs`` -> ``--num-envs``."""
-    return "--" + name.replace("_", "-")
 
 
 def run_fields() -> list[dataclasses.Field[Any]]:
@@ -105,10 +101,6 @@ def _kwargs(tp: Any, f: dataclasses.Field[Any]) -> dict[str, Any]:
     return kw
 
 
-def _shown(value: Any) -> str:
-    return ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
-
-
 def _default_of(f: dataclasses.Field[Any]) -> Any:
     if f.default is not dataclasses.MISSING:
         return f.default
@@ -132,7 +124,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     # defaults None: a flag not given is told apart from one given (--resume keeps the run's)
     for f in run_fields():
         d = _default_of(f)
-        text = f.metadata["help"] + ("" if d is None or d is False else f" (default: {_shown(d)})")
+        text = f.metadata["help"] + (
+            "" if d is None or d is False else f" (default: {shown_value(d)})"
+        )
         run.add_argument(
             flag_of(f.name), dest=f.name, default=None, help=text, **_kwargs(hints[f.name], f)
         )
@@ -142,9 +136,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         hint = typing.get_type_hints(ALGORITHMS[next(iter(by_algo))].config)[name]
         defaults = {a: _default_of(f) for a, f in by_algo.items()}
         if len(set(map(repr, defaults.values()))) == 1 and len(by_algo) == len(ALGORITHMS):
-            shown = f"default: {_shown(next(iter(defaults.values())))}"
+            shown = f"default: {shown_value(next(iter(defaults.values())))}"
         else:
-            shown = "default " + ", ".join(f"{a}: {_shown(v)}" for a, v in defaults.items())
+            shown = "default " + ", ".join(f"{a}: {shown_value(v)}" for a, v in defaults.items())
         group.add_argument(
             flag_of(name),
             dest=name,
@@ -229,7 +223,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
         print(f"ldlf train: {e}", file=err)
         return 2
     except LdlfError as e:
-        print(f"ldlf train: {e}", file=err)
+        print(f"ldlf train: {error_message(e)}", file=err)
         return 1
 
     import torch
@@ -263,11 +257,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
         result = train(args, progress)
     except (LdlfError, OSError) as e:
-        msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-        name = getattr(e, "filename", None)
-        if isinstance(e, OSError) and name:
-            msg = f"{name}: {msg}"
-        print(f"ldlf train: {msg}", file=err)
+        print(f"ldlf train: {error_message(e)}", file=err)
         return 1
     n = min(window, len(result.episodes))
     if result.resumed_at is not None:

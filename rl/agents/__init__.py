@@ -2,7 +2,7 @@
 
 The seed paper's two architectures (one expert network per automaton state, or shared
 layers with one output head per automaton state) and a flat baseline, trained by A2C or PPO on a
-vector of :class:`~rl.wrapper.TemporalGoalWrapper` environments.
+vector of :class:`~ldlf.rl.wrapper.TemporalGoalWrapper` environments.
 
 Example:
     >>> from ldlf.rl.agents import make_network

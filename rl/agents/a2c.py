@@ -1,12 +1,12 @@
 """Synchronous advantage actor-critic (A2C) over a vector of product-MDP environments.
 
 The loop follows cleanrl's and Stable-Baselines3's A2C (the rollout machinery is
-:mod:`rl.agents.rollout`'s): collect ``n_steps`` transitions from every sub-environment with
+:mod:`ldlf.rl.agents.rollout`'s): collect ``n_steps`` transitions from every sub-environment with
 the current policy, compute n-step returns or GAE(λ) advantages, then one gradient step on
 ``policy_loss + vf_coef * value_loss - ent_coef * entropy`` with the gradient norm clipped.
 With ``gae_lambda = 1`` the advantages are the n-step returns of the rollout minus the values
 (SB3's default A2C).  With ``config.counterfactual`` the value loss gains the counterfactual
-critics' term (:mod:`rl.agents.counterfactual_critic`), weighted by ``vf_coef`` too.
+critics' term (:mod:`ldlf.rl.agents.counterfactual_critic`), weighted by ``vf_coef`` too.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ __all__ = ["A2C", "A2CConfig"]
 
 
 class A2C(RolloutAgent):
-    """Synchronous A2C (see the module docstring and :class:`~rl.agents.rollout.RolloutAgent`).
+    """Synchronous A2C (see the module docstring and :class:`~ldlf.rl.agents.rollout.RolloutAgent`).
 
     Example:
         >>> import gymnasium as gym

@@ -83,7 +83,9 @@ def check_choices(obj: object) -> None:
         choices = f.metadata.get("choices")
         value = getattr(obj, f.name)
         if choices is not None and value is not None and value not in choices:
-            raise ConfigError(f"expected {f.name} in {choices}, actually: {value!r}")
+            raise ConfigError(
+                f"expected {f.name} in {choices}, actually: {value!r}", fields=[f.name]
+            )
 
 
 def check_positive(obj: object, *names: str) -> None:
@@ -91,7 +93,7 @@ def check_positive(obj: object, *names: str) -> None:
     for name in names:
         value = getattr(obj, name)
         if not value >= 1:
-            raise ConfigError(f"expected {name} >= 1, actually: {value}")
+            raise ConfigError(f"expected {name} >= 1, actually: {value}", fields=[name])
 
 
 def check_unit(obj: object, *names: str) -> None:
@@ -99,7 +101,7 @@ def check_unit(obj: object, *names: str) -> None:
     for name in names:
         value = getattr(obj, name)
         if not 0.0 <= value <= 1.0:
-            raise ConfigError(f"expected {name} in [0, 1], actually: {value}")
+            raise ConfigError(f"expected {name} in [0, 1], actually: {value}", fields=[name])
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ that transition and ended the episode or not -- because the reward comes from co
 DFAs (the counterfactual experience of Toro Icarte et al., "Reward Machines", JAIR 2022).
 The base part (``s → s'`` and its reward) is the same in every ``q``.
 
-:class:`CounterfactualCritic` turns a :class:`~rl.agents.rollout.Rollout` into extra value
+:class:`CounterfactualCritic` turns a :class:`~ldlf.rl.agents.rollout.Rollout` into extra value
 targets for the *critic* heads of the other automaton states:
 
     ``y_q = r_base + r_goal(q, ℓ) + F(q, δ(q, ℓ)) + γ (1 - term_q) V(s', δ(q, ℓ))``
@@ -22,7 +22,7 @@ The transitions come from :class:`ldlf.rl.counterfactual.Counterfactual` (the pr
 implementation of counterfactual experience, shared with the off-policy learners): its
 acting joint states, minus those in which the automata have already ended the episode,
 are the states whose critics learn; the letters are the
-:class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`'s columns (``last_columns``), so the
+:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`'s columns (``last_columns``), so the
 counterfactual critics need that vector environment (``vector="batched"``).
 """
 
@@ -111,7 +111,7 @@ class CounterfactualCritic:
 
     @classmethod
     def of_env(cls, envs: Any, gamma: float, potential: Potential | None) -> CounterfactualCritic:
-        """The critic of a :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`.
+        """The critic of a :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`.
 
         Raises:
             ConfigError: another kind of vector environment.

@@ -13,11 +13,11 @@ picks ``b``, Van Hasselt et al. 2016); truncated steps are bootstrapped.
 
 The buffer stores environment transitions with their letter column and base reward, so
 that with ``counterfactual=True`` each sampled transition is replayed in *every* acting
-automaton state at training time (:class:`~rl.counterfactual.Counterfactual`): a minibatch
+automaton state at training time (:class:`~ldlf.rl.counterfactual.Counterfactual`): a minibatch
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
-:class:`~rl.agents.offpolicy.ProductTasks`; the networks are those of
-:mod:`rl.agents.qnetworks` (shared, separate, flat).
+:class:`~ldlf.rl.agents.offpolicy.ProductTasks`; the networks are those of
+:mod:`ldlf.rl.agents.qnetworks` (shared, separate, flat).
 
 The defaults are tuned by measurement on the Sapientino maps
 (``examples/train/dqn_crm.py``, README "Learning from the automaton: off-policy").  Three
@@ -174,12 +174,12 @@ class DQN(ProductLearner[DQNProgress]):
 
     Args:
         tasks: one batched product task or several (see
-            :class:`~rl.agents.offpolicy.ProductTasks`).
+            :class:`~ldlf.rl.agents.offpolicy.ProductTasks`).
         config: the settings.
         network: the Q-network kind, ``"shared"``, ``"separate"`` or ``"flat"``.
         hidden: its hidden layer sizes.
         seed: seeds the first resets, the weights, the buffer sampling and the ε draws.
-        start_letters: passed to :class:`~rl.agents.offpolicy.ProductTasks`.
+        start_letters: passed to :class:`~ldlf.rl.agents.offpolicy.ProductTasks`.
 
     Example:
         >>> import torch; torch.set_num_threads(1)

@@ -1,13 +1,13 @@
 """What the off-policy learners share: product tasks, episode bookkeeping, curves.
 
-A *task* is a batched product MDP (:class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`).
+A *task* is a batched product MDP (:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`).
 The learners take one task, or several over the same base environment and labeler (the
 reward-machine papers' multi-task setting: each sub-environment keeps its task, every task
 learns from every transition with counterfactual experience).  :class:`ProductTasks` holds the
-tasks with their :class:`~rl.counterfactual.Counterfactual` tables concatenated: a joint
+tasks with their :class:`~ldlf.rl.counterfactual.Counterfactual` tables concatenated: a joint
 state of task ``t`` has the global id ``offsets[t] + j``.
 
-Episodes are recorded as :class:`~rl.agents.rollout.EpisodeRecord` (with their task) by an
+Episodes are recorded as :class:`~ldlf.rl.agents.rollout.EpisodeRecord` (with their task) by an
 :class:`EpisodeTracker`; :func:`moving_mean` and :func:`steps_to_threshold` turn them into
 the curves and figures the experiments report (``rl.training.train`` writes the files).
 """

@@ -1,6 +1,6 @@
 """Proximal policy optimisation (PPO, clipped) over a vector of product-MDP environments.
 
-The same rollout machinery as A2C (:mod:`rl.agents.rollout`) and the same multi-head
+The same rollout machinery as A2C (:mod:`ldlf.rl.agents.rollout`) and the same multi-head
 networks; only the update differs (Schulman et al. 2017, as in cleanrl's ``ppo.py`` and
 Stable-Baselines3's PPO): after each rollout of ``n_steps`` from every sub-environment,
 ``update_epochs`` passes over the valid transitions in ``num_minibatches`` shuffled
@@ -14,7 +14,7 @@ advantages ``A`` from GAE(λ) (standardised per minibatch when ``normalize_advan
 (else the plain squared error).  With ``target_kl`` set, an update stops its epochs once the
 approximate KL ``mean((ρ - 1) - log ρ)`` of a minibatch exceeds it.  With
 ``config.counterfactual`` each minibatch also trains the critics on its steps'
-counterfactual targets (:mod:`rl.agents.counterfactual_critic`, targets computed once per
+counterfactual targets (:mod:`ldlf.rl.agents.counterfactual_critic`, targets computed once per
 rollout), weighted by ``vf_coef``.
 """
 
@@ -65,7 +65,7 @@ def ppo_loss(
 
 
 class PPO(RolloutAgent):
-    """Clipped PPO (see the module docstring and :class:`~rl.agents.rollout.RolloutAgent`).
+    """Clipped PPO (see the module docstring and :class:`~ldlf.rl.agents.rollout.RolloutAgent`).
 
     Example:
         >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula

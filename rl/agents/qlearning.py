@@ -1,7 +1,7 @@
 """Tabular Q-learning over the product MDP, with or without counterfactual experience (CRM).
 
 The table is ``Q[s, q, a]``: ``s`` the index of the (discrete) base observation, ``q`` the
-global joint automaton state of :class:`~rl.agents.offpolicy.ProductTasks`, ``a`` the action.
+global joint automaton state of :class:`~ldlf.rl.agents.offpolicy.ProductTasks`, ``a`` the action.
 Every vector step of every task is one batch of transitions ``(s, q, a, r, s', q')``; the
 update is one-step Q-learning (Watkins 1989)::
 
@@ -11,7 +11,7 @@ Truncated steps (a time limit) are bootstrapped; terminated ones are not.  With
 ``counterfactual=True`` (CRM, Toro Icarte et al. JAIR 2022, Sec. 5.1) each transition updates
 ``Q[s, q_k, a]`` for *every* acting automaton state ``q_k`` of every task, with the successor,
 reward and termination the wrapper's rules give from ``q_k`` on the same letter
-(:class:`~rl.counterfactual.Counterfactual`).  Entries that several sub-environments update in
+(:class:`~ldlf.rl.counterfactual.Counterfactual`).  Entries that several sub-environments update in
 the same step move by the mean of their errors (a batch of identical states must not
 overshoot).
 
@@ -125,13 +125,13 @@ class TabularQ(ProductLearner[QProgress]):
     """Tabular Q-learning over one or several product tasks (see the module docstring).
 
     Args:
-        tasks: a :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper` or several over the
-            same base environment kind (see :class:`~rl.agents.offpolicy.ProductTasks`).
+        tasks: a :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` or several over the
+            same base environment kind (see :class:`~ldlf.rl.agents.offpolicy.ProductTasks`).
         config: the settings.
         seed: seeds the first reset of every task and the action choices.
         index: the observation index; default ``RoundedIndex.for_space`` of the base
             observation space.
-        start_letters: passed to :class:`~rl.agents.offpolicy.ProductTasks`.
+        start_letters: passed to :class:`~ldlf.rl.agents.offpolicy.ProductTasks`.
         schedule: with several tasks, ``"parallel"`` steps every task's sub-environments at
             every step; ``"round_robin"`` steps one task at a time and moves to the next one
             when an episode ends (the papers' multi-task runs, one environment per task).

@@ -1,6 +1,6 @@
 """Multi-head Q-networks over the product: one head per joint automaton state.
 
-The three kinds of :mod:`rl.agents.networks`, for action values instead of a policy and a
+The three kinds of :mod:`ldlf.rl.agents.networks`, for action values instead of a policy and a
 value:
 
 * ``"shared"`` -- :class:`SharedQ`: one trunk shared by all automaton states, one linear
@@ -9,7 +9,7 @@ value:
 * ``"flat"`` -- :class:`FlatQ`: one MLP over the observation and the one-hot state.
 
 Heads are indexed by an integer ``head`` per sample: the off-policy learners use the global
-joint-state ids of :class:`~rl.agents.offpolicy.ProductTasks` (only states that exist, across
+joint-state ids of :class:`~ldlf.rl.agents.offpolicy.ProductTasks` (only states that exist, across
 all goals and tasks).  :meth:`QNetwork.values` evaluates several heads per sample
 (``[B, K]`` heads -> ``[B, K, A]``), the counterfactual batch: the shared network computes its
 trunk once and every head in one matrix product; the others repeat the observation.
@@ -24,9 +24,9 @@ Two input encodings (``encoding``):
   The network still has to learn how the coordinates combine, but a cell is no longer a
   point on a line that a few ReLUs must carve out: the reward-machine papers' DQN reads the
   grid worlds' positions one-hot as well.  It is the tuned default of
-  :class:`~rl.agents.dqn.DQNConfig`.
+  :class:`~ldlf.rl.agents.dqn.DQNConfig`.
 
-Hidden layers use ReLU, weights the orthogonal :func:`~rl.agents.layer_init`.
+Hidden layers use ReLU, weights the orthogonal :func:`~ldlf.rl.agents.layer_init`.
 """
 
 from __future__ import annotations
@@ -284,7 +284,7 @@ def make_q_network(
     encoding: str = "scale",
     seed: int | None = None,
 ) -> QNetwork:
-    """A Q-network of ``kind`` (one of :data:`~rl.agents.networks.NETWORK_KINDS`).
+    """A Q-network of ``kind`` (one of :data:`~ldlf.rl.agents.networks.NETWORK_KINDS`).
 
     ``seed`` seeds the weights without touching the global torch generator.
 

@@ -8,7 +8,7 @@ clipped epochs of minibatches).
 
 Vector environments: any ``gymnasium.vector.VectorEnv`` whose single observation space is
 the product ``Dict({"obs": Box, "automata": MultiDiscrete})`` of
-:class:`~rl.wrapper.TemporalGoalWrapper` (a plain ``Box`` space is accepted too, as a
+:class:`~ldlf.rl.wrapper.TemporalGoalWrapper` (a plain ``Box`` space is accepted too, as a
 product with one single-state automaton).  Both autoreset modes of gymnasium >= 1.0 that
 step on are handled:
 
@@ -26,7 +26,7 @@ Progress is not printed here: :meth:`RolloutAgent.learn` calls ``callback(agent,
 after each update, with the episodes that ended during the rollout.  Every random draw is
 seeded: the environments by ``reset(seed=seed)``, the action sampling (and PPO's minibatch
 order) by a private ``torch.Generator`` (the weights are seeded by
-:func:`~rl.agents.networks.make_network`).
+:func:`~ldlf.rl.agents.networks.make_network`).
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ __all__ = [
 
 
 class Potential(Protocol):
-    """Shaping from automaton states (e.g. :class:`~rl.agents.shaping.AutomatonPotential`)."""
+    """Shaping from automaton states (e.g. :class:`~ldlf.rl.agents.shaping.AutomatonPotential`)."""
 
     def shaping(
         self, q: torch.Tensor, q_next: torch.Tensor, terminated: torch.Tensor, gamma: float
@@ -331,11 +331,11 @@ class RolloutAgent:
 
     Args:
         envs: the vector environment (product observations, discrete actions).
-        network: an :class:`~rl.agents.networks.ActorCritic` sized for ``envs``.
+        network: an :class:`~ldlf.rl.agents.networks.ActorCritic` sized for ``envs``.
         config: hyper-parameters (the subclass's config class).
         seed: seeds the environments' first reset and the agent's random draws.
         potential: optional shaping from the automaton states (a :class:`Potential`, e.g.
-            :class:`~rl.agents.shaping.AutomatonPotential`); the agent learns from the
+            :class:`~ldlf.rl.agents.shaping.AutomatonPotential`); the agent learns from the
             environment's reward plus ``potential.shaping(q, q', terminated, γ)``.  The
             episode returns it records are the environment's.
     """

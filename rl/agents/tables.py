@@ -1,7 +1,7 @@
 """The tables of a tabular learner as a torch module, so that they save and load as weights.
 
 Every learner that ``ldlf train`` runs has a ``network`` whose ``state_dict`` is written as
-``model.pt`` and read back by ``--init-from`` (:func:`~rl.agents.checkpoint.load_into`).
+``model.pt`` and read back by ``--init-from`` (:func:`~ldlf.rl.agents.checkpoint.load_into`).
 A tabular learner's weights are numpy arrays; :class:`TableModule` registers each of them as
 a buffer *sharing its memory*, so saving reads the live table and loading writes into it.
 

@@ -1,8 +1,8 @@
 """Starting a network from an earlier run's ``model.pt``, across network kinds.
 
 :func:`load_weights` is what ``ldlf train --init-from MODEL`` does.  It reads the state dict
-(safely, :func:`~rl.agents.checkpoint.load_state`), recognises which kind of
-:class:`~rl.agents.networks.ActorCritic` wrote it (:func:`describe`: kind, hidden sizes,
+(safely, :func:`~ldlf.rl.agents.checkpoint.load_state`), recognises which kind of
+:class:`~ldlf.rl.agents.networks.ActorCritic` wrote it (:func:`describe`: kind, hidden sizes,
 heads, input and action sizes, all read from the tensor shapes), and then
 
 * same kind and sizes: loads it as it is;
@@ -13,7 +13,7 @@ heads, input and action sizes, all read from the tensor shapes), and then
 * anything else -- a ``flat`` model with heads or the other way round, ``separate`` into
   ``shared`` (experts cannot be merged into one trunk), other hidden sizes, another number of
   heads (automaton states), observation or action sizes -- raises one
-  :class:`~rl.agents.checkpoint.CheckpointError` sentence saying what differs, never torch's
+  :class:`~ldlf.rl.agents.checkpoint.CheckpointError` sentence saying what differs, never torch's
   list of keys.
 
 The observation scaling buffers (``obs_center``, ``obs_scale``) come from the model too: the
@@ -47,7 +47,7 @@ _BUFFERS = ("obs_center", "obs_scale")
 
 @dataclass(frozen=True)
 class NetworkShape:
-    """What a state dict of an :class:`~rl.agents.networks.ActorCritic` is, from its shapes.
+    """What a state dict of an :class:`~ldlf.rl.agents.networks.ActorCritic` is, from its shapes.
 
     Attributes:
         kind: ``"shared"``, ``"separate"`` or ``"flat"``.

@@ -16,7 +16,7 @@ over the atoms (``examples/office/*.ltlf``) added by the product-MDP wrapper wit
 :class:`OfficeLabeler`.  The registered id ``ldlf/OfficeWorld-v0`` adds the papers'
 1000-step limit.  ``info["object"]`` is the atom of the cell entered (or occupied after
 reset), None on plain cells; :class:`OfficeVectorEnv` reports ``info["object_index"]``, an
-index into :data:`OFFICE_ATOMS` or -1, for :class:`~rl.labelers.IndexLabeler`.
+index into :data:`OFFICE_ATOMS` or -1, for :class:`~ldlf.rl.labelers.IndexLabeler`.
 """
 
 from __future__ import annotations

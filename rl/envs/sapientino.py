@@ -9,7 +9,7 @@ temporal goal is the formula :func:`order_formula` over the atoms emitted by
 Coordinates: ``x`` is the column, ``y`` the row, ``(0, 0)`` the centre of the top-left cell,
 and the robot stands on cell ``(floor(x + 0.5), floor(y + 0.5))``: cells are centred on
 integer coordinates, so a grid robot's observation is exactly its cell.  The motion models
-are described in :mod:`rl.envs.dynamics`.
+are described in :mod:`ldlf.rl.envs.dynamics`.
 
 ``info`` after reset and every step holds ``"beep_color"``: the colour name of the cell the
 robot beeped on in this step, or ``None`` (no beep, or a beep on an empty cell).
@@ -227,12 +227,12 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
     """The SapientinoCase grid world (raw, reward-free; see the module docstring).
 
     Args:
-        map_file: a map file path, a parsed :class:`~rl.envs.maps.SapientinoMap`, or None
+        map_file: a map file path, a parsed :class:`~ldlf.rl.envs.maps.SapientinoMap`, or None
             for the built-in two-colour map.
         colors: the goal's colour order; default the map legend order.
         dynamics: ``"discrete"`` (the paper's 5-action model, 4-dim observation),
             ``"continuous"`` (gym-sapientino's 6-action model, 7-dim observation) or a
-            :class:`~rl.envs.dynamics.DiscreteDynamics` / ``ContinuousDynamics`` with
+            :class:`~ldlf.rl.envs.dynamics.DiscreteDynamics` / ``ContinuousDynamics`` with
             custom parameters.
         render_mode: None, ``"rgb_array"`` or ``"ansi"``.
         cell_pixels: cell side in pixels for ``"rgb_array"``; scaled down so that a frame

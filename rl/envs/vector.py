@@ -50,9 +50,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
     Args:
         num_envs: number of sub-environments (>= 1).
-        map_file: as for :class:`~rl.envs.sapientino.SapientinoCase`.
-        colors: as for :class:`~rl.envs.sapientino.SapientinoCase`.
-        dynamics: as for :class:`~rl.envs.sapientino.SapientinoCase`.
+        map_file: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
+        colors: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
+        dynamics: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
         max_episode_steps: truncate episodes after this many steps; None for no limit.
         render_mode: None, ``"rgb_array"`` or ``"ansi"`` (``render`` returns one frame per
             sub-environment).

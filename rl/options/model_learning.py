@@ -9,7 +9,7 @@
       P(s, o, x) += alpha [gamma (1 - beta(s')) P(s', o, x) + gamma beta(s') 1{s' = x}
                            - P(s, o, x)]
 
-Both produce :class:`~rl.options.models.OptionModels` usable for SMDP planning.
+Both produce :class:`~ldlf.rl.options.models.OptionModels` usable for SMDP planning.
 """
 
 from __future__ import annotations

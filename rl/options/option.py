@@ -4,7 +4,7 @@ An option is started with :meth:`OptionBase.activate`, which returns an
 :class:`Activation` holding whatever local state the option keeps while it runs (nothing
 for Markov options, a step counter or a position in a sequence for semi-Markov ones).  The
 activation chooses either a primitive action (an ``int``) or another option, which the
-call-and-return executor (:mod:`rl.options.execution`) then runs to completion.
+call-and-return executor (:mod:`ldlf.rl.options.execution`) then runs to completion.
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ class SMDPQLearning:
 
     Args:
         num_states: Number of states.
-        options: The option set (any :class:`~rl.options.option.OptionBase`).
+        options: The option set (any :class:`~ldlf.rl.options.option.OptionBase`).
         gamma: Discount factor.
         step_size: Constant step size, or ``None`` for ``1/n(s, o)``.
         epsilon: Exploration probability.
@@ -101,7 +101,7 @@ class SMDPQLearning:
         return float(error)
 
     def learn_from(self, option: int, execution: Execution) -> float:
-        """Updates from an :class:`~rl.options.execution.Execution` (skips truncated runs)."""
+        """Updates from an :class:`~ldlf.rl.options.execution.Execution` (skips truncated runs)."""
         if execution.truncated and not execution.terminated:
             return 0.0
         return self.update(

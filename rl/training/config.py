@@ -55,6 +55,7 @@ from ldlf.rl.agents.config import (
 
 __all__ = [
     "Args",
+    "shown_value",
     "A2CConfig",
     "PPOConfig",
     "ActorCriticConfig",
@@ -128,6 +129,16 @@ ALGORITHMS: dict[str, Algorithm] = {
         ),
     )
 }
+
+
+def shown_value(value: Any) -> str:
+    """A setting's value as it is written on the command line (a tuple: comma-separated).
+
+    Example:
+        >>> shown_value((64, 64)), shown_value(0.5)
+        ('64,64', '0.5')
+    """
+    return ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
 
 
 def algorithm(name: str, options: str = "none") -> Algorithm:
@@ -246,30 +257,38 @@ class Args:
         check_choices(self)
         check_positive(self, "steps", "num_envs", "max_episode_steps", "window")
         if self.checkpoint_every < 0:
-            raise ConfigError(f"expected checkpoint_every >= 0, actually: {self.checkpoint_every}")
+            raise ConfigError(
+                f"expected checkpoint_every >= 0, actually: {self.checkpoint_every}",
+                fields=["checkpoint_every"],
+            )
         if self.resume == "":  # --resume alone: the run in --out
             if self.out is None:
-                raise ConfigError("expected --resume RUN, or --resume with --out RUN")
+                raise ConfigError(
+                    "expected resume RUN, or resume with out RUN", fields=["resume", "out"]
+                )
             object.__setattr__(self, "resume", self.out)
         if self.resume is not None and self.out is None:
             object.__setattr__(self, "out", self.resume)
         trainer = algorithm_of(self.agent)
         if trainer.options != self.options:
             raise ConfigError(
-                f"expected the config of --algo {trainer.name} --options {self.options}, "
-                f"actually: {type(self.agent).__name__} (it runs with --options "
-                f"{trainer.options})"
+                f"expected the config of algo {trainer.name} options {self.options}, "
+                f"actually: {type(self.agent).__name__} (it runs with options "
+                f"{trainer.options})",
+                fields=["algo", "options"],
             )
         if trainer.name in OFF_POLICY:
             if self.vector != "batched":
                 raise ConfigError(
-                    f"expected --vector batched with --algo {trainer.name} (it reads the "
-                    f"letters of the batched wrapper), actually: --vector {self.vector}"
+                    f"expected vector batched with algo {trainer.name} (it reads the "
+                    f"letters of the batched wrapper), actually: vector {self.vector}",
+                    fields=["vector", "algo"],
                 )
             if self.shaping:
                 raise ConfigError(
-                    f"expected --shaping 0 with --algo {trainer.name} (shaping is for the "
-                    f"actor-critic trainers), actually: --shaping {self.shaping}"
+                    f"expected shaping 0 with algo {trainer.name} (shaping is for the "
+                    f"actor-critic trainers), actually: shaping {self.shaping}",
+                    fields=["shaping", "algo"],
                 )
         if self.colors is not None:
             object.__setattr__(self, "colors", tuple(self.colors))

@@ -1,6 +1,6 @@
 """Greedy (or sampled) episodes of a trained policy (``ldlf evaluate``), and drawings of them.
 
-:func:`load_run` reads what :func:`rl.training.train.train` wrote: a run folder (its
+:func:`load_run` reads what :func:`ldlf.rl.training.train.train` wrote: a run folder (its
 ``model.pt`` and
 ``args.json``) or a ``model.pt`` with the ``args.json`` beside it; the settings rebuild the
 environment and the network, the file fills in the weights.  :func:`evaluate` runs

@@ -1,6 +1,6 @@
 """A training run's whole state on disk (``checkpoint.pt``), for ``ldlf train --resume``.
 
-:func:`rl.training.train.train` with ``args.out`` saves a checkpoint every ``args.checkpoint_every``
+:func:`ldlf.rl.training.train.train` with ``args.out`` saves a checkpoint every ``args.checkpoint_every``
 updates and after the last one; with ``args.resume`` it continues the run from the newest.
 A checkpoint holds everything the continuation depends on, so that a run stopped and
 resumed makes exactly the episodes and weights of the run never stopped:
@@ -10,7 +10,7 @@ resumed makes exactly the episodes and weights of the run never stopped:
   episodes' return and length sums, every finished episode's record;
 * the environments' (their ``get_state()``): each robot's position, heading, speed and step
   count, the base env's generator, and the automaton states of the product wrapper;
-* the run's :class:`~rl.training.config.Args` (as ``args.json`` has them).
+* the run's :class:`~ldlf.rl.training.config.Args` (as ``args.json`` has them).
 
 It is written to a temporary file in the same folder, flushed to disk and renamed over the
 old one (:func:`os.replace` is atomic), so a kill leaves the previous checkpoint or the new
@@ -18,8 +18,8 @@ one, never half of one.  It is read like ``model.pt``: with ``torch.load(weights
 which never runs code from the file.
 
 Which runs can be saved: agents with ``get_state``/``set_state`` (A2C and PPO, the
-:class:`~rl.agents.rollout.RolloutAgent` trainers, and tabular Q,
-:class:`~rl.agents.qlearning.TabularQ`) on environments with the same pair (the batched
+:class:`~ldlf.rl.agents.rollout.RolloutAgent` trainers, and tabular Q,
+:class:`~ldlf.rl.agents.qlearning.TabularQ`) on environments with the same pair (the batched
 vector, ``--vector batched``); :func:`unsupported` says why not for the others (DQN, HRM,
 ``--vector sync``).
 """
@@ -37,7 +37,7 @@ import torch
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.checkpoint import CheckpointError, load_object
-from ldlf.rl.training.config import RESUMABLE_FIELDS, Args
+from ldlf.rl.training.config import RESUMABLE_FIELDS, Args, shown_value
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -165,45 +165,42 @@ def read_checkpoint(run: str | os.PathLike[str]) -> Checkpoint:
     return Checkpoint(path, args, agent, envs)
 
 
-def _flag(name: str) -> str:
-    return "--" + name.replace("_", "-")
-
-
 def _shown(value: Any) -> str:
-    if isinstance(value, tuple):
-        return ",".join(map(str, value))
-    return "(not given)" if value is None else str(value)
+    return "(not given)" if value is None else shown_value(value)
 
 
 def check_resumable(saved: Args, args: Args) -> None:
     """Raise unless ``args`` continue the run of ``saved``.
 
-    Only :data:`~rl.training.config.RESUMABLE_FIELDS` may differ (the budget, outputs, checkpoints).
+    Only :data:`~ldlf.rl.training.config.RESUMABLE_FIELDS` may differ (the budget, outputs, checkpoints).
 
     Raises:
-        ConfigError: one sentence naming the first flag that differs.
+        ConfigError: one sentence naming the first field that differs.
     """
     where = args.resume or args.out
     if saved.algo != args.algo:
         raise ConfigError(
-            f"{where} was trained with --algo {saved.algo}, not {args.algo}; expected the run's "
-            f"trainer (leave --algo out to keep it)"
+            f"{where} was trained with algo {saved.algo}, not {args.algo}; expected the run's "
+            f"trainer (leave algo out to keep it)",
+            fields=["algo"],
         )
     a, b = saved.to_dict(), args.to_dict()
-    for name in a:
-        if name in RESUMABLE_FIELDS or name in ("algo", "agent") or a[name] == b.get(name):
-            continue
+    differing = [
+        (name, a[name], b.get(name))
+        for name in a
+        if name not in RESUMABLE_FIELDS and name not in ("algo", "agent") and a[name] != b.get(name)
+    ] + [
+        (name, v, b["agent"].get(name))
+        for name, v in a["agent"].items()
+        if v != b["agent"].get(name)
+    ]
+    if differing:
+        name, was, now = differing[0]
         raise ConfigError(
-            f"{where} was trained with {_flag(name)} {_shown(a[name])}, not "
-            f"{_shown(b.get(name))}; expected the run's settings (leave the flag out to keep it)"
+            f"{where} was trained with {name} {_shown(was)}, not {_shown(now)}; expected the "
+            f"run's settings (leave {name} out to keep it)",
+            fields=[name],
         )
-    for name, value in a["agent"].items():
-        if value != b["agent"].get(name):
-            raise ConfigError(
-                f"{where} was trained with {_flag(name)} {_shown(value)}, not "
-                f"{_shown(b['agent'].get(name))}; expected the run's settings (leave the flag "
-                "out to keep it)"
-            )
 
 
 def restore(agent: Any, envs: Any, checkpoint: Checkpoint) -> None:

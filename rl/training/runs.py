@@ -1,6 +1,6 @@
-"""Run folders written by :func:`rl.training.train.train`, read back: episodes and learning curves.
+"""Run folders written by :func:`ldlf.rl.training.train.train`, read back: episodes and learning curves.
 
-:func:`read_episodes` is the inverse of :func:`rl.training.train.write_csv`; :func:`plot_runs` draws
+:func:`read_episodes` is the inverse of :func:`ldlf.rl.training.train.write_csv`; :func:`plot_runs` draws
 the learning curves of several runs on one figure (``ldlf plot``): the success rate of the
 last ``window`` episodes (each run's own ``--window`` unless given) against environment
 steps, one line per run, labelled with the run's folder name.
@@ -39,7 +39,7 @@ _COLUMNS = ["step", "env", "return", "length", "success", "terminated"]
 
 
 def read_episodes(path: str | Path) -> list[EpisodeRecord]:
-    """The episodes of an ``episodes.csv`` written by :func:`rl.training.train.write_csv`.
+    """The episodes of an ``episodes.csv`` written by :func:`ldlf.rl.training.train.write_csv`.
 
     Raises:
         ConfigError: not such a file (``FILE:LINE: expected ..., actually ...``).

@@ -1,16 +1,16 @@
 """Train an agent on SapientinoCase with a temporal goal: run, curves, files.
 
-A thin, typed layer over :mod:`rl.agents` in cleanrl's style: the settings are one
-:class:`~rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
+A thin, typed layer over :mod:`ldlf.rl.agents` in cleanrl's style: the settings are one
+:class:`~ldlf.rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
 command line
 is generated from them), :func:`train` builds the product-MDP vector environment and the
-agent of ``args.algo`` (the :class:`~rl.training.config.Algorithm`'s ``build`` factory, e.g.
+agent of ``args.algo`` (the :class:`~ldlf.rl.training.config.Algorithm`'s ``build`` factory, e.g.
 :func:`build_a2c`, :func:`build_ppo`), runs its ``learn``, and returns a
 :class:`TrainResult` with the learning curve (one row per finished episode).  With
 ``args.out`` set, it writes ``episodes.csv`` (the curve), ``model.pt`` (the network's
 ``state_dict``), ``args.json``, ``learning_curve.png`` (when matplotlib is installed) and,
 every ``args.checkpoint_every`` updates and at the end, ``checkpoint.pt``: the whole training
-state, from which ``args.resume`` continues the run exactly (:mod:`rl.training.resume`).
+state, from which ``args.resume`` continues the run exactly (:mod:`ldlf.rl.training.resume`).
 
 Nothing is printed here: pass ``callback(agent, stats)`` to report progress (the command
 line and the example scripts do).
@@ -97,15 +97,15 @@ class Agent(Protocol):
 
     ``callback(agent, stats)``: ``stats`` has ``.update`` (the updates so far), ``.step`` and
     ``.progress()`` (the learner's part of a progress line), e.g.
-    :class:`~rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
-    as a :class:`~rl.agents.tables.TableModule`.
+    :class:`~ldlf.rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
+    as a :class:`~ldlf.rl.agents.tables.TableModule`.
 
     To be checkpointed and resumed (``--resume``) an agent also offers ``get_state() ->
     dict`` (tensors, numbers, strings, lists and dicts of them: what a weights-only
-    ``torch.load`` reads) and ``set_state(dict)``, as :class:`~rl.agents.rollout.RolloutAgent`
-    does, on environments that offer the same pair (:func:`rl.training.resume.unsupported` says
+    ``torch.load`` reads) and ``set_state(dict)``, as :class:`~ldlf.rl.agents.rollout.RolloutAgent`
+    does, on environments that offer the same pair (:func:`ldlf.rl.training.resume.unsupported` says
     which lack them).  ``ldlf evaluate`` acts with ``network`` when it is an
-    :class:`~rl.agents.networks.ActorCritic` (a2c, ppo).
+    :class:`~ldlf.rl.agents.networks.ActorCritic` (a2c, ppo).
     """
 
     #: every finished episode, in order
@@ -127,7 +127,7 @@ class Agent(Protocol):
 
 AC = TypeVar("AC", bound=RolloutAgent)
 
-#: ``build(envs, args) -> Agent``: what an :class:`~rl.training.config.Algorithm`'s ``build`` names
+#: ``build(envs, args) -> Agent``: what an :class:`~ldlf.rl.training.config.Algorithm`'s ``build`` names
 AgentFactory = Callable[[VectorEnv, Args], Agent]
 
 
@@ -250,17 +250,17 @@ def goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[f
 
 
 def build_a2c(envs: VectorEnv, args: Args) -> A2C:
-    """The :class:`~rl.agents.A2C` agent of ``args`` on ``envs`` (``--algo a2c``)."""
+    """The :class:`~ldlf.rl.agents.A2C` agent of ``args`` on ``envs`` (``--algo a2c``)."""
     return _actor_critic(A2C, envs, args)
 
 
 def build_ppo(envs: VectorEnv, args: Args) -> PPO:
-    """The :class:`~rl.agents.PPO` agent of ``args`` on ``envs`` (``--algo ppo``)."""
+    """The :class:`~ldlf.rl.agents.PPO` agent of ``args`` on ``envs`` (``--algo ppo``)."""
     return _actor_critic(PPO, envs, args)
 
 
 def build_dqn(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.agents.dqn.DQN` of ``args`` on the batched product (``--algo dqn``)."""
+    """The :class:`~ldlf.rl.agents.dqn.DQN` of ``args`` on the batched product (``--algo dqn``)."""
     from ldlf.rl.agents.dqn import DQN
 
     agent = DQN(
@@ -270,7 +270,7 @@ def build_dqn(envs: VectorEnv, args: Args) -> Agent:
 
 
 def build_q(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.agents.qlearning.TabularQ` of ``args`` (``--algo q``)."""
+    """The :class:`~ldlf.rl.agents.qlearning.TabularQ` of ``args`` (``--algo q``)."""
     from ldlf.rl.agents.qlearning import TabularQ
 
     return _initialised(TabularQ(_batched(envs), args.agent, seed=args.seed), args)
@@ -308,7 +308,7 @@ def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
     """An actor-critic agent of class ``cls``.
 
     The network of ``args.network`` (seeded by ``args.seed``, weights from
-    ``args.init_from`` if set, see :func:`~rl.agents.transfer.load_weights`) and the
+    ``args.init_from`` if set, see :func:`~ldlf.rl.agents.transfer.load_weights`) and the
     shaping of ``args.shaping`` / ``args.shaping_kind``.
     """
     net = network_for_spaces(

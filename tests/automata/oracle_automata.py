@@ -1,7 +1,7 @@
 """Independent oracles for the automata tests: explicit letters, brute force, reference semantics.
 
 Everything here works on explicit letters (frozensets of atom names) and uses a DFA only
-through :meth:`automata.DFA.step`, ``initial`` and ``accepting``, so it checks the compiler
+through :meth:`ldlf.automata.DFA.step`, ``initial`` and ``accepting``, so it checks the compiler
 without sharing any of its symbolic machinery (decision diagrams, guards, minimisation).
 
 * :func:`letters` -- every letter over the atoms, in the canonical order of the numbering

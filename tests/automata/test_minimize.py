@@ -1,6 +1,6 @@
 """Minimisation on random explicit automata: minimal, same language, canonical numbering.
 
-Random complete automata over two atoms are given to :func:`automata.minimize.minimize`
+Random complete automata over two atoms are given to :func:`ldlf.automata.minimize.minimize`
 as decision diagrams; the result is checked against brute force on explicit letters: its
 size is the number of Moore classes of the reachable states, it accepts the same language
 (breadth-first search of the explicit product), and it does not depend on how the input
