@@ -1,7 +1,7 @@
 """A training run's whole state on disk (``checkpoint.pt``), for ``ldlf train --resume``.
 
-:func:`ldlf.rl.training.train.train` with ``args.out`` saves a checkpoint every ``args.checkpoint_every``
-updates and after the last one; with ``args.resume`` it continues the run from the newest.
+:func:`ldlf.rl.training.train.train` with ``args.out`` saves a checkpoint every
+``args.checkpoint_every`` updates and after the last one; with ``args.resume`` it continues the run from the newest.
 A checkpoint holds everything the continuation depends on, so that a run stopped and
 resumed makes exactly the episodes and weights of the run never stopped:
 
@@ -172,7 +172,8 @@ def _shown(value: Any) -> str:
 def check_resumable(saved: Args, args: Args) -> None:
     """Raise unless ``args`` continue the run of ``saved``.
 
-    Only :data:`~ldlf.rl.training.config.RESUMABLE_FIELDS` may differ (the budget, outputs, checkpoints).
+    Only :data:`~ldlf.rl.training.config.RESUMABLE_FIELDS` may differ (the budget, outputs,
+    checkpoints).
 
     Raises:
         ConfigError: one sentence naming the first field that differs.

@@ -1,6 +1,7 @@
-"""Run folders written by :func:`ldlf.rl.training.train.train`, read back: episodes and learning curves.
+"""Run folders written by :func:`ldlf.rl.training.train.train`, read back: episodes, curves.
 
-:func:`read_episodes` is the inverse of :func:`ldlf.rl.training.train.write_csv`; :func:`plot_runs` draws
+:func:`read_episodes` is the inverse of :func:`ldlf.rl.training.train.write_csv`;
+:func:`plot_runs` draws
 the learning curves of several runs on one figure (``ldlf plot``): the success rate of the
 last ``window`` episodes (each run's own ``--window`` unless given) against environment
 steps, one line per run, labelled with the run's folder name.
