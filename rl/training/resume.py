@@ -1,7 +1,8 @@
 """A training run's whole state on disk (``checkpoint.pt``), for ``ldlf train --resume``.
 
 :func:`ldlf.rl.training.train.train` with ``args.out`` saves a checkpoint every
-``args.checkpoint_every`` updates and after the last one; with ``args.resume`` it continues the run from the newest.
+``args.checkpoint_every`` updates and after the last one; with ``args.resume`` it continues
+the run from the newest.
 A checkpoint holds everything the continuation depends on, so that a run stopped and
 resumed makes exactly the episodes and weights of the run never stopped:
 
