@@ -38,7 +38,11 @@ import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
 from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
-from ldlf.rl.option_critic.batched import BatchedIntraOptionQ, GoalGridRuns  # noqa: E402
+from ldlf.rl.option_critic.batched import (  # noqa: E402
+    BatchedIntraOptionQ,
+    GoalGridRuns,
+    RunSteps,
+)
 from ldlf.rl.options import (  # noqa: E402
     TIE_BREAKS,
     evaluate_with_models,
@@ -96,9 +100,9 @@ def noisy_rewards(runs: int, steps: int, seed: int, exponent: float) -> dict[str
     for t in range(1, steps + 1):
         states = grid.state.copy()
         actions = rng.integers(4, size=runs)
-        nxt, _, terminated, _ = grid.step(all_runs, actions)
+        nxt, _, terminated, truncated = grid.step(all_runs, actions)
         rewards = means[all_runs, states, actions] + NOISE * rng.standard_normal(runs)
-        learner.update(all_runs, states, actions, rewards, nxt, terminated)
+        learner.update(RunSteps(all_runs, states, actions, rewards, nxt, terminated, truncated))
         if t == points[k]:
             for i in range(runs):
                 mu = greedy_policy(learner.q[i], available)
@@ -137,8 +141,8 @@ def zero_reward_errors(
     for t in range(1, steps + 1):
         states = grid.state.copy()
         actions = rng.integers(4, size=runs)
-        nxt, rewards, terminated, _ = grid.step(all_runs, actions)
-        learner.update(all_runs, states, actions, rewards, nxt, terminated)
+        nxt, rewards, terminated, truncated = grid.step(all_runs, actions)
+        learner.update(RunSteps(all_runs, states, actions, rewards, nxt, terminated, truncated))
         if terminated.any():
             grid.reset(all_runs[terminated])
         if k < points.size and t == points[k]:

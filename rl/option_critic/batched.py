@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -41,6 +41,7 @@ __all__ = [
     "BatchedSarsa",
     "GoalChangeResult",
     "GoalGridRuns",
+    "RunSteps",
     "run_goal_change",
     "sample_rows",
 ]
@@ -169,6 +170,22 @@ class GoalGridRuns:
         return nxt, terminated.astype(float), terminated, truncated
 
 
+class RunSteps(NamedTuple):
+    """One transition in each run of ``runs`` (arrays of one length, run ``runs[i]`` at ``i``).
+
+    ``terminated`` runs entered their goal (no bootstrap); ``truncated`` ones were cut off
+    there (bootstrap, but the episode is over).
+    """
+
+    runs: np.ndarray
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_states: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+
+
 class BatchedLearner(Protocol):
     """What :func:`run_goal_change` needs from a batched learner."""
 
@@ -178,21 +195,8 @@ class BatchedLearner(Protocol):
     def act(self, runs: np.ndarray, states: np.ndarray) -> np.ndarray:
         """Actions of ``runs`` in ``states``."""
 
-    def learn(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-        truncated: np.ndarray,
-    ) -> None:
-        """Learns from one transition per run and prepares the next step's choices.
-
-        ``terminated`` runs entered their goal (no bootstrap); ``truncated`` ones were cut
-        off there (bootstrap, but the episode is over).
-        """
+    def learn(self, steps: RunSteps) -> None:
+        """Learns from one transition per run and prepares the next step's choices."""
 
 
 class BatchedSarsa:
@@ -240,17 +244,9 @@ class BatchedSarsa:
         """The actions drawn for ``runs``."""
         return self._next[runs]
 
-    def learn(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-        truncated: np.ndarray,
-    ) -> None:
+    def learn(self, steps: RunSteps) -> None:
         """The SARSA(0) update; draws ``a'`` in ``s'``."""
+        runs, states, actions, rewards, next_states, terminated, _ = steps
         nxt = self._draw(runs, next_states)
         bootstrap = np.where(terminated, 0.0, self.q[runs, next_states, nxt])
         target = rewards + self.gamma * bootstrap
@@ -302,18 +298,9 @@ class BatchedActorCritic:
         """Samples ``a ~ pi(.|s)`` per run."""
         return sample_rows(softmax(self.theta[runs, states], self.temperature), self.rng)
 
-    def learn(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-        truncated: np.ndarray,
-    ) -> None:
+    def learn(self, steps: RunSteps) -> None:
         """The actor-critic step of :meth:`TabularActorCritic.update`, per run."""
-        r, s, a, s2 = runs, states, actions, next_states
+        r, s, a, rewards, s2, terminated, _ = steps
         target = rewards + self.gamma * np.where(terminated, 0.0, self.v[r, s2])
         self.v[r, s] += self.critic_lr * (target - self.v[r, s])
         self.q[r, s, a] += self.critic_lr * (target - self.q[r, s, a])
@@ -369,22 +356,14 @@ class BatchedOptionCritic:
         logits = self.theta[runs, states, self.option[runs]]
         return sample_rows(softmax(logits, self.config.temperature), self.rng)
 
-    def update(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-    ) -> np.ndarray:
+    def update(self, steps: RunSteps) -> np.ndarray:
         """Critic, intra-option policy and termination updates (those of the one-run learner).
 
         Returns:
             The critic's TD errors on ``Q_Omega(s, o)``.
         """
+        r, s, a, rewards, s2, terminated, _ = steps
         cfg = self.config
-        r, s, a, s2 = runs, states, actions, next_states
         o = self.option[r]
         live = ~np.asarray(terminated, dtype=bool)
         beta2 = np.asarray(sigmoid(self.nu[r, s2, o]))
@@ -408,18 +387,10 @@ class BatchedOptionCritic:
         self.nu[r, s2, o] -= np.where(live, step, 0.0)
         return error
 
-    def learn(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-        truncated: np.ndarray,
-    ) -> None:
+    def learn(self, steps: RunSteps) -> None:
         """Updates, then samples termination in ``s'`` and picks new options where it stops."""
-        self.update(runs, states, actions, rewards, next_states, terminated)
+        runs, _, _, _, next_states, terminated, truncated = steps
+        self.update(steps)
         beta = np.asarray(sigmoid(self.nu[runs, next_states, self.option[runs]]))
         going = ~(np.asarray(terminated, dtype=bool) | np.asarray(truncated, dtype=bool))
         stop = (self.rng.random(runs.size) < beta) & going
@@ -486,17 +457,9 @@ class BatchedIntraOptionQ:
         # consistent[s, a, o]: option o takes a in s with probability one
         self._consistent = self.pi.transpose(1, 2, 0) >= 1.0 - 1e-12
 
-    def update(
-        self,
-        runs: np.ndarray,
-        states: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_states: np.ndarray,
-        terminated: np.ndarray,
-    ) -> None:
+    def update(self, steps: RunSteps) -> None:
         """Updates every option consistent with each run's transition."""
-        r, s, s2 = runs, states, next_states
+        r, s, actions, rewards, s2, terminated, _ = steps
         consistent = self._consistent[s, actions]
         q_next = self.q[r, s2]
         allowed = self.available[s2]
@@ -584,7 +547,7 @@ def run_goal_change(
         states = env.state[runs].copy()
         actions = learner.act(runs, states)
         nxt, rewards, terminated, truncated = env.step(runs, actions)
-        learner.learn(runs, states, actions, rewards, nxt, terminated, truncated)
+        learner.learn(RunSteps(runs, states, actions, rewards, nxt, terminated, truncated))
         ended = terminated | truncated
         if ended.any():
             finished = runs[ended]

@@ -13,6 +13,7 @@ from ldlf.rl.option_critic.batched import (
     BatchedOptionCritic,
     BatchedSarsa,
     GoalGridRuns,
+    RunSteps,
     run_goal_change,
     sample_rows,
 )
@@ -49,7 +50,7 @@ def test_batched_option_critic_update_is_the_one_run_update(cost: float) -> None
     for _ in range(30):
         batch.option[:] = rng.integers(3, size=R)
         s, a, reward, s2, terminated = transitions_batch(rng)
-        errors = batch.update(runs, s, a, reward, s2, terminated)
+        errors = batch.update(RunSteps(runs, s, a, reward, s2, terminated, np.zeros(R, dtype=bool)))
         for i, one in enumerate(singles):
             e = one.update(
                 int(s[i]),
@@ -79,7 +80,7 @@ def test_batched_actor_critic_update_is_the_one_run_update() -> None:
     runs = np.arange(R)
     for _ in range(30):
         s, a, reward, s2, terminated = transitions_batch(rng)
-        batch.learn(runs, s, a, reward, s2, terminated, np.zeros(R, dtype=bool))
+        batch.learn(RunSteps(runs, s, a, reward, s2, terminated, np.zeros(R, dtype=bool)))
         for i, one in enumerate(singles):
             one.update(int(s[i]), int(a[i]), float(reward[i]), int(s2[i]), bool(terminated[i]))
     for i, one in enumerate(singles):
@@ -92,13 +93,15 @@ def test_sarsa_update_by_hand() -> None:
     sarsa.q[:, 1] = [[0.0, 0.4], [0.0, 0.4]]  # a' = 1 in state 1 (T = 0.001: greedy)
     runs = np.arange(2)
     sarsa.learn(
-        runs,
-        np.array([0, 0]),
-        np.array([1, 0]),
-        np.array([0.0, 1.0]),
-        np.array([1, 2]),
-        np.array([False, True]),
-        np.array([False, False]),
+        RunSteps(
+            runs,
+            np.array([0, 0]),
+            np.array([1, 0]),
+            np.array([0.0, 1.0]),
+            np.array([1, 2]),
+            np.array([False, True]),
+            np.array([False, False]),
+        )
     )
     # run 0: 0.5 (0 + 0.9 * 0.4); run 1 terminated: 0.5 * 1
     assert sarsa.q[0, 0].tolist() == pytest.approx([0.0, 0.18])
@@ -209,7 +212,9 @@ def test_batched_intra_option_q_is_the_one_run_update(step_size: float | None) -
         )
         reward = rng.normal(size=3)
         terminated = env.mdp.terminal[nxt]
-        batch.update(runs, state, action, reward, nxt, terminated)
+        batch.update(
+            RunSteps(runs, state, action, reward, nxt, terminated, np.zeros(3, dtype=bool))
+        )
         for i, one in enumerate(singles):
             one.update(
                 int(state[i]), int(action[i]), float(reward[i]), int(nxt[i]), bool(terminated[i])
