@@ -190,3 +190,18 @@ def test_ctrl_c_names_the_resume_command(
         f"ldlf train --resume {tmp_path}\n"
     )
     assert read_checkpoint(tmp_path).updates == 4
+
+
+def test_the_library_names_the_field_and_the_command_line_its_flag() -> None:
+    from ldlf.cli.reporting import error_message
+    from ldlf.errors import ConfigError
+    from ldlf.rl.training.config import Args
+    from ldlf.rl.training.resume import check_resumable
+
+    saved, again = Args(num_envs=4, out="run"), Args(num_envs=8, resume="run")
+    with pytest.raises(ConfigError) as caught:
+        check_resumable(saved, again)
+    assert "trained with num_envs 4, not 8" in str(caught.value)
+    assert "--" not in str(caught.value) and caught.value.fields == ("num_envs",)
+    assert "trained with --num-envs 4, not 8" in error_message(caught.value)
+    assert "(leave --num-envs out to keep it)" in error_message(caught.value)
