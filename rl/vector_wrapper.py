@@ -291,14 +291,25 @@ class VectorTemporalGoalWrapper(GoalViews, VectorWrapper):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`get_state` of an equal wrapper (same goals and base env)."""
-        self.env.set_state(state["base"])  # type: ignore[attr-defined]
+        """Continue from a :meth:`get_state` of an equal wrapper (same goals and base env).
+
+        Raises:
+            ConfigError: automaton states of another shape or out of range (or what the
+                base environment's ``set_state`` raises).
+        """
         automata = np.asarray(state["automata"], dtype=np.int64)
         if automata.shape != (self.num_envs, len(self.goals)):
             raise ConfigError(
                 f"expected automaton states of shape ({self.num_envs}, {len(self.goals)}), "
                 f"actually: {automata.shape}"
             )
+        bad = (automata < 0) | (automata >= self.nvec.reshape(1, -1))
+        if bad.any():
+            raise ConfigError(
+                f"expected automaton states below {self.nvec.tolist()} in the saved state, "
+                f"actually: {automata[bad][0]} (environment {int(np.flatnonzero(bad.any(1))[0])})"
+            )
+        self.env.set_state(state["base"])  # type: ignore[attr-defined]
         joint = np.array([self.product.joint_of(row) for row in automata.tolist()], np.int64)
         while joint.max() >= self._rows:
             self._alloc(2 * self._rows)

@@ -90,6 +90,11 @@ def cmd_evaluate(
         if value < 1:
             print(f"ldlf evaluate: expected {flag} >= 1, actually: {value}", file=err)
             return 1
+    from ldlf.rl.training.config import SEED_MAX
+
+    if not 0 <= ns.seed <= SEED_MAX:
+        print(f"ldlf evaluate: expected --seed in [0, {SEED_MAX}], actually: {ns.seed}", file=err)
+        return 1
     if ns.max_episode_steps is not None and ns.max_episode_steps < 1:
         print(
             f"ldlf evaluate: expected --max-episode-steps >= 1, actually: {ns.max_episode_steps}",
@@ -142,6 +147,7 @@ def cmd_plot(ns: argparse.Namespace, out: TextIO | None = None) -> int:
     out = sys.stdout if out is None else out
     from ldlf.rl.training.runs import plot_runs
 
-    plot_runs(ns.runs, ns.out, window=ns.window)
+    for note in plot_runs(ns.runs, ns.out, window=ns.window):
+        print(f"ldlf plot: warning: {note}", file=sys.stderr)
     print(f"wrote plot: {ns.out} ({len(ns.runs)} run{'' if len(ns.runs) == 1 else 's'})", file=out)
     return 0

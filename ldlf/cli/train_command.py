@@ -161,6 +161,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="progress line on stderr every K updates, 0: none (default: 50)",
     )
     own.add_argument("--threads", type=int, default=1, help="torch threads (default: 1)")
+    own.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the run already in --out (without it such a folder is refused, unless "
+        "resumed)",
+    )
     p.set_defaults(run=cmd_train, _parser=p)
 
 
@@ -261,7 +267,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     try:
         if args.init_from is not None:  # fail early, before building environments
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
-        result = train(args, progress)
+        result = train(args, progress, overwrite=getattr(ns, "overwrite", False))
     except (LdlfError, OSError) as e:
         msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
         name = getattr(e, "filename", None)

@@ -10,6 +10,8 @@ own messages are never shown: for a rejected file they advise re-running with
 
 from __future__ import annotations
 
+import errno
+import io
 import os
 import pickle
 import warnings
@@ -21,7 +23,7 @@ import torch
 
 from ldlf.errors import LdlfError
 
-__all__ = ["CheckpointError", "load_state", "load_object", "load_into"]
+__all__ = ["CheckpointError", "load_state", "load_object", "load_bytes", "load_into"]
 
 _EXPECTED = "expected a model.pt written by ldlf train (a state dict of tensors)"
 
@@ -74,10 +76,23 @@ def load_object(path: str | os.PathLike[str], expected: str = _EXPECTED) -> Any:
     name = os.fspath(path)
     with open(name, "rb"):
         pass  # missing or unreadable: the OSError says so
+    return _torch_load(name, name, expected)
+
+
+def load_bytes(data: bytes, name: str, expected: str = _EXPECTED) -> Any:
+    """What ``torch.save`` stored in the bytes ``data`` (read from ``name``), as :func:`load_object`.
+
+    Raises:
+        CheckpointError: as :func:`load_object`.
+    """
+    return _torch_load(io.BytesIO(data), name, expected)
+
+
+def _torch_load(source: str | io.BytesIO, name: str, expected: str) -> Any:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # protocol notes of the weights-only unpickler
-            state = torch.load(name, map_location="cpu", weights_only=True)
+            state = torch.load(source, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as e:
         reason = (
             "it holds objects other than tensors, which are never unpickled"
@@ -87,7 +102,19 @@ def load_object(path: str | os.PathLike[str], expected: str = _EXPECTED) -> Any:
         raise _error(name, reason, expected) from None
     except EOFError:
         raise _error(name, "it is empty or truncated", expected) from None
-    except (RuntimeError, zipfile.BadZipFile, KeyError, ValueError, TypeError, IndexError):
+    except OSError as e:
+        if e.errno != errno.EINVAL:  # a read error of the disk, not of the content
+            raise
+        # torch seeks past the end of a truncated archive (EINVAL)
+        raise _error(name, "it is truncated or damaged", expected) from None
+    except RuntimeError as e:
+        reason = (
+            "it is truncated or not a torch file (no zip central directory)"
+            if "central directory" in str(e)
+            else "it is not a torch file, or it is damaged"
+        )
+        raise _error(name, reason, expected) from None
+    except (zipfile.BadZipFile, KeyError, ValueError, TypeError, IndexError):
         raise _error(name, "it is not a torch file, or it is damaged", expected) from None
     return state
 

@@ -422,7 +422,14 @@ class RolloutAgent:
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`get_state` of an agent built with the same settings."""
+        """Continue from a :meth:`get_state` of an agent built with the same settings.
+
+        Raises:
+            ConfigError: a value of the state that does not fit this agent and its
+                environments (a shape, an automaton state out of range, a non-finite
+                observation, a negative counter), before anything is changed.
+        """
+        self._check_state(state)
         self.network.load_state_dict(state["network"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.generator.set_state(state["generator"])
@@ -433,6 +440,40 @@ class RolloutAgent:
         self._ep_return = state["ep_return"].numpy().astype(np.float64)
         self._ep_length = state["ep_length"].numpy().astype(np.int64)
         self.episodes = [EpisodeRecord(*e) for e in state["episodes"]]
+
+    def _check_state(self, state: dict[str, Any]) -> None:
+        """Raise :class:`ConfigError` unless ``state``'s arrays and counters fit this agent."""
+        n = self.num_envs
+        for name, like in (
+            ("obs", self._obs),
+            ("automata", self._auto),
+            ("reset_next", torch.from_numpy(self._reset_next)),
+            ("ep_return", torch.from_numpy(self._ep_return)),
+            ("ep_length", torch.from_numpy(self._ep_length)),
+        ):
+            value = state[name]
+            if not isinstance(value, torch.Tensor) or tuple(value.shape) != tuple(like.shape):
+                shown = tuple(value.shape) if isinstance(value, torch.Tensor) else type(value)
+                raise ConfigError(
+                    f"expected {name} of shape {tuple(like.shape)} for {n} environments in the "
+                    f"saved state, actually: {shown}"
+                )
+        if not bool(torch.isfinite(state["obs"].double()).all()):
+            raise ConfigError("expected finite observations in the saved state")
+        nvec = torch.as_tensor(list(self.network.indexer.nvec)).reshape(1, -1)
+        auto = state["automata"].long()
+        if bool(((auto < 0) | (auto >= nvec)).any()):
+            raise ConfigError(
+                f"expected automaton states below {nvec.flatten().tolist()} in the saved state, "
+                f"actually: {auto.flatten().tolist()[:8]}"
+            )
+        for name in ("global_step", "num_updates"):
+            if not isinstance(state[name], int) or state[name] < 0:
+                raise ConfigError(
+                    f"expected {name} a count >= 0 in the saved state, actually: {state[name]!r}"
+                )
+        if bool((state["ep_length"] < 0).any()):
+            raise ConfigError("expected episode lengths >= 0 in the saved state")
 
     # -- observations ----------------------------------------------------------------------
     def _tensors(self, obs: Any) -> tuple[torch.Tensor, torch.Tensor]:

@@ -267,7 +267,14 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`get_state` of a batch on the same map and size."""
+        """Continue from a :meth:`get_state` of a batch on the same map and size.
+
+        Raises:
+            ConfigError: a value that does not fit the batch (a shape, a position off the
+                map or not finite, a cell, heading or speed index out of range, a negative
+                step count), before anything is changed.
+        """
+        values = {}
         for name in _STATE:
             value = np.asarray(state[name])
             old = getattr(self, "_" + name)
@@ -276,7 +283,30 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                     f"expected {name} of shape {old.shape} in the saved state, actually: "
                     f"{value.shape}"
                 )
-            setattr(self, "_" + name, value.astype(old.dtype, copy=True))
+            if value.dtype.kind not in "biuf":
+                raise ConfigError(f"expected numbers for {name} in the saved state")
+            values[name] = value
+        # in cell units the robot's centre stays within half a cell of the grid
+        limits = {
+            "x": (-0.5, self._w - 0.5),
+            "y": (-0.5, self._h - 0.5),
+            "cell": (0, len(self._blocked) - 1),
+            "k": (0, self._n - 1),
+            "vi": (0, len(self._levels) - 1),
+            "t": (0, np.iinfo(np.int64).max),
+        }
+        for name, (lo, hi) in limits.items():
+            value = values[name]
+            bad = ~np.isfinite(value) | (value < lo) | (value > hi)
+            if name not in ("x", "y"):
+                bad |= value != np.floor(value)
+            if bad.any():
+                raise ConfigError(
+                    f"expected {name} in [{lo}, {hi}] in the saved state, actually: "
+                    f"{value[bad][0]!r} (environment {int(np.flatnonzero(bad)[0])})"
+                )
+        for name, value in values.items():
+            setattr(self, "_" + name, value.astype(getattr(self, "_" + name).dtype, copy=True))
         self._random_start = bool(state["random_start"])
         if state["rng"] is not None:
             self.np_random.bit_generator.state = state["rng"]

@@ -55,6 +55,9 @@ from ldlf.rl.agents.config import (
 
 __all__ = [
     "Args",
+    "SEED_MAX",
+    "check_seed",
+    "check_hidden",
     "A2CConfig",
     "PPOConfig",
     "ActorCriticConfig",
@@ -162,6 +165,49 @@ def algorithm_of(config: object) -> Algorithm:
         f"expected an agent config among {[a.config.__name__ for a in ALGORITHMS.values()]}, "
         f"actually: {type(config).__name__}"
     )
+
+
+#: seeds are in ``[0, SEED_MAX]``: what every generator of a run accepts (gymnasium's and
+#: numpy's need ``>= 0``, torch's ``< 2**64``); 32 bits, as gymnasium's own seeds
+SEED_MAX = 2**32 - 1
+#: the widest hidden layer, and the most weights between two hidden layers (64 MB of float32)
+HIDDEN_MAX = 65_536
+HIDDEN_WEIGHTS_MAX = 2**24
+
+
+def check_seed(seed: object, flag: str = "--seed") -> int:
+    """``seed`` if it is an integer in ``[0, SEED_MAX]``.
+
+    Raises:
+        ConfigError: one sentence with the range.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX:
+        raise ConfigError(f"expected {flag} an integer in [0, {SEED_MAX}], actually: {seed!r}")
+    return seed
+
+
+def check_hidden(hidden: object) -> tuple[int, ...]:
+    """``hidden`` as a tuple of layer sizes in ``[1, HIDDEN_MAX]``, none too large together.
+
+    Raises:
+        ConfigError: not integers, a size out of range, or two consecutive layers with more
+            than :data:`HIDDEN_WEIGHTS_MAX` weights between them.
+    """
+    sizes = list(hidden) if isinstance(hidden, list | tuple) else [hidden]
+    if not all(isinstance(h, int) and not isinstance(h, bool) for h in sizes):
+        raise ConfigError(f"expected hidden layer sizes as integers, actually: {hidden!r}")
+    if any(not 1 <= h <= HIDDEN_MAX for h in sizes):
+        raise ConfigError(
+            f"expected hidden sizes in [1, {HIDDEN_MAX}], actually: {sizes}"
+        )
+    for a, b in zip(sizes, sizes[1:], strict=False):
+        if a * b > HIDDEN_WEIGHTS_MAX:
+            raise ConfigError(
+                f"expected at most {HIDDEN_WEIGHTS_MAX} weights between two hidden layers "
+                f"(about 64 MB), actually: {a} x {b} = {a * b} in --hidden "
+                f"{','.join(map(str, sizes))}"
+            )
+    return tuple(sizes)
 
 
 #: the fields of :class:`Args` that a resumed run may set differently from the run it continues
@@ -273,10 +319,8 @@ class Args:
                 )
         if self.colors is not None:
             object.__setattr__(self, "colors", tuple(self.colors))
-        hidden = tuple(int(h) for h in self.hidden)
-        if any(h < 1 for h in hidden):
-            raise ConfigError(f"expected positive hidden sizes, actually: {list(hidden)}")
-        object.__setattr__(self, "hidden", hidden)
+        check_seed(self.seed)
+        object.__setattr__(self, "hidden", check_hidden(self.hidden))
 
     @property
     def algo(self) -> str:

@@ -31,7 +31,6 @@ Example:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -44,7 +43,8 @@ from ldlf.rl.agents.checkpoint import load_into
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_rgb
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.render import write_gif, write_png
-from ldlf.rl.training.config import ActorCriticConfig, Args
+from ldlf.rl.training.config import ActorCriticConfig, Args, check_seed
+from ldlf.rl.training.runfiles import ARGS_NAME, RunError, incomplete, run_args, verify_file
 from ldlf.rl.training.train import env_factory, make_goals
 
 __all__ = ["Evaluation", "Step", "load_run", "evaluate", "draw_trajectory"]
@@ -103,16 +103,17 @@ def load_run(path: str | Path) -> tuple[Args, ActorCritic]:
     if not where.exists():
         raise ConfigError(f"{where}: no such run folder or model file")
     model = where / "model.pt" if where.is_dir() else where
-    meta = model.parent / "args.json"
-    if not meta.is_file():
+    if not (model.parent / ARGS_NAME).is_file() and not (model.parent / "checkpoint.pt").is_file():
         raise ConfigError(
             f"{model.parent} has no args.json: expected a run folder of ldlf train --out (its "
             "settings rebuild the environment and the network)"
         )
-    try:
-        args = Args.from_dict(json.loads(meta.read_text(encoding="utf-8")))
-    except (ValueError, TypeError, AttributeError) as e:
-        raise ConfigError(f"{meta}: expected the args.json of ldlf train, actually: {e}") from None
+    why = incomplete(model.parent)
+    if why is not None:
+        raise RunError(f"{why}; expected a finished run (ldlf train --resume finishes it)")
+    args, meta = run_args(model.parent)
+    if model.name == "model.pt" and model.is_file():
+        verify_file(model.parent, model.name, meta)
     if not isinstance(args.agent, ActorCriticConfig):
         raise ConfigError(
             f"{where} is a {args.algo} run: ldlf evaluate acts with the policy network of an "
@@ -158,10 +159,11 @@ def evaluate(
             in training, instead of acting greedily.
 
     Raises:
-        ConfigError: ``episodes`` < 1.
+        ConfigError: ``episodes`` < 1, or a seed out of ``[0, SEED_MAX]``.
     """
     if episodes < 1:
         raise ConfigError(f"expected episodes >= 1, actually: {episodes}")
+    check_seed(seed)
     if max_episode_steps is not None:
         args = replace(args, max_episode_steps=max_episode_steps)
     env = env_factory(args)()

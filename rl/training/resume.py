@@ -14,7 +14,8 @@ resumed makes exactly the episodes and weights of the run never stopped:
 
 It is written to a temporary file in the same folder, flushed to disk and renamed over the
 old one (:func:`os.replace` is atomic), so a kill leaves the previous checkpoint or the new
-one, never half of one.  It is read like ``model.pt``: with ``torch.load(weights_only=True)``,
+one, never half of one.  The state is stored as the bytes of an inner ``torch.save`` with
+their SHA-256 digest beside them, so a file damaged later (a flipped bit) is refused.  It is read like ``model.pt``: with ``torch.load(weights_only=True)``,
 which never runs code from the file.
 
 Which runs can be saved: agents with ``get_state``/``set_state`` (A2C and PPO, the
@@ -26,6 +27,8 @@ vector, ``--vector batched``); :func:`unsupported` says why not for the others (
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 import os
 from dataclasses import dataclass
@@ -36,8 +39,9 @@ import numpy as np
 import torch
 
 from ldlf.errors import ConfigError
-from ldlf.rl.agents.checkpoint import CheckpointError, load_object
+from ldlf.rl.agents.checkpoint import CheckpointError, load_bytes, load_object
 from ldlf.rl.training.config import RESUMABLE_FIELDS, Args
+from ldlf.rl.training.runfiles import args_from_json, write_atomic
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -51,7 +55,9 @@ __all__ = [
 
 #: the checkpoint's file name in a run folder
 CHECKPOINT_NAME = "checkpoint.pt"
-_FORMAT = "ldlf-run-checkpoint-1"
+_FORMAT = "ldlf-run-checkpoint-2"
+#: checkpoints before the digest: read as they are
+_FORMAT_1 = "ldlf-run-checkpoint-1"
 _EXPECTED = f"expected the {CHECKPOINT_NAME} of a run of ldlf train (format {_FORMAT})"
 
 
@@ -119,31 +125,30 @@ def save_checkpoint(path: str | os.PathLike[str], agent: Any, envs: Any, args: A
     why = unsupported(agent, envs)
     if why is not None:
         raise ConfigError(f"cannot checkpoint this run: {why}")
-    target = Path(path)
+    inner = io.BytesIO()
+    torch.save(
+        {
+            "args": json.dumps(args.to_dict(), default=str),
+            "agent": _tensors(agent.get_state()),
+            "envs": _tensors(envs.get_state()),
+        },
+        inner,
+    )
+    payload = inner.getvalue()
     state = {
         "format": _FORMAT,
-        "args": json.dumps(args.to_dict(), default=str),
-        "agent": _tensors(agent.get_state()),
-        "envs": _tensors(envs.get_state()),
+        "sha256": hashlib.sha256(payload).hexdigest(),
+        "payload": torch.frombuffer(bytearray(payload), dtype=torch.uint8),
     }
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as fh:
-            torch.save(state, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_atomic(path, lambda tmp: torch.save(state, tmp))
 
 
 def read_checkpoint(run: str | os.PathLike[str]) -> Checkpoint:
     """The checkpoint of the run folder ``run`` (or of the file ``run`` itself).
 
     Raises:
-        CheckpointError: no such folder or checkpoint, or a file that is not one (one
-            sentence naming the file).
+        CheckpointError: no such folder or checkpoint, a file that is not one, or one whose
+            content no longer matches its digest (one sentence naming the file).
     """
     where = Path(run)
     if not where.exists():
@@ -155,14 +160,35 @@ def read_checkpoint(run: str | os.PathLike[str]) -> Checkpoint:
             "every --checkpoint-every updates; --vector sync runs, dqn and HRM write none)"
         )
     state = load_object(path, _EXPECTED)
-    if not isinstance(state, dict) or state.get("format") != _FORMAT:
+    if not isinstance(state, dict) or state.get("format") not in (_FORMAT, _FORMAT_1):
         raise CheckpointError(f"{path} is not a checkpoint that can be resumed; {_EXPECTED}")
+    if state["format"] == _FORMAT:
+        payload, digest = state.get("payload"), state.get("sha256")
+        if not isinstance(payload, torch.Tensor) or payload.dtype != torch.uint8:
+            raise CheckpointError(f"{path} is not a checkpoint that can be resumed; {_EXPECTED}")
+        data = payload.numpy().tobytes()
+        if hashlib.sha256(data).hexdigest() != digest:
+            raise CheckpointError(
+                f"{path} does not match the SHA-256 digest stored with it: the checkpoint was "
+                "damaged after it was written; expected an intact checkpoint"
+            )
+        state = load_bytes(data, str(path), _EXPECTED)
+        if not isinstance(state, dict):
+            raise CheckpointError(f"{path} is not a checkpoint that can be resumed; {_EXPECTED}")
     try:
-        args = Args.from_dict(json.loads(state["args"]))
-        agent, envs = dict(state["agent"]), dict(state["envs"])
-    except (KeyError, TypeError, ValueError) as e:
-        raise CheckpointError(f"{path} is not a checkpoint that can be resumed: {e}") from None
-    return Checkpoint(path, args, agent, envs)
+        text = state["args"]
+        if not isinstance(text, str):
+            raise TypeError(f"args of type {type(text).__name__}")
+        args = args_from_json(json.loads(text), path)
+        agent, envs = state["agent"], state["envs"]
+        if not isinstance(agent, dict) or not isinstance(envs, dict):
+            raise TypeError("agent or envs state that is not a dict")
+    except (KeyError, TypeError, ValueError, RecursionError) as e:
+        if isinstance(e, ConfigError):
+            raise CheckpointError(str(e)) from None
+        why = "args nested too deep" if isinstance(e, RecursionError) else e
+        raise CheckpointError(f"{path} is not a checkpoint that can be resumed: {why}") from None
+    return Checkpoint(path, args, dict(agent), dict(envs))
 
 
 def _flag(name: str) -> str:
@@ -219,9 +245,7 @@ def restore(agent: Any, envs: Any, checkpoint: Checkpoint) -> None:
     try:
         envs.set_state(checkpoint.envs)
         agent.set_state(checkpoint.agent)
-    except (KeyError, RuntimeError, ValueError, TypeError) as e:
-        if isinstance(e, ConfigError):
-            raise
+    except (KeyError, RuntimeError, ValueError, TypeError, IndexError, AttributeError) as e:
         raise CheckpointError(
             f"{checkpoint.path} does not fit the run it names: {str(e).splitlines()[0][:200]}"
         ) from None

@@ -14,6 +14,7 @@ Example:
     >>> read_episodes(out / "a" / "episodes.csv") == res.episodes
     True
     >>> plot_runs([out / "a"], out / "curves.png")
+    []
     >>> (out / "curves.png").stat().st_size > 0
     True
 """
@@ -21,7 +22,6 @@ Example:
 from __future__ import annotations
 
 import csv
-import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -29,6 +29,13 @@ import numpy as np
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import EpisodeRecord
+from ldlf.rl.training.runfiles import (
+    ARGS_NAME,
+    args_from_json,
+    incomplete,
+    read_args_json,
+    verify_file,
+)
 from ldlf.rl.training.train import plot_curves, success_curve
 
 __all__ = ["read_episodes", "plot_runs", "PLOT_FORMATS"]
@@ -36,6 +43,8 @@ __all__ = ["read_episodes", "plot_runs", "PLOT_FORMATS"]
 #: the file kinds ``ldlf plot --out`` writes (by matplotlib)
 PLOT_FORMATS = (".png", ".svg", ".pdf")
 _COLUMNS = ["step", "env", "return", "length", "success", "terminated"]
+#: the largest step, env index and length a row may hold (beyond any run, and exact in a float)
+_MAX_COUNT = 2**53
 
 
 def read_episodes(path: str | Path) -> list[EpisodeRecord]:
@@ -46,10 +55,20 @@ def read_episodes(path: str | Path) -> list[EpisodeRecord]:
         OSError: the file cannot be read.
     """
     name = Path(path)
-    with open(name, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with open(name, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except UnicodeDecodeError as e:
+        raise ConfigError(
+            f"{name}: expected the UTF-8 text of ldlf train's episodes.csv, actually: byte "
+            f"0x{e.object[e.start]:02x} at offset {e.start}"
+        ) from None
+    except csv.Error as e:  # a field over the csv module's limit, a NUL byte
+        raise ConfigError(
+            f"{name}: expected the rows of ldlf train's episodes.csv, actually: {e}"
+        ) from None
     if not rows or rows[0][: len(_COLUMNS)] != _COLUMNS:
-        found = rows[0] if rows else "an empty file"
+        found = _shown(",".join(rows[0])) if rows else "an empty file"
         raise ConfigError(
             f"{name}:1: expected the header of ldlf train's episodes.csv "
             f"({','.join(_COLUMNS)},...), actually: {found}"
@@ -58,29 +77,44 @@ def read_episodes(path: str | Path) -> list[EpisodeRecord]:
     for line, row in enumerate(rows[1:], start=2):
         try:
             step, env, ret, length, success, terminated = row[:6]
-            out.append(
-                EpisodeRecord(
-                    int(step),
-                    int(env),
-                    float(ret),
-                    int(length),
-                    None if success == "" else bool(int(success)),
-                    bool(int(terminated)),
-                )
+            record = EpisodeRecord(
+                int(step),
+                int(env),
+                float(ret),
+                int(length),
+                None if success == "" else bool(int(success)),
+                bool(int(terminated)),
             )
+            if not (0 <= record.step <= _MAX_COUNT and 0 <= record.env <= _MAX_COUNT):
+                raise ValueError("out of range")
+            if not (0 <= record.length <= _MAX_COUNT and np.isfinite(record.ret)):
+                raise ValueError("out of range")
+            out.append(record)
         except ValueError:
             raise ConfigError(
                 f"{name}:{line}: expected step, env, return, length, success, terminated "
-                f"numbers, actually: {','.join(row)}"
+                f"numbers (counts in [0, {_MAX_COUNT}]), actually: {_shown(','.join(row))}"
             ) from None
     return out
 
 
-def _window_of(run: Path) -> int:
-    try:
-        return int(json.loads((run / "args.json").read_text(encoding="utf-8"))["window"])
-    except (OSError, ValueError, KeyError, TypeError):
+def _shown(text: str) -> str:
+    """``text`` cut to 80 characters, unprintable ones (a NUL) escaped: for messages."""
+    cut = text if len(text) <= 80 else text[:77] + "..."
+    return cut if cut.isprintable() else cut.encode("unicode_escape").decode("ascii")
+
+
+def _window_of(run: Path, meta: dict[str, object] | None) -> int:
+    """The run's ``--window`` (100 for a folder without ``args.json``)."""
+    if meta is None:
         return 100
+    return args_from_json(meta, run / ARGS_NAME).window
+
+
+def _meta_of(run: Path) -> dict[str, object] | None:
+    """The ``args.json`` object of a run folder, None without one."""
+    path = run / ARGS_NAME
+    return read_args_json(path) if path.is_file() else None
 
 
 def plot_runs(
@@ -89,7 +123,7 @@ def plot_runs(
     *,
     window: int | None = None,
     labels: Sequence[str] | None = None,
-) -> None:
+) -> list[str]:
     """Draw the learning curves of the run folders ``runs`` into the image ``out``.
 
     Args:
@@ -98,9 +132,14 @@ def plot_runs(
         window: episodes in the moving success rate (default: each run's ``--window``).
         labels: the legend (default: each folder's name, or its path where names repeat).
 
+    Returns:
+        Notes for the user: one per incomplete run (no ``args.json`` marking it complete:
+        killed, or still running), plotted as far as it got.
+
     Raises:
-        ConfigError: no runs, a folder without ``episodes.csv``, another image kind, or
-            matplotlib missing.
+        ConfigError: no runs, a folder without ``episodes.csv``, a damaged ``episodes.csv``
+            or ``args.json`` (one sentence naming the file; a file that no longer matches
+            its digest included), another image kind, or matplotlib missing.
         OSError: a file cannot be read or written.
     """
     target = Path(out)
@@ -116,21 +155,28 @@ def plot_runs(
     names = [f.resolve().name or str(f) for f in folders]
     if labels is None:
         labels = names if len(set(names)) == len(names) else [str(f) for f in folders]
-    episodes = []
+    episodes, windows, notes = [], [], []
     for f in folders:
         csv_file = f / "episodes.csv"
         if not csv_file.is_file():
             raise ConfigError(
                 f"{f} has no episodes.csv: expected a run folder written by ldlf train --out"
             )
+        meta = _meta_of(f)
+        why = incomplete(f)
+        if why is not None:
+            notes.append(f"{why}; its curve is what it wrote so far")
+        elif meta is not None:
+            verify_file(f, "episodes.csv", meta)
+        windows.append(_window_of(f, meta) if window is None else window)
         episodes.append(read_episodes(csv_file))
     last = max((e[-1].step for e in episodes if e), default=1)
     grid = np.linspace(0, last, 201)
     curves: dict[str, np.ndarray] = {}
-    for f, label, eps in zip(folders, labels, episodes, strict=True):
-        w = _window_of(f) if window is None else window
+    for label, eps, w in zip(labels, episodes, windows, strict=True):
         curves[label] = success_curve(eps, grid, w)
     shown = f"last {window} episodes" if window is not None else "each run's --window"
     why = plot_curves(curves, grid, target, title=f"success rate over the {shown}")
     if why is not None:  # matplotlib missing
         raise ConfigError(f"cannot plot: {why.partition(';')[0]}")
+    return notes

@@ -67,6 +67,7 @@ from ldlf.rl.training.resume import (
     save_checkpoint,
     unsupported,
 )
+from ldlf.rl.training.runfiles import FinalWrites, RunLock, check_reuse, check_same_run
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 from ldlf.rl.wrapper import TemporalGoalWrapper
 
@@ -344,21 +345,45 @@ def _checkpointer(args: Args, agent: Agent, envs: VectorEnv) -> Callable[[], Non
     return lambda: save_checkpoint(out / CHECKPOINT_NAME, agent, envs, args)
 
 
-def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None) -> TrainResult:
+def train(
+    args: Args,
+    callback: Callable[[Any, Any], bool | None] | None = None,
+    *,
+    overwrite: bool = False,
+) -> TrainResult:
     """Run one training (see the module docstring).
+
+    With ``args.out`` the run owns the folder while it runs (:mod:`rl.training.runfiles`: a
+    lock, atomic files, ``args.json`` written last as the completion mark).
 
     Args:
         args: the settings.
         callback: ``callback(agent, stats)`` after every update (progress, early stop).
+        overwrite: replace the run already in ``args.out`` (else such a folder is refused,
+            unless the run is resumed).
 
     Returns:
         The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
+
+    Raises:
+        rl.training.runfiles.RunError: ``args.out`` is in use by another run, holds
+            another run (without ``overwrite``), or is not the run of ``args.resume``'s
+            checkpoint.
     """
+    if args.out is None:
+        return _train(args, callback)
+    with RunLock(args.out):
+        check_reuse(args.out, args, overwrite=overwrite)
+        return _train(args, callback)
+
+
+def _train(args: Args, callback: Callable[[Any, Any], bool | None] | None) -> TrainResult:
     start = time.perf_counter()
     saved = None
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
         check_resumable(saved.args, args)
+        check_same_run(args.out, saved.args)  # a checkpoint copied in from another run
     envs = make_vector_env(args)
     try:
         # a resumed run's weights come from its checkpoint, not from --init-from again
@@ -514,14 +539,30 @@ def plot_curves(
 
 
 def _write_outputs(result: TrainResult, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+    # each file atomically, args.json last: the run is complete once it is there
+    final = FinalWrites(out)
     a = result.args
     files = result.files
-    files["csv"] = out / "episodes.csv"
-    write_csv(result.episodes, files["csv"], a.window)
-    files["model"] = out / "model.pt"
-    torch.save(result.network.state_dict(), files["model"])
-    files["args"] = out / "args.json"
+    files["csv"] = final.put("episodes.csv", lambda p: write_csv(result.episodes, p, a.window))
+    files["model"] = final.put("model.pt", lambda p: torch.save(result.network.state_dict(), p))
+    grid = np.linspace(0, result.steps, 101)
+    curve = success_curve(result.episodes, grid, a.window)
+    where = Path(a.map).name if a.map else "two colours"
+    title = f"{a.learner} on {where}, seed {a.seed}"
+    why: list[str | None] = [None]
+
+    def draw(p: Path) -> None:
+        why[0] = plot_curves({a.learner: curve}, grid, p, title=title)
+        if why[0] is not None:  # no matplotlib: nothing to rename
+            raise _NoPlot
+
+    try:
+        files["png"] = final.put("learning_curve.png", draw)
+    except _NoPlot:
+        pass
+    result.plot_skipped = why[0]
+    if not a.checkpoint_every:  # a resumed run's old checkpoint would lie beside newer files
+        (out / CHECKPOINT_NAME).unlink(missing_ok=True)
     meta = {
         **a.to_dict(),
         "steps": result.steps,
@@ -531,12 +572,8 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         "episodes": len(result.episodes),
         "final_success_rate": result.success_rate(),
     }
-    files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
-    grid = np.linspace(0, result.steps, 101)
-    curve = success_curve(result.episodes, grid, a.window)
-    png = out / "learning_curve.png"
-    where = Path(a.map).name if a.map else "two colours"
-    why = plot_curves({a.learner: curve}, grid, png, title=f"{a.learner} on {where}, seed {a.seed}")
-    if why is None:
-        files["png"] = png
-    result.plot_skipped = why
+    files["args"] = final.finish(meta)
+
+
+class _NoPlot(Exception):
+    """No PNG was drawn (matplotlib missing)."""

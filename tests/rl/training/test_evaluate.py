@@ -129,7 +129,7 @@ def test_cli_evaluate_renders(run: Path, tmp_path: Path, kind: str) -> None:
     [
         ("missing", "no such run folder or model file"),
         ("no args", "has no args.json: expected a run folder of ldlf train --out"),
-        ("damaged model", "is not a checkpoint that can be loaded"),
+        ("damaged model", "does not match the SHA-256 digest its run stored in args.json"),
         ("other network", "was saved from a different network"),
         ("bad render", "expected --render FILE.png or FILE.gif"),
         ("no episodes", "expected --episodes >= 1, actually: 0"),
@@ -144,6 +144,7 @@ def test_cli_evaluate_bad_input_is_one_sentence(
         target = tmp_path / "nowhere"
     elif case == "no args":
         (target / "args.json").unlink()
+        (target / "checkpoint.pt").unlink()
     elif case == "damaged model":
         (target / "model.pt").write_bytes(b"garbage")
     elif case == "other network":
