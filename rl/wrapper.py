@@ -31,6 +31,7 @@ from typing import Any, Protocol, SupportsFloat
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium import logger
 from gymnasium.error import ResetNeeded
 
 from ldlf.errors import LdlfError
@@ -147,6 +148,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         self._joint = 0
         self._row = self.product.succ[0]
         self._needs_reset = True  # the automata read their first label on reset
+        self._ended = False  # an episode ended (terminated) and was not reset since
+        self._warned = False  # ... and a step after its end was warned about
         # hot-path references (attribute lookups through gymnasium properties cost)
         # (typed loosely: the base reward is added to floats as it comes, SupportsFloat or not)
         self._env_step: Callable[[Any], tuple[Any, Any, bool, bool, dict[str, Any]]] = env.step
@@ -218,6 +221,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
         self._joint, self._row = t.next, t.successors
         self._needs_reset = False
+        self._ended = self._warned = False
         states = t.automata.copy()
         info["automata"] = states
         info["goal_rewards"] = self._zeros.copy()
@@ -231,6 +235,9 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         Raises:
             gymnasium.error.ResetNeeded: ``step`` before the first ``reset`` (the automata
                 would have missed the label of the first observation).
+
+        After a step that returned ``terminated``, further steps before ``reset`` warn once
+        (gymnasium's convention, as its CartPole does) and the goals pay nothing.
         """
         if self._needs_reset:
             raise ResetNeeded("Cannot call env.step() before calling env.reset()")
@@ -252,6 +259,16 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         if t is None:
             t = self.product.transition(self._joint, mask)
         self._joint, states, paid, per_goal, satisfied, done, self._row = t
+        if self._ended:  # gymnasium's convention (CartPole): warn, and pay nothing more
+            paid, per_goal = 0.0, self._zeros
+            if not self._warned:  # once per episode
+                logger.warn(
+                    "You are calling 'step()' even though this environment has already "
+                    "returned terminated = True; the goals pay no more reward until reset()"
+                )
+                self._warned = True
+        elif terminated or done:
+            self._ended = True
         # fresh arrays at every call (callers keep them; gymnasium's check_env checks it)
         states = states.copy()
         if self.goal_info:

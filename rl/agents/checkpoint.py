@@ -80,7 +80,7 @@ def load_object(path: str | os.PathLike[str], expected: str = _EXPECTED) -> Any:
 
 
 def load_bytes(data: bytes, name: str, expected: str = _EXPECTED) -> Any:
-    """What ``torch.save`` stored in the bytes ``data`` (read from ``name``), as :func:`load_object`.
+    """What ``torch.save`` stored in ``data``, bytes read from ``name`` (as :func:`load_object`).
 
     Raises:
         CheckpointError: as :func:`load_object`.

@@ -31,6 +31,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
+from ldlf.rl.envs.actions import discrete_action, discrete_actions
 
 __all__ = [
     "OfficeWorld",
@@ -191,9 +192,7 @@ class OfficeWorld(gym.Env[np.ndarray, np.int64]):
 
     def step(self, action: np.int64 | int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Move (walls block); reward 0, never terminated or truncated."""
-        a = int(action)
-        if not 0 <= a < 4:
-            raise ValueError(f"expected an action in 0..3, actually: {action!r}")
+        a = discrete_action(action, 4)
         self._cell = int(_TABLE[self._cell, a])
         return self._obs(), 0.0, False, False, self._info()
 
@@ -283,11 +282,7 @@ class OfficeVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-environment (see the class docstring for autoreset)."""
-        a = np.asarray(actions)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"expected actions of shape ({self.num_envs},), actually: {a.shape}")
-        if a.size and (a.min() < 0 or a.max() > 3):
-            raise ValueError(f"expected actions in 0..3, actually: min {a.min()}, max {a.max()}")
+        a = discrete_actions(actions, self.num_envs, 4)
         self._cell = _TABLE[self._cell, a]
         self._t += 1
         if self.max_episode_steps is not None:

@@ -30,6 +30,7 @@ from gymnasium import spaces
 
 from ldlf.errors import ConfigError
 from ldlf.printer import atom_text
+from ldlf.rl.envs.actions import discrete_action
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import (
     ContinuousAction,
@@ -369,7 +370,7 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
 
     def step(self, action: np.int64 | int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply ``action``; reward 0, never terminated, truncated at ``max_episode_steps``."""
-        a = int(action)
+        a = discrete_action(action, self.dynamics.num_actions)
         beep = False
         if self._continuous:
             if a == _C_LEFT:

@@ -25,6 +25,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
+from ldlf.rl.envs.actions import discrete_actions
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousAction, ContinuousDynamics, DiscreteAction, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
@@ -200,14 +201,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-environment; see the module docstring for autoreset."""
-        a = np.asarray(actions)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"expected actions of shape ({self.num_envs},), actually: {a.shape}")
-        if a.size and (a.min() < 0 or a.max() >= self.dynamics.num_actions):
-            raise ValueError(
-                f"expected actions in 0..{self.dynamics.num_actions - 1}, "
-                f"actually: min {a.min()}, max {a.max()}"
-            )
+        a = discrete_actions(actions, self.num_envs, self.dynamics.num_actions)
         k = self._k
         if self._continuous:
             k += a == _C_LEFT

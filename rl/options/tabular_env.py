@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ldlf.rl.envs.actions import discrete_action
 from ldlf.rl.options.mdp import TabularMDP
 from ldlf.rl.options.sampling import sample_from_cdf
 
@@ -117,11 +118,7 @@ class TabularEnv(gym.Env[int, int]):
         Returns:
             ``(observation, reward, terminated, truncated, info)``.
         """
-        a = int(action)
-        if not 0 <= a < self.mdp.num_actions:
-            raise ValueError(
-                f"expected an action in [0, {self.mdp.num_actions}), actually: {action}"
-            )
+        a = discrete_action(action, self.mdp.num_actions)
         if self._done:
             raise RuntimeError("the episode is over; call reset() before step()")
         s = self._state

@@ -15,8 +15,9 @@ resumed makes exactly the episodes and weights of the run never stopped:
 It is written to a temporary file in the same folder, flushed to disk and renamed over the
 old one (:func:`os.replace` is atomic), so a kill leaves the previous checkpoint or the new
 one, never half of one.  The state is stored as the bytes of an inner ``torch.save`` with
-their SHA-256 digest beside them, so a file damaged later (a flipped bit) is refused.  It is read like ``model.pt``: with ``torch.load(weights_only=True)``,
-which never runs code from the file.
+their SHA-256 digest beside them, so a file damaged later (a flipped bit) is refused.  It is
+read like ``model.pt``: with ``torch.load(weights_only=True)``, which
+never runs code from the file.
 
 Which runs can be saved: agents with ``get_state``/``set_state`` (A2C and PPO, the
 :class:`~rl.agents.rollout.RolloutAgent` trainers, and tabular Q,

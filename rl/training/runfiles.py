@@ -315,7 +315,10 @@ def incomplete(folder: str | os.PathLike[str]) -> str | None:
             if (where / "checkpoint.pt").is_file()
             else "killed, or still running"
         )
-        return f"{where} is an incomplete run: it has no {ARGS_NAME}, which a run writes last ({how})"
+        return (
+            f"{where} is an incomplete run: it has no {ARGS_NAME}, which a run writes last "
+            f"({how})"
+        )
     try:
         meta = read_args_json(path)
     except (ConfigError, OSError):

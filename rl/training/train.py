@@ -25,9 +25,9 @@ Example:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib
-import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -556,10 +556,8 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         if why[0] is not None:  # no matplotlib: nothing to rename
             raise _NoPlot
 
-    try:
+    with contextlib.suppress(_NoPlot):
         files["png"] = final.put("learning_curve.png", draw)
-    except _NoPlot:
-        pass
     result.plot_skipped = why[0]
     if not a.checkpoint_every:  # a resumed run's old checkpoint would lie beside newer files
         (out / CHECKPOINT_NAME).unlink(missing_ok=True)

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 import torch
 
@@ -144,7 +145,7 @@ NESTED = "[" * 100_000 + "]" * 100_000
     "text,message",
     [
         (json.dumps({"window": -5}), "expected window >= 1, actually: -5"),
-        (NESTED, "expected the args.json of a run of ldlf train (a JSON object), actually: values "),
+        (NESTED, "(a JSON object), actually: values nested too deep"),
         ("[]", "expected the args.json of a run of ldlf train (a JSON object), actually: a JSON"),
         (json.dumps({"hidden": [1000000, 1000000]}), "expected hidden sizes in [1, 65536]"),
         (json.dumps({"hidden": [4096, 8192]}), "expected at most 16777216 weights between two"),
@@ -378,3 +379,62 @@ def test_plot_warns_about_an_incomplete_run(copy: Path, tmp_path: Path) -> None:
         "is what it wrote so far\n"
     )
     assert (tmp_path / "p.png").stat().st_size > 0
+
+
+# -- 7. actions and steps after the end -----------------------------------------------------
+BAD_ACTIONS = [2.5, "2", True, np.float64(1.0), np.array([1]), None, -1, 5]
+
+
+@pytest.mark.parametrize("action", BAD_ACTIONS, ids=repr)
+def test_an_action_outside_the_action_space_is_refused(action: Any) -> None:
+    import gymnasium as gym
+
+    from ldlf.rl.envs import ENV_ID
+    from ldlf.rl.envs.office import OfficeWorld
+
+    env = gym.make(ENV_ID, disable_env_checker=True)
+    env.reset(seed=0)
+    assert not env.action_space.contains(action) or isinstance(action, bool)
+    with pytest.raises(ValueError, match="an integer of the action space|expected an action in"):
+        env.step(action)
+    office = OfficeWorld()
+    office.reset(seed=0)
+    with pytest.raises(ValueError, match="expected an action in 0..3"):
+        office.step(action)
+    env.step(np.int64(2))  # NumPy integers and 0-d integer arrays are actions
+    env.step(np.array(4))
+
+
+def test_vector_envs_refuse_float_and_bool_actions() -> None:
+    from ldlf.rl.envs.vector import SapientinoVectorEnv
+
+    envs = SapientinoVectorEnv(2)
+    envs.reset(seed=0)
+    for actions in (np.array([2.5, 1.0]), np.array([True, False]), np.array(["2", "1"])):
+        with pytest.raises(ValueError, match="expected integer actions"):
+            envs.step(actions)
+    envs.step(np.array([2, 4]))
+
+
+def test_stepping_after_termination_warns_once_and_pays_nothing() -> None:
+    import warnings
+
+    import gymnasium as gym
+
+    from ldlf.rl.envs import ENV_ID
+    from ldlf.rl.wrapper import TemporalGoalWrapper
+
+    base = gym.make(ENV_ID, disable_env_checker=True)
+    env = TemporalGoalWrapper(base, [("tt", 1.0)], lambda o, i: set())
+    env.reset(seed=0)
+    _, reward, terminated, _, _ = env.step(0)
+    assert terminated and reward == 1.0
+    with pytest.warns(UserWarning, match="already returned terminated = True") as seen:
+        for _ in range(3):
+            _, reward, terminated, _, info = env.step(0)
+            assert reward == 0.0 and terminated and not info["goal_rewards"].any()
+    assert len(seen) == 1  # once per episode
+    env.reset(seed=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert env.step(0)[1] == 1.0  # a new episode pays again, without a warning
