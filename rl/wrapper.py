@@ -30,8 +30,7 @@ from typing import Any, Protocol, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
-from gymnasium import logger
+from gymnasium import logger, spaces
 from gymnasium.error import ResetNeeded
 
 from ldlf.errors import LdlfError

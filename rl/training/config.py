@@ -197,9 +197,7 @@ def check_hidden(hidden: object) -> tuple[int, ...]:
     if not all(isinstance(h, int) and not isinstance(h, bool) for h in sizes):
         raise ConfigError(f"expected hidden layer sizes as integers, actually: {hidden!r}")
     if any(not 1 <= h <= HIDDEN_MAX for h in sizes):
-        raise ConfigError(
-            f"expected hidden sizes in [1, {HIDDEN_MAX}], actually: {sizes}"
-        )
+        raise ConfigError(f"expected hidden sizes in [1, {HIDDEN_MAX}], actually: {sizes}")
     for a, b in zip(sizes, sizes[1:], strict=False):
         if a * b > HIDDEN_WEIGHTS_MAX:
             raise ConfigError(

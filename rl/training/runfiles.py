@@ -316,8 +316,7 @@ def incomplete(folder: str | os.PathLike[str]) -> str | None:
             else "killed, or still running"
         )
         return (
-            f"{where} is an incomplete run: it has no {ARGS_NAME}, which a run writes last "
-            f"({how})"
+            f"{where} is an incomplete run: it has no {ARGS_NAME}, which a run writes last ({how})"
         )
     try:
         meta = read_args_json(path)

@@ -10,7 +10,6 @@ on standard error and exit status 1 (2 for usage errors), never a traceback.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import shutil
 import signal
@@ -24,6 +23,7 @@ from typing import Any
 import numpy as np
 import pytest
 import torch
+from run_helpers import rewrite_checkpoint
 
 from ldlf.cli import main
 from ldlf.rl.training.config import SEED_MAX
@@ -172,7 +172,7 @@ def test_a_damaged_args_json_is_one_sentence_naming_it(
     except (ValueError, RecursionError):
         body = text
     if command == "resume":  # the same text as the checkpoint's args
-        _rewrite_checkpoint(copy, lambda state: state.update(args=body))
+        rewrite_checkpoint(copy, lambda state: state.update(args=body))
         argv = ["train", "--resume", str(copy)]
         where = copy / CHECKPOINT_NAME
     else:
@@ -196,20 +196,6 @@ def test_network_sizes_are_bounded_on_the_command_line(capsys: pytest.CaptureFix
 
 
 # -- 4. checkpoint state out of range -------------------------------------------------------
-def _rewrite_checkpoint(run: Path, change: Callable[[dict[str, Any]], object]) -> None:
-    """Change the state inside a checkpoint and store it again with a matching digest."""
-    path = run / CHECKPOINT_NAME
-    outer = torch.load(path, weights_only=True)
-    inner = torch.load(io.BytesIO(outer["payload"].numpy().tobytes()), weights_only=True)
-    change(inner)
-    buf = io.BytesIO()
-    torch.save(inner, buf)
-    data = buf.getvalue()
-    outer["sha256"] = hashlib.sha256(data).hexdigest()
-    outer["payload"] = torch.frombuffer(bytearray(data), dtype=torch.uint8)
-    torch.save(outer, path)
-
-
 def _set(*keys: str, value: Callable[[Any], Any]) -> Callable[[dict[str, Any]], None]:
     def change(state: dict[str, Any]) -> None:
         d = state
@@ -239,7 +225,7 @@ def _set(*keys: str, value: Callable[[Any], Any]) -> Callable[[dict[str, Any]], 
 def test_a_checkpoint_state_out_of_range_is_refused_naming_it(
     copy: Path, capsys: pytest.CaptureFixture[str], change: Any, message: str
 ) -> None:
-    _rewrite_checkpoint(copy, change)
+    rewrite_checkpoint(copy, change)
     capsys.readouterr()
     err = _one_sentence(capsys, main(["train", "--resume", str(copy), "--steps", "128"]))
     assert f"{copy / CHECKPOINT_NAME} does not fit the run it names" in err and message in err
