@@ -193,8 +193,9 @@ def check_hidden(hidden: object) -> tuple[int, ...]:
         ConfigError: not integers, a size out of range, or two consecutive layers with more
             than :data:`HIDDEN_WEIGHTS_MAX` weights between them.
     """
-    sizes = list(hidden) if isinstance(hidden, list | tuple) else [hidden]
-    if not all(isinstance(h, int) and not isinstance(h, bool) for h in sizes):
+    given = list(hidden) if isinstance(hidden, list | tuple) else [hidden]
+    sizes = [h for h in given if isinstance(h, int) and not isinstance(h, bool)]
+    if len(sizes) != len(given):
         raise ConfigError(f"expected hidden layer sizes as integers, actually: {hidden!r}")
     if any(not 1 <= h <= HIDDEN_MAX for h in sizes):
         raise ConfigError(f"expected hidden sizes in [1, {HIDDEN_MAX}], actually: {sizes}")

@@ -68,7 +68,7 @@ class RunError(ConfigError):
     """A run folder that is in use, already holds a run, or was damaged."""
 
 
-def write_atomic(path: str | os.PathLike[str], write: Callable[[Path], None]) -> Path:
+def write_atomic(path: str | os.PathLike[str], write: Callable[[Path], object]) -> Path:
     """Write ``path`` through ``write(tmp)`` into a temporary file, then rename it over ``path``.
 
     The temporary file lies in the same folder (a rename within one file system is atomic)
@@ -176,8 +176,9 @@ def check_reuse(folder: str | os.PathLike[str], args: Args, *, overwrite: bool) 
     """Refuse to start a run in a folder that holds another, unless resumed or overwritten.
 
     With ``overwrite`` the old run's files are removed (``args.json``, the completion mark,
-    first).  A resumed run (``args.resume``) continues the folder's run
-    (:func:`check_same_run` checks it).
+    first).  A run resumed in its own folder continues the folder's run
+    (:func:`check_same_run` checks it); resumed into another ``--out``, that folder is
+    checked as a new run's.
 
     Raises:
         RunError: the folder holds a run and neither ``overwrite`` nor a resume of it was
@@ -185,7 +186,10 @@ def check_reuse(folder: str | os.PathLike[str], args: Args, *, overwrite: bool) 
     """
     where = Path(folder)
     if args.resume is not None:
-        return
+        source = Path(args.resume)
+        source = source if source.is_dir() else source.parent
+        if source.resolve() == where.resolve():
+            return  # the run continues in its own folder
     found = [n for n in RUN_FILES if (where / n).exists()]
     if not found:
         return
@@ -234,7 +238,7 @@ class FinalWrites:
         (self.folder / ARGS_NAME).unlink(missing_ok=True)
         self.digests: dict[str, str] = {}
 
-    def put(self, name: str, write: Callable[[Path], None]) -> Path:
+    def put(self, name: str, write: Callable[[Path], object]) -> Path:
         """Write ``folder/name`` atomically by ``write(tmp)``; its digest goes to ``args.json``."""
         path = write_atomic(self.folder / name, write)
         self.digests[name] = sha256_of(path)

@@ -383,7 +383,7 @@ def _train(args: Args, callback: Callable[[Any, Any], bool | None] | None) -> Tr
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
         check_resumable(saved.args, args)
-        check_same_run(args.out, saved.args)  # a checkpoint copied in from another run
+        check_same_run(saved.path.parent, saved.args)  # a checkpoint copied from another run
     envs = make_vector_env(args)
     try:
         # a resumed run's weights come from its checkpoint, not from --init-from again

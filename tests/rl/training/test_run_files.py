@@ -424,3 +424,14 @@ def test_stepping_after_termination_warns_once_and_pays_nothing() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert env.step(0)[1] == 1.0  # a new episode pays again, without a warning
+
+
+def test_a_resume_into_another_finished_run_is_refused(
+    copy: Path, run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    other = tmp_path / "other"
+    shutil.copytree(run, other)
+    capsys.readouterr()
+    argv = ["train", "--resume", str(copy), "--out", str(other), "--steps", "128"]
+    err = _one_sentence(capsys, main(argv))
+    assert f"{other} already holds a finished run" in err
