@@ -8,7 +8,7 @@ start of the learned policy; the test asserts the median over seeds of the best 
 80/90/100 is under half the random walk's.  One child process per capability (the variable
 is read when torch loads).
 
-    python benchmarks/cpu_capabilities.py --caps default avx2 --out benchmarks/results/cpu_capabilities.json
+    python benchmarks/cpu_capabilities.py --caps default avx2
 """
 
 from __future__ import annotations

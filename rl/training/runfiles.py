@@ -59,7 +59,14 @@ ARGS_NAME = "args.json"
 #: the lock file of the run that owns the folder (holds its process id)
 LOCK_NAME = ".lock"
 #: the files of a run that a new run in the same folder would replace
-RUN_FILES = ("episodes.csv", "model.pt", ARGS_NAME, "checkpoint.pt", "learning_curve.png")
+RUN_FILES = (
+    "episodes.csv",
+    "model.pt",
+    ARGS_NAME,
+    "checkpoint.pt",
+    "learning_curve.png",
+    "eval.csv",
+)
 #: ``args.json`` files larger than this are refused unread (a run's is about a kilobyte)
 MAX_ARGS_BYTES = 1 << 20
 
