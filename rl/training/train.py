@@ -25,9 +25,9 @@ Example:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib
-import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -75,6 +75,7 @@ from ldlf.rl.training.resume import (
     save_checkpoint,
     unsupported,
 )
+from ldlf.rl.training.runfiles import FinalWrites, RunLock, check_reuse, check_same_run
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 from ldlf.rl.wrapper import TemporalGoalWrapper
 
@@ -419,13 +420,19 @@ def train(
     callback: Callable[[Any, Any], bool | None] | None = None,
     *,
     on_eval: Callable[[EvalRow], None] | None = None,
+    overwrite: bool = False,
 ) -> TrainResult:
     """Run one training (see the module docstring).
+
+    With ``args.out`` the run owns the folder while it runs (:mod:`ldlf.rl.training.runfiles`: a
+    lock, atomic files, ``args.json`` written last as the completion mark).
 
     Args:
         args: the settings.
         callback: ``callback(agent, stats)`` after every update (progress, early stop).
         on_eval: ``on_eval(row)`` after every greedy evaluation (before ``callback``).
+        overwrite: replace the run already in ``args.out`` (else such a folder is refused,
+            unless the run is resumed).
 
     Returns:
         The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
@@ -433,12 +440,28 @@ def train(
     Raises:
         ldlf.LdlfError: bad settings or files; ``--tensorboard`` without the tensorboard
             package.
+        rl.training.runfiles.RunError: ``args.out`` is in use by another run, holds
+            another run (without ``overwrite``), or is not the run of ``args.resume``'s
+            checkpoint.
     """
+    if args.out is None:
+        return _train(args, callback, on_eval)
+    with RunLock(args.out):
+        check_reuse(args.out, args, overwrite=overwrite)
+        return _train(args, callback, on_eval)
+
+
+def _train(
+    args: Args,
+    callback: Callable[[Any, Any], bool | None] | None,
+    on_eval: Callable[[EvalRow], None] | None,
+) -> TrainResult:
     start = time.perf_counter()
     saved = None
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
         check_resumable(saved.args, args)
+        check_same_run(saved.path.parent, saved.args)  # a checkpoint copied from another run
     board = None
     if args.tensorboard is not None:
         from ldlf.rl.training.tensorboard import TensorBoardLog
@@ -633,14 +656,41 @@ def plot_curves(
 
 
 def _write_outputs(result: TrainResult, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+    # each file atomically, args.json last: the run is complete once it is there
+    final = FinalWrites(out)
     a = result.args
     files = result.files
-    files["csv"] = out / "episodes.csv"
-    write_csv(result.episodes, files["csv"], a.window)
-    files["model"] = out / "model.pt"
-    torch.save(result.network.state_dict(), files["model"])
-    files["args"] = out / "args.json"
+    files["csv"] = final.put("episodes.csv", lambda p: write_csv(result.episodes, p, a.window))
+    files["model"] = final.put("model.pt", lambda p: torch.save(result.network.state_dict(), p))
+    if result.evaluations:
+        files["eval"] = out / EVAL_NAME
+    grid = np.linspace(0, result.steps, 101)
+    curve = success_curve(result.episodes, grid, a.window)
+    where = Path(a.map).name if a.map else "two colours"
+    greedy = {
+        f"{a.learner}, greedy evaluation": (
+            np.array([r.step for r in result.evaluations], dtype=np.float64),
+            np.array([r.success_rate for r in result.evaluations]),
+        )
+    }
+    why: list[str | None] = [None]
+
+    def draw(p: Path) -> None:
+        why[0] = plot_curves(
+            {f"{a.learner}, training episodes (moving {a.window})": curve},
+            grid,
+            p,
+            title=f"{a.learner} on {where}, seed {a.seed}",
+            points=greedy if result.evaluations else None,
+        )
+        if why[0] is not None:  # no matplotlib: nothing to rename
+            raise _NoPlot
+
+    with contextlib.suppress(_NoPlot):
+        files["png"] = final.put("learning_curve.png", draw)
+    result.plot_skipped = why[0]
+    if not a.checkpoint_every:  # a resumed run's old checkpoint would lie beside newer files
+        (out / CHECKPOINT_NAME).unlink(missing_ok=True)
     meta = {
         **a.to_dict(),
         "steps": result.steps,
@@ -651,26 +701,8 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         "final_success_rate": result.success_rate(),
         "final_eval": None if result.final_eval is None else result.final_eval.to_dict(),
     }
-    if result.evaluations:
-        files["eval"] = out / EVAL_NAME
-    files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
-    grid = np.linspace(0, result.steps, 101)
-    curve = success_curve(result.episodes, grid, a.window)
-    png = out / "learning_curve.png"
-    where = Path(a.map).name if a.map else "two colours"
-    greedy = {
-        f"{a.learner}, greedy evaluation": (
-            np.array([r.step for r in result.evaluations], dtype=np.float64),
-            np.array([r.success_rate for r in result.evaluations]),
-        )
-    }
-    why = plot_curves(
-        {f"{a.learner}, training episodes (moving {a.window})": curve},
-        grid,
-        png,
-        title=f"{a.learner} on {where}, seed {a.seed}",
-        points=greedy if result.evaluations else None,
-    )
-    if why is None:
-        files["png"] = png
-    result.plot_skipped = why
+    files["args"] = final.finish(meta)
+
+
+class _NoPlot(Exception):
+    """No PNG was drawn (matplotlib missing)."""
