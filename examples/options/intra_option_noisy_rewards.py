@@ -15,7 +15,7 @@ episodes restart uniformly after the goal, H only): max |Q - Q*| over the hallwa
 as a curve over 30 seeds, for both hallway tie-breaks, instead of one snapshot.
 
 Both use the visit-count step size 1 / n(s, o)^0.6 per run; the runs are vectorised
-(``ldlf.rl.options.batched``).
+(``ldlf.rl.option_critic.batched``).
 
 Usage::
 
@@ -37,21 +37,23 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from recorded import recorded_args  # noqa: E402
 
+from ldlf.rl.envs import FourRoomsEnv  # noqa: E402
+from ldlf.rl.option_critic.batched import (  # noqa: E402
+    BatchedIntraOptionQ,
+    GoalGridRuns,
+    RunSteps,
+)
 from ldlf.rl.options import (  # noqa: E402
     TIE_BREAKS,
-    FourRoomsEnv,
-    TabularMDP,
     evaluate_with_models,
     exact_option_models,
-    greedy_policy,
     hallway_options,
     option_values,
     primitive_options,
     smdp_value_iteration,
-    value_iteration,
 )
-from ldlf.rl.options.batched import BatchedIntraOptionQ, GoalGridRuns  # noqa: E402
 from ldlf.rl.options.models import markov_option_arrays  # noqa: E402
+from ldlf.rl.tabular import TabularMDP, greedy_policy, value_iteration  # noqa: E402
 
 GAMMA = 0.9
 GOAL = (9, 7)
@@ -98,9 +100,9 @@ def noisy_rewards(runs: int, steps: int, seed: int, exponent: float) -> dict[str
     for t in range(1, steps + 1):
         states = grid.state.copy()
         actions = rng.integers(4, size=runs)
-        nxt, _, terminated, _ = grid.step(all_runs, actions)
+        nxt, _, terminated, truncated = grid.step(all_runs, actions)
         rewards = means[all_runs, states, actions] + NOISE * rng.standard_normal(runs)
-        learner.update(all_runs, states, actions, rewards, nxt, terminated)
+        learner.update(RunSteps(all_runs, states, actions, rewards, nxt, terminated, truncated))
         if t == points[k]:
             for i in range(runs):
                 mu = greedy_policy(learner.q[i], available)
@@ -139,8 +141,8 @@ def zero_reward_errors(
     for t in range(1, steps + 1):
         states = grid.state.copy()
         actions = rng.integers(4, size=runs)
-        nxt, rewards, terminated, _ = grid.step(all_runs, actions)
-        learner.update(all_runs, states, actions, rewards, nxt, terminated)
+        nxt, rewards, terminated, truncated = grid.step(all_runs, actions)
+        learner.update(RunSteps(all_runs, states, actions, rewards, nxt, terminated, truncated))
         if terminated.any():
             grid.reset(all_runs[terminated])
         if k < points.size and t == points[k]:

@@ -1,12 +1,12 @@
 """Greedy (or sampled) episodes of a trained policy (``ldlf evaluate``), and drawings of them.
 
-:func:`load_run` reads what :func:`rl.training.train.train` wrote: a run folder (its
+:func:`load_run` reads what :func:`ldlf.rl.training.train.train` wrote: a run folder (its
 ``model.pt`` and ``args.json``) or a ``model.pt`` with the ``args.json`` beside it; the
 settings rebuild the environment and the learner of the run's trainer (any registered one:
 a2c, ppo, dqn, q, HRM...), the file fills in its weights or tables.  :func:`evaluate` runs
-``episodes`` episodes of the learner's policy (``agent.policy``, :mod:`rl.agents.policy`) on
+``episodes`` episodes of the learner's policy (``agent.policy``, :mod:`ldlf.rl.agents.policy`) on
 single product environments, episode ``i`` reset with seed ``seed + i``
-(:func:`~rl.training.evaluation.run_episodes`), acting greedily: the most probable action
+(:func:`~ldlf.rl.training.evaluation.run_episodes`), acting greedily: the most probable action
 of the policy head of the current automaton state (A2C, PPO), the largest Q of the acting
 head (DQN, tabular Q), the greedy option and its greedy action (HRM).  SapientinoCase is
 deterministic from its start cell, so the greedy episodes differ only with ``random_start``
@@ -31,7 +31,6 @@ Example:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -47,8 +46,9 @@ from ldlf.rl.agents.policy import ActorCriticPolicy, Policy
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_rgb
 from ldlf.rl.envs.sapientino import resolve_map
 from ldlf.rl.render import write_gif, write_png
-from ldlf.rl.training.config import Args
+from ldlf.rl.training.config import Args, check_seed
 from ldlf.rl.training.evaluation import Evaluation, run_episodes
+from ldlf.rl.training.runfiles import ARGS_NAME, RunError, incomplete, run_args, verify_file
 from ldlf.rl.training.train import build_agent, env_factory, make_goals
 
 __all__ = ["Evaluation", "Step", "load_run", "evaluate", "draw_trajectory", "policy_of"]
@@ -81,16 +81,17 @@ def load_run(path: str | Path) -> tuple[Args, Any]:
     if not where.exists():
         raise ConfigError(f"{where}: no such run folder or model file")
     model = where / "model.pt" if where.is_dir() else where
-    meta = model.parent / "args.json"
-    if not meta.is_file():
+    if not (model.parent / ARGS_NAME).is_file() and not (model.parent / "checkpoint.pt").is_file():
         raise ConfigError(
             f"{model.parent} has no args.json: expected a run folder of ldlf train --out (its "
             "settings rebuild the environment and the network)"
         )
-    try:
-        args = Args.from_dict(json.loads(meta.read_text(encoding="utf-8")))
-    except (ValueError, TypeError, AttributeError) as e:
-        raise ConfigError(f"{meta}: expected the args.json of ldlf train, actually: {e}") from None
+    why = incomplete(model.parent)
+    if why is not None:
+        raise RunError(f"{why}; expected a finished run (ldlf train --resume finishes it)")
+    args, meta = run_args(model.parent)
+    if model.name == "model.pt" and model.is_file():
+        verify_file(model.parent, model.name, meta)
     agent, envs = build_agent(replace(args, num_envs=1, init_from=None, resume=None, out=None))
     envs.close()  # the policy reads observations given to it, never these environments
     if not callable(getattr(agent, "policy", None)):
@@ -146,7 +147,7 @@ def evaluate(
     Args:
         args: the run's settings (environment, goals, episode limit).
         acting: the learner of :func:`load_run` (anything with ``policy(greedy, seed)``) or
-            an :class:`~rl.agents.networks.ActorCritic`.
+            an :class:`~ldlf.rl.agents.networks.ActorCritic`.
         episodes: how many (>= 1).
         seed: episode ``i`` is reset with ``seed + i``.
         random_start: start each episode on a random empty cell with a random heading.
@@ -155,10 +156,11 @@ def evaluate(
             greedily.
 
     Raises:
-        ConfigError: ``episodes`` < 1.
+        ConfigError: ``episodes`` < 1, or a seed out of ``[0, SEED_MAX]``.
     """
     if episodes < 1:
         raise ConfigError(f"expected episodes >= 1, actually: {episodes}")
+    check_seed(seed)
     if max_episode_steps is not None:
         args = replace(args, max_episode_steps=max_episode_steps)
     policy = policy_of(acting, greedy=not sample, seed=seed)

@@ -4,7 +4,7 @@ The learning figures of the project are *greedy evaluation* success rates, never
 rate over the ε-greedy (or sampled) episodes of training, which flatters: a policy can
 succeed by exploring and loop forever when it acts greedily.
 
-* :func:`run_episodes` runs ``episodes`` episodes of a :class:`~rl.agents.policy.Policy`
+* :func:`run_episodes` runs ``episodes`` episodes of a :class:`~ldlf.rl.agents.policy.Policy`
   on a vector environment, ``num_envs`` at a time, each sub-environment for one episode;
   episode ``i`` is reset with seed ``seed + i`` (the chunk of episodes ``c*B..c*B+B-1`` is
   one ``reset(seed=seed + c*B)`` of the ``B`` sub-environments), so a figure does not depend
