@@ -14,7 +14,13 @@ Rewards and termination follow the rules of :mod:`rl.product` (``reward_on`` and
 * ``info["automata"]`` -- int64 array, the automaton states (as in the observation);
 * ``info["satisfied"]`` -- bool array, which goals the trace so far satisfies;
 * ``info["base_reward"]`` -- the base environment's reward (the step's reward is this plus
-  the sum of ``goal_rewards``).
+  the sum of ``goal_rewards``);
+* ``info["base_terminated"]`` -- the base environment's ``terminated`` (the step's is this
+  or the automata's rule);
+* ``info["letter_mask"]`` -- the letter the automata read at this step (after ``reset``: the
+  reset observation's), as a bitmask over :attr:`TemporalGoalWrapper.atoms` (bit ``i``:
+  ``atoms[i]``); with ``base_reward`` and ``base_terminated`` it is all a replay buffer
+  needs to replay the step in another automaton state (:mod:`ldlf.rl.counterfactual`).
 
 Every call returns fresh arrays (``info["automata"]`` is the observation's array).  The base
 environment's ``terminated`` and ``truncated`` pass through (``terminated`` is or-ed with the
@@ -89,7 +95,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         strict_labels: raise :class:`LabelError` on atoms that no goal mentions (default:
             ignore them).
         goal_info: add the per-goal ``info`` keys at every step (default).  False skips
-            them (two array copies and four ``info`` entries per step) for loops that only
+            them (two array copies and six ``info`` entries per step) for loops that only
             need the observation and the total reward; ``reset`` always adds them.
 
     Example:
@@ -210,12 +216,13 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
 
         The automata start in their initial states and read the label of the reset
         observation; ``info`` gets the keys of the module docstring (``goal_rewards`` all
-        zero, ``base_reward`` 0.0).
+        zero, ``base_reward`` 0.0, ``base_terminated`` False).
         """
         if self._labeler_reset is not None:
             self._labeler_reset()
         obs, info = self.env.reset(seed=seed, options=options)
-        t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
+        mask = self.label_mask(self.labeler(obs, info))
+        t = self.product.transition(0, mask)
         self._joint, self._row = t.next, t.successors
         self._needs_reset = False
         states = t.automata.copy()
@@ -223,6 +230,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         info["goal_rewards"] = self._zeros.copy()
         info["satisfied"] = t.satisfied.copy()
         info["base_reward"] = 0.0
+        info["base_terminated"] = False
+        info["letter_mask"] = mask
         return {"automata": states, "obs": obs}, info
 
     def step(self, action: Any) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
@@ -259,6 +268,8 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             info["goal_rewards"] = per_goal.copy()
             info["satisfied"] = satisfied.copy()
             info["base_reward"] = reward
+            info["base_terminated"] = bool(terminated)
+            info["letter_mask"] = mask
         return (
             {"automata": states, "obs": obs},
             reward + paid,

@@ -199,6 +199,30 @@ def test_base_reward_termination_and_truncation_pass_through() -> None:
     assert env.step(NOOP)[2] is False and env.step(NOOP)[2] is True
 
 
+def test_info_has_the_letter_and_the_base_termination_of_each_step() -> None:
+    """``letter_mask`` is the label the automata read, ``base_terminated`` the base env's flag."""
+    base = _StepReward(SapientinoCase(TWO), len(TO_RED) + 1)
+    env = TemporalGoalWrapper(
+        base, [("F(red & X green)", 1.0), ("G !green", 0.5)], SapientinoLabeler()
+    )
+    lab = SapientinoLabeler()
+    _, info = env.reset(seed=0)
+    assert info["letter_mask"] == 0 and info["base_terminated"] is False
+    assert env.atoms == ("green", "red")
+    masks, base_terms = [], []
+    for a in [*TO_RED, BEEP]:
+        obs, _, term, _, info = env.step(a)
+        masks.append(info["letter_mask"])
+        base_terms.append(info["base_terminated"])
+        assert info["letter_mask"] == env.label_mask(lab(obs["obs"], info))
+    assert masks == [0] * len(TO_RED) + [2]  # the beep on red: bit 1 is "red"
+    assert base_terms == [False] * len(TO_RED) + [True] and term
+    assert set(info) >= {"letter_mask", "base_terminated"}
+    lean = TemporalGoalWrapper(SapientinoCase(TWO), [("F red", 1.0)], lab, goal_info=False)
+    assert "letter_mask" in lean.reset(seed=0)[1]
+    assert "letter_mask" not in lean.step(NOOP)[4]
+
+
 # -- labels ----------------------------------------------------------------------------------
 def test_labeler_reset_called_on_every_reset() -> None:
     calls: list[str] = []
