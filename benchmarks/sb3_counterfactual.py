@@ -8,6 +8,10 @@ Two tasks, one script, the same settings for both arms:
   observation) with ``examples/point/abc.ltlf``, episodes of at most 200 steps
   (``gymnasium.wrappers.TimeLimit`` inside the product wrapper).
 
+Sapientino starts every episode on the map's start cell and its dynamics are deterministic,
+so every greedy episode of a policy is the same: its evaluation runs one episode (success 0 or
+1); the point task starts at a random point and runs ``--eval-episodes``.
+
 Each run trains SB3 ``DQN("MultiInputPolicy")`` (the wrapper's ``Dict`` observation, SB3
 one-hot encoding the automaton states) with SB3's stock ``DictReplayBuffer`` (``plain``) or
 the counterfactual buffer (``crm``, ``counterfactual_ratio`` below, the acting states of
@@ -58,6 +62,8 @@ TASKS = ("three_colors", "point")
 ARMS = ("plain", "crm")
 TARGET = 0.9
 TARGET_RATIO = 2.0
+#: evaluation episodes per task (None: ``--eval-episodes``); see the module docstring
+EVAL_EPISODES = {"three_colors": 1, "point": None}
 
 
 def _point_module() -> Any:
@@ -141,9 +147,8 @@ def run(task: str, arm: str, seed: int, args: argparse.Namespace) -> dict[str, A
         verbose=0,
         **extra,
     )
-    evaluator = GreedyEval(
-        make_env(task), args.eval_every, args.eval_episodes, 1_000_003 * (seed + 1)
-    )
+    episodes = EVAL_EPISODES[task] or args.eval_episodes
+    evaluator = GreedyEval(make_env(task), args.eval_every, episodes, 1_000_003 * (seed + 1))
     start = time.process_time()
     model.learn(total_timesteps=args.budget, callback=evaluator)
     return {

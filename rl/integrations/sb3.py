@@ -103,7 +103,7 @@ def counterfactual_kwargs(
 ) -> dict[str, Any]:
     """The ``replay_buffer_kwargs`` of :class:`CounterfactualReplayBuffer` for ``env``.
 
-    The goals (as formula text and reward), ``reward_on`` and ``terminate_on`` of the
+    The goals (as ``[formula text, reward]``), ``reward_on`` and ``terminate_on`` of the
     :class:`TemporalGoalWrapper` inside ``env``; a VecEnv's sub-environments are built alike,
     so one of them (or an env made by the same function) is enough.
 
@@ -112,7 +112,8 @@ def counterfactual_kwargs(
     """
     wrapper = _goal_wrapper(env)
     return {
-        "goals": [(str(g.formula), g.reward) for g in wrapper.goals],
+        # lists, not tuples: SB3 saves these kwargs with the model as JSON
+        "goals": [[str(g.formula), g.reward] for g in wrapper.goals],
         "reward_on": wrapper.reward_on,
         "terminate_on": wrapper.terminate_on,
         "counterfactual_ratio": counterfactual_ratio,
@@ -199,7 +200,8 @@ class CounterfactualReplayBuffer(DictReplayBuffer):
         self.reward_on, self.terminate_on = reward_on, terminate_on
         self.counterfactual_ratio = ratio
         self.start_letters = None if start_letters is None else [int(x) for x in start_letters]
-        nvec = np.asarray(observation_space["automata"].nvec).tolist()
+        automata_space: spaces.MultiDiscrete = observation_space["automata"]  # type: ignore[assignment]
+        nvec = np.asarray(automata_space.nvec).tolist()
         if self.counterfactual.product.nvec.tolist() != nvec:
             raise ConfigError(
                 f"expected the goals' automaton sizes {self.counterfactual.product.nvec.tolist()} "
@@ -298,10 +300,12 @@ class _JointHeadFeatures(BaseFeaturesExtractor):
     decoded from the codes (row-major over ``nvec``, as :func:`~ldlf.rl.joint_index`).
     """
 
+    strides: torch.Tensor
+
     def __init__(self, observation_space: spaces.Dict) -> None:
-        obs_space = observation_space["obs"]
-        nvec = np.asarray(observation_space["automata"].nvec, dtype=np.int64)
-        obs_dim = int(np.prod(obs_space.shape))
+        automata_space: spaces.MultiDiscrete = observation_space["automata"]  # type: ignore[assignment]
+        nvec = np.asarray(automata_space.nvec, dtype=np.int64)
+        obs_dim = int(np.prod(observation_space["obs"].shape or ()))
         super().__init__(observation_space, features_dim=obs_dim + 1)
         self.nvec = [int(n) for n in nvec]
         strides = np.concatenate((np.cumprod(nvec[::-1])[::-1][1:], [1]))
@@ -322,7 +326,8 @@ class _HeadQ(nn.Module):
         self.network = network
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        return self.network(features[:, :-1], features[:, -1].long())  # type: ignore[no-any-return]
+        out: torch.Tensor = self.network(features[:, :-1], features[:, -1].long())
+        return out
 
 
 class MultiHeadDQNPolicy(DQNPolicy):
@@ -369,7 +374,7 @@ class MultiHeadDQNPolicy(DQNPolicy):
         obs_space = self.observation_space["obs"]  # type: ignore[index]
         nvec = self.observation_space["automata"].nvec  # type: ignore[index]
         bounded = isinstance(obs_space, spaces.Box)
-        q.q_net = _HeadQ(
+        q.q_net = _HeadQ(  # type: ignore[assignment]
             make_q_network(
                 self.network_kind,
                 int(np.prod(obs_space.shape)),
