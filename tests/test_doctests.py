@@ -20,7 +20,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 #: modules of an optional extra -> the package they need (left out where it is missing)
-OPTIONAL = {"ldlf.rl.integrations.rllib": "ray"}
+OPTIONAL = {"ldlf.rl.integrations.rllib": "ray", "ldlf.rl.integrations.sb3": "stable_baselines3"}
 
 
 def _installed_packages() -> list[str]:

@@ -61,6 +61,20 @@ class LetterEnv(gym.Env[np.ndarray, np.int64]):
         return np.full(1, a, np.float32), 0.1 * a, bool(a & 4), False, {"action": a}
 
 
+class BoxLetterEnv(LetterEnv):
+    """LetterEnv with ``Box`` actions: coordinate ``j`` above 0.5 sets bit ``j``."""
+
+    action_space = spaces.Box(0.0, 1.0, (3,), dtype=np.float32)  # type: ignore[assignment]
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        return super().step(int(box_to_action(np.asarray(action).reshape(1, 3))[0]))
+
+
+def box_to_action(actions: np.ndarray, threshold: float = 0.5) -> np.ndarray:
+    """``[B, 3]`` Box actions -> the LetterEnv actions ``[B]``."""
+    return ((np.asarray(actions) > threshold) * np.array([1, 2, 4])).sum(axis=1)
+
+
 def letter_labeler(obs: Any, info: dict[str, Any]) -> set[str]:
     return {x for j, x in enumerate(ATOMS) if info["action"] >> j & 1}
 
@@ -131,7 +145,9 @@ def check_samples(samples: Any, oracle: Oracle) -> int:
     """Every sample is the wrapper's step from its automaton state; the number checked."""
     auto = samples.observations["automata"].numpy()
     nxt = samples.next_observations["automata"].numpy()
-    acts = samples.actions.numpy().reshape(-1)
+    acts = samples.actions.numpy()
+    # SAC and TD3 store Box actions rescaled to [-1, 1]: the threshold 0.5 of [0, 1] is 0
+    acts = box_to_action(acts, 0.0) if acts.shape[1] == 3 else acts.reshape(-1)
     rew = samples.rewards.numpy().reshape(-1)
     dones = samples.dones.numpy().reshape(-1)
     for i in range(len(acts)):
@@ -279,6 +295,32 @@ def test_dqn_fills_the_buffer_under_vec_envs(vec: type) -> None:
         check_samples(buffer.sample(64), Oracle(GOALS, *RULE))
     finally:
         venv.close()
+
+
+@pytest.mark.parametrize("algo", ["SAC", "TD3"])
+def test_sac_and_td3_with_box_actions(algo: str) -> None:
+    torch.set_num_threads(1)
+
+    def make_box() -> TemporalGoalWrapper:
+        base = gym.wrappers.TimeLimit(BoxLetterEnv(), max_episode_steps=LIMIT)
+        return TemporalGoalWrapper(base, GOALS, letter_labeler)
+
+    model = getattr(sb3, algo)(
+        "MultiInputPolicy",
+        DummyVecEnv([make_box] * 2),
+        learning_starts=60,
+        batch_size=32,
+        train_freq=8,
+        policy_kwargs={"net_arch": [16]},
+        seed=0,
+        device="cpu",
+        replay_buffer_class=CounterfactualReplayBuffer,
+        replay_buffer_kwargs=counterfactual_kwargs(make_box(), counterfactual_ratio=0.5),
+    )
+    model.learn(160)
+    assert model.replay_buffer.size() == 80
+    np.random.seed(0)
+    check_samples(model.replay_buffer.sample(48), Oracle(GOALS, *RULE))
 
 
 def test_save_and_load_with_the_model(tmp_path: Path) -> None:
