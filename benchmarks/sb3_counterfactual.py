@@ -13,9 +13,11 @@ so every greedy episode of a policy is the same: its evaluation runs one episode
 1); the point task starts at a random point and runs ``--eval-episodes``.
 
 Each run trains SB3 ``DQN("MultiInputPolicy")`` (the wrapper's ``Dict`` observation, SB3
-one-hot encoding the automaton states) with SB3's stock ``DictReplayBuffer`` (``plain``) or
-the counterfactual buffer (``crm``, ``counterfactual_ratio`` below, the acting states of
-episodes that start unlabelled).  The hyper-parameters are ldlf's tuned DQN defaults
+one-hot encoding the automaton states; ``--policy multihead``: ldlf's multi-head Q-network,
+:class:`~ldlf.rl.integrations.sb3.MultiHeadDQNPolicy`, shared trunk, one-hot input) with
+SB3's stock ``DictReplayBuffer`` (``plain``) or the counterfactual buffer (``crm``,
+``--ratio`` its ``counterfactual_ratio``, the acting states of episodes that start
+unlabelled).  The hyper-parameters are ldlf's tuned DQN defaults
 (``DQNConfig``: Adam 1e-3, γ 0.9, buffer 100k, batch 64, learning from step 1,000, a gradient
 step every 8 steps, target copy every 2,000, ε 1 → 0.05 over 20k steps) mapped onto SB3's
 arguments, the same for both arms.  Every ``--eval-every`` steps a callback (SB3
@@ -54,7 +56,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from ldlf.rl import TemporalGoalWrapper
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
-from ldlf.rl.integrations.sb3 import CounterfactualReplayBuffer, counterfactual_kwargs
+from ldlf.rl.integrations.sb3 import (
+    CounterfactualReplayBuffer,
+    MultiHeadDQNPolicy,
+    counterfactual_kwargs,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -129,8 +135,10 @@ def run(task: str, arm: str, seed: int, args: argparse.Namespace) -> dict[str, A
         extra["replay_buffer_kwargs"] = counterfactual_kwargs(
             env, counterfactual_ratio=args.ratio, start_letters=[0]
         )
+    if args.policy == "multihead":
+        extra["policy_kwargs"] = {"network": "shared", "encoding": "onehot", "seed": seed}
     model = DQN(
-        "MultiInputPolicy",
+        MultiHeadDQNPolicy if args.policy == "multihead" else "MultiInputPolicy",
         env,
         learning_rate=1e-3,
         gamma=0.9,
@@ -154,6 +162,7 @@ def run(task: str, arm: str, seed: int, args: argparse.Namespace) -> dict[str, A
     return {
         "task": task,
         "arm": arm,
+        "policy": args.policy,
         "seed": seed,
         "budget": args.budget,
         "ratio": args.ratio if arm == "crm" else 0.0,
@@ -226,6 +235,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
     p.add_argument("--budget", type=int, default=100_000, help="steps per run at most")
     p.add_argument("--ratio", type=float, default=0.8, help="counterfactual_ratio of crm")
+    p.add_argument(
+        "--policy",
+        choices=("mlp", "multihead"),
+        default="mlp",
+        help="mlp: SB3's MultiInputPolicy; multihead: MultiHeadDQNPolicy (shared, one-hot input)",
+    )
     p.add_argument("--eval-every", type=int, default=4_000)
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument(
@@ -236,13 +251,17 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     log = args.out / "sb3_counterfactual_runs.jsonl"
     runs = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
-    done = {(r["task"], r["arm"], r["seed"], r["budget"]) for r in runs}
-    for seed in (
-        [] if args.summarise_only else args.seeds
-    ):  # seeds outermost: every task and arm gets its first seeds early
+
+    def key(r: dict[str, Any]) -> tuple[Any, ...]:
+        return r["task"], r["arm"], r.get("policy", "mlp"), r["ratio"], r["seed"], r["budget"]
+
+    done = {key(r) for r in runs}
+    # seeds outermost: every task and arm gets its first seeds early
+    for seed in [] if args.summarise_only else args.seeds:
         for task in args.tasks:
             for arm in ARMS:
-                if (task, arm, seed, args.budget) in done:
+                ratio = args.ratio if arm == "crm" else 0.0
+                if (task, arm, args.policy, ratio, seed, args.budget) in done:
                     continue
                 r = run(task, arm, seed, args)
                 runs.append(r)
@@ -254,7 +273,14 @@ def main(argv: list[str] | None = None) -> int:
                     f"{r['cpu_seconds']} CPU-s",
                     flush=True,
                 )
-    mine = [r for r in runs if r["budget"] == args.budget and r["task"] in args.tasks]
+    mine = [
+        r
+        for r in runs
+        if r.get("policy", "mlp") == args.policy
+        and r["budget"] == args.budget
+        and r["ratio"] in (0.0, args.ratio)
+        and r["task"] in args.tasks
+    ]
     rows = summarise(mine)
     fields = [k for k in rows[0] if k != "curve"] if rows else []
     fields += [k for k in ("plain_over_crm", "target_2x") if k not in fields]
@@ -262,9 +288,8 @@ def main(argv: list[str] | None = None) -> int:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)
-    (args.out / "sb3_counterfactual.json").write_text(
-        json.dumps({"budget": args.budget, "ratio": args.ratio, "rows": rows}, indent=2) + "\n"
-    )
+    summary = {"budget": args.budget, "ratio": args.ratio, "policy": args.policy, "rows": rows}
+    (args.out / "sb3_counterfactual.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(table(rows))
     return 0
 

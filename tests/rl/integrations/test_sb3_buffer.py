@@ -420,10 +420,24 @@ def _benchmark() -> Any:
 def test_benchmark_summary_counts_censored_runs_at_the_budget() -> None:
     bench = _benchmark()
     runs = [
-        {"task": "point", "arm": "plain", "budget": 100, "cpu_seconds": 1.0, "steps_to_target": s}
+        {
+            "task": "point",
+            "arm": "plain",
+            "budget": 100,
+            "cpu_seconds": 1.0,
+            "steps_to_target": s,
+            "ratio": 0.0,
+        }
         for s in (40, None, None)
     ] + [
-        {"task": "point", "arm": "crm", "budget": 100, "cpu_seconds": 1.0, "steps_to_target": s}
+        {
+            "task": "point",
+            "arm": "crm",
+            "budget": 100,
+            "cpu_seconds": 1.0,
+            "steps_to_target": s,
+            "ratio": 0.8,
+        }
         for s in (10, 20, 30)
     ]
     plain, crm = bench.summarise(runs)
