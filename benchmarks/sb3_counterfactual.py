@@ -14,7 +14,8 @@ so every greedy episode of a policy is the same: its evaluation runs one episode
 
 Each run trains SB3 ``DQN("MultiInputPolicy")`` (the wrapper's ``Dict`` observation, SB3
 one-hot encoding the automaton states; ``--policy multihead``: ldlf's multi-head Q-network,
-:class:`~ldlf.rl.integrations.sb3.MultiHeadDQNPolicy`, shared trunk, one-hot input) with
+:class:`~ldlf.rl.integrations.sb3.MultiHeadDQNPolicy`, shared trunk, the grid one-hot and
+the point's coordinates scaled) with
 SB3's stock ``DictReplayBuffer`` (``plain``) or the counterfactual buffer (``crm``,
 ``--ratio`` its ``counterfactual_ratio``, the acting states of episodes that start
 unlabelled).  The hyper-parameters are ldlf's tuned DQN defaults
@@ -136,7 +137,9 @@ def run(task: str, arm: str, seed: int, args: argparse.Namespace) -> dict[str, A
             env, counterfactual_ratio=args.ratio, start_letters=[0]
         )
     if args.policy == "multihead":
-        extra["policy_kwargs"] = {"network": "shared", "encoding": "onehot", "seed": seed}
+        # the grid's cells one-hot (as ldlf's DQN), the point's coordinates in [0, 1] scaled
+        encoding = "onehot" if task == "three_colors" else "scale"
+        extra["policy_kwargs"] = {"network": "shared", "encoding": encoding, "seed": seed}
     model = DQN(
         MultiHeadDQNPolicy if args.policy == "multihead" else "MultiInputPolicy",
         env,
@@ -239,7 +242,7 @@ def main(argv: list[str] | None = None) -> int:
         "--policy",
         choices=("mlp", "multihead"),
         default="mlp",
-        help="mlp: SB3's MultiInputPolicy; multihead: MultiHeadDQNPolicy (shared, one-hot input)",
+        help="mlp: SB3's MultiInputPolicy; multihead: MultiHeadDQNPolicy (shared trunk)",
     )
     p.add_argument("--eval-every", type=int, default=4_000)
     p.add_argument("--eval-episodes", type=int, default=10)
