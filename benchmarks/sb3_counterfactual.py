@@ -31,8 +31,9 @@ Runs go one at a time (torch on one thread), each appended to
 ``benchmarks/results/sb3_counterfactual_runs.jsonl`` as it ends (a rerun skips the runs
 already there, so the script can be resumed); the summary (median and IQR of the steps to
 0.9 per task and arm, censored runs counted at the budget, which makes the median a lower
-bound when some are censored; the ratio plain / crm of the medians; the 2x target) goes to
-``sb3_counterfactual.csv``, ``sb3_counterfactual.json`` and standard output.
+bound when some are censored; the ratio plain / crm of the medians; the 2x target: MET,
+MISSED, or UNDECIDED when both medians are censored) goes to ``sb3_counterfactual.csv``,
+``sb3_counterfactual.json`` and standard output.
 
 Usage::
 
@@ -207,10 +208,15 @@ def summarise(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
             )
         if len(medians) == 2:
             ratio = medians["plain"] / medians["crm"]
-            for row in rows:
-                if row["task"] == task:
-                    row["plain_over_crm"] = float(ratio)
-                    row["target_2x"] = "MET" if ratio >= TARGET_RATIO else "MISSED"
+            mine = {row["arm"]: row for row in rows if row["task"] == task}
+            if mine["crm"]["median_is_lower_bound"]:
+                # the crm median is only a lower bound: the ratio is unknown, or below 1
+                verdict = "UNDECIDED" if mine["plain"]["median_is_lower_bound"] else "MISSED"
+            else:  # a plain lower bound makes the ratio a lower bound too
+                verdict = "MET" if ratio >= TARGET_RATIO else "MISSED"
+            for row in mine.values():
+                row["plain_over_crm"] = float(ratio)
+                row["target_2x"] = verdict
     return rows
 
 

@@ -450,6 +450,10 @@ def test_benchmark_summary_counts_censored_runs_at_the_budget() -> None:
     assert (crm["median_steps"], crm["median_is_lower_bound"]) == (20, False)
     assert plain["plain_over_crm"] == 5.0 and crm["target_2x"] == "MET"
     assert "| point | plain | 1/3 | >0k" in bench.table([plain, crm])
+    censored = [{**r, "steps_to_target": None} for r in runs]
+    assert {r["target_2x"] for r in bench.summarise(censored)} == {"UNDECIDED"}
+    slow = [{**r, "steps_to_target": None} if r["arm"] == "crm" else r for r in runs]
+    assert {r["target_2x"] for r in bench.summarise(slow)} == {"MISSED"}
 
 
 def test_benchmark_runs_both_arms_with_a_tiny_budget(
