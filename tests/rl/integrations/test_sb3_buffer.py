@@ -452,7 +452,7 @@ def test_benchmark_summary_counts_censored_runs_at_the_budget() -> None:
     assert "| point | plain | 1/3 | >0k" in bench.table([plain, crm])
     censored = [{**r, "steps_to_target": None} for r in runs]
     assert {r["target_2x"] for r in bench.summarise(censored)} == {"UNDECIDED"}
-    slow = [{**r, "steps_to_target": None} if r["arm"] == "crm" else r for r in runs]
+    slow = [{**r, "steps_to_target": None if r["arm"] == "crm" else 10} for r in runs]
     assert {r["target_2x"] for r in bench.summarise(slow)} == {"MISSED"}
 
 
