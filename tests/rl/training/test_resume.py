@@ -151,7 +151,7 @@ def test_a_tabular_q_run_resumed_equals_the_run_never_stopped(tmp_path: Path) ->
     _same_run(tmp_path / "full", tmp_path / "part")
 
 
-def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
+def test_a_dqn_run_says_it_cannot_be_resumed_and_a_q_run_is_evaluated(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     run = ["train", "--steps", "200", "--num-envs", "2", "--log-every", "0"]
@@ -163,9 +163,8 @@ def test_a_dqn_run_says_it_cannot_be_resumed_and_q_cannot_be_evaluated(
     assert "has no checkpoint.pt to resume from" in capsys.readouterr().err
     assert main([*run, "--algo", "q", "--out", str(tmp_path / "q")]) == 0
     capsys.readouterr()
-    assert main(["evaluate", str(tmp_path / "q")]) == 1
-    err = capsys.readouterr().err
-    assert "is a q run: ldlf evaluate acts with the policy network of an actor-critic run" in err
+    assert main(["evaluate", str(tmp_path / "q")]) == 0
+    assert "greedy episodes" in capsys.readouterr().out
 
 
 def test_ctrl_c_names_the_resume_command(
@@ -191,3 +190,18 @@ def test_ctrl_c_names_the_resume_command(
         f"ldlf train --resume {tmp_path}\n"
     )
     assert read_checkpoint(tmp_path).updates == 4
+
+
+def test_the_library_names_the_field_and_the_command_line_its_flag() -> None:
+    from ldlf.cli.reporting import error_message
+    from ldlf.errors import ConfigError
+    from ldlf.rl.training.config import Args
+    from ldlf.rl.training.resume import check_resumable
+
+    saved, again = Args(num_envs=4, out="run"), Args(num_envs=8, resume="run")
+    with pytest.raises(ConfigError) as caught:
+        check_resumable(saved, again)
+    assert "trained with num_envs 4, not 8" in str(caught.value)
+    assert "--" not in str(caught.value) and caught.value.fields == ("num_envs",)
+    assert "trained with --num-envs 4, not 8" in error_message(caught.value)
+    assert "(leave --num-envs out to keep it)" in error_message(caught.value)
