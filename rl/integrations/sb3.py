@@ -10,7 +10,7 @@ transition of the product MDP from any joint automaton state ``q`` to ``Î´(q, â„
 transition with the letter its automata read (``info["letter_mask"]``), the base reward
 (``info["base_reward"]``) and the base termination (``info["base_terminated"]``); on sampling,
 a fraction ``counterfactual_ratio`` of each batch has its ``"automata"`` observation replaced
-by a uniformly drawn *acting* joint state (:attr:`~ldlf.rl.counterfactual.Counterfactual.acting`)
+by a uniformly drawn *acting* joint state (``acting`` of the counterfactual tables)
 and its next ``"automata"`` observation, reward and termination recomputed from the DFAs with
 the wrapper's rules (the :class:`~ldlf.rl.counterfactual.Counterfactual` tables, filled from the
 memo the wrapper steps through).  Ratio 0 samples exactly what SB3's ``DictReplayBuffer``
