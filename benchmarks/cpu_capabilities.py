@@ -2,7 +2,7 @@
 
 ``ATEN_CPU_CAPABILITY`` (default, avx2, avx512) makes torch pick other float kernels, as
 another CPU would: the same seed then gives another trajectory.  For seeds 0-4 this trains
-the learner of ``tests/rl/options/test_options_option_critic_torch.py`` (small room, two
+the learner of ``tests/rl/option_critic/test_option_critic_neural.py`` (small room, two
 options, 100 episodes) and records, every 10 episodes, the exact expected steps from the
 start of the learned policy; the test asserts the median over seeds of the best of episodes
 80/90/100 is under half the random walk's.  One child process per capability (the variable
@@ -30,11 +30,11 @@ def measure() -> dict[str, object]:
     import torch
 
     torch.set_num_threads(1)
-    sys.path.insert(0, str(ROOT / "tests" / "rl" / "options"))
-    from test_options_option_critic_torch import SMALL_ROOM, run, unit_cost_mdp
+    sys.path.insert(0, str(ROOT / "tests" / "rl" / "option_critic"))
+    from test_option_critic_neural import SMALL_ROOM, run, unit_cost_mdp
 
-    from ldlf.rl.options.four_rooms import FourRoomsEnv
-    from ldlf.rl.options.mdp import evaluate_policy
+    from ldlf.rl.envs.four_rooms import FourRoomsEnv
+    from ldlf.rl.tabular.mdp import evaluate_policy
 
     env = FourRoomsEnv(SMALL_ROOM)
     walk = evaluate_policy(unit_cost_mdp(env), np.full((env.mdp.num_states, 4), 0.25))
