@@ -25,6 +25,8 @@ import weakref
 from collections.abc import Iterable, Sequence
 from typing import Any, ClassVar
 
+from ldlf.source import SURROGATE
+
 __all__ = [
     "Node",
     "Formula",
@@ -573,9 +575,11 @@ class NodeFactory:
 
     # -- logical level --------------------------------------------------------------------
     def atom(self, name: str) -> Atom:
-        """The atom ``name``; raises ValueError on an empty name."""
+        """The atom ``name``; raises ValueError on an empty name or one UTF-8 cannot encode."""
         if not isinstance(name, str) or not name:
             raise ValueError(f"expected a non-empty atom name, actually: {name!r}")
+        if SURROGATE.search(name):
+            raise ValueError(f"expected an atom name of Unicode characters, actually: {name!r}")
         return self.make(Atom, name)
 
     def tt(self) -> TT:

@@ -19,7 +19,7 @@ from lark import Lark, Token, Transformer
 from ldlf import formula as F
 from ldlf.errors import ParseError
 from ldlf.formula import FACTORY
-from ldlf.source import source_lines
+from ldlf.source import check_unicode, source_lines
 from ldlf.traversal import fold
 
 __all__ = ["parse", "parse_entry", "Entry"]
@@ -203,11 +203,13 @@ class _Builder(Transformer[Token, _Val]):
                 if (
                     not (0 < len(code) <= 6 and all(c in _HEX for c in code))
                     or int(code, 16) > 0x10FFFF
+                    or 0xD800 <= int(code, 16) <= 0xDFFF  # surrogates: no character, no UTF-8
                 ):
                     tok = c[0]
                     raise ParseError(
-                        "expected a code point of 1 to 6 hex digits (at most 10ffff) in "
-                        f"'\\u{{…}}', found {raw[i : (end + 1 if end > 0 else len(raw))]!r}",
+                        "expected a code point of 1 to 6 hex digits (at most 10ffff, not a "
+                        f"surrogate d800..dfff) in '\\u{{…}}', found "
+                        f"{raw[i : (end + 1 if end > 0 else len(raw))]!r}",
                         line=tok.line or 0,
                         column=(tok.column or 0) + 1 + i,
                     )
@@ -434,6 +436,7 @@ def _end_position(lines: Sequence[str]) -> tuple[int, int]:
 def _run(text: str, start: str, filename: str | None) -> Any:
     if not isinstance(text, str):
         raise TypeError(f"expected formula text (str), actually: {type(text).__name__}")
+    check_unicode(text, filename, ParseError)  # a lone surrogate: a byte that is not UTF-8
     lines = source_lines(text) or [""]
     try:
         return _lark().parse(text, start=start)

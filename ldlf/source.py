@@ -7,11 +7,17 @@ error messages) counts lines with :func:`source_lines`, and every text file is r
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from ldlf.errors import SourceError
 
-__all__ = ["source_lines", "decode_source", "read_source"]
+__all__ = ["source_lines", "decode_source", "read_source", "check_unicode", "SURROGATE"]
+
+#: a lone surrogate: not a Unicode character, so not encodable as UTF-8.  Python decodes
+#: the undecodable bytes of command-line arguments and of the standard input as U+DC80..U+DCFF
+#: ("surrogateescape"); such a character in text means a byte that is not UTF-8.
+SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 def source_lines(text: str) -> list[str]:
@@ -64,6 +70,41 @@ def decode_source(data: bytes, filename: str | None, error: type[SourceError] = 
             source_line=line.removesuffix("\r"),
             filename=filename,
         ) from None
+
+
+def check_unicode(text: str, filename: str | None, error: type[SourceError] = SourceError) -> None:
+    r"""Raise ``error`` at the first lone surrogate of ``text`` (text that UTF-8 cannot encode).
+
+    A surrogate in U+DC80..U+DCFF is reported as the byte it stands for, as
+    :func:`decode_source` reports a bad byte of a file.
+
+    Example:
+        >>> check_unicode("F a", None)
+        >>> check_unicode("F \udcff", "<formula>")
+        Traceback (most recent call last):
+        ...
+        ldlf.errors.SourceError: <formula>:1:3: expected UTF-8 text, found the byte 0xff (the ...
+        ...
+    """
+    m = SURROGATE.search(text)
+    if m is None:
+        return
+    code = ord(m.group())
+    found = (
+        f"the byte 0x{code - 0xDC00:02x} (the text is not UTF-8)"
+        if 0xDC80 <= code <= 0xDCFF
+        else f"the lone surrogate U+{code:04X} (not a Unicode character)"
+    )
+    start = text.rfind("\n", 0, m.start()) + 1
+    end = text.find("\n", m.start())
+    line = text[start : len(text) if end < 0 else end]
+    raise error(
+        f"expected UTF-8 text, found {found}",
+        line=text.count("\n", 0, m.start()) + 1,
+        column=m.start() - start + 1,
+        source_line=SURROGATE.sub("\ufffd", line).removesuffix("\r"),
+        filename=filename,
+    )
 
 
 def read_source(path: str | Path, error: type[SourceError] = SourceError) -> str:

@@ -29,11 +29,13 @@ from ldlf.cli.reporting import (
     EXIT_USAGE,
     error_message,
     format_error,
+    printable,
     report_bug,
 )
-from ldlf.errors import LdlfError, SourceError
+from ldlf.errors import LdlfError, SourceError, SpecError
 from ldlf.past import reading
 from ldlf.reader import parse
+from ldlf.source import check_unicode, decode_source
 from ldlf.spec import read_spec_text, scan_spec
 
 __all__ = [
@@ -118,7 +120,7 @@ def cmd_check(
     for path in args.files:
         shown = "<stdin>" if path == "-" else path
         try:
-            text = sys.stdin.read() if path == "-" else read_spec_text(path)
+            text = _read_stdin() if path == "-" else read_spec_text(path)
             specs, errors = scan_spec(text, filename=shown)
         except SourceError as e:  # unreadable file
             specs, errors = [], [e]
@@ -131,6 +133,16 @@ def cmd_check(
             count = len(specs)
             print(f"{shown}: {count} formula{'' if count == 1 else 's'} OK", file=out)
     return status
+
+
+def _read_stdin() -> str:
+    """The standard input as a spec file's text: UTF-8, its errors located like a file's."""
+    raw = getattr(sys.stdin, "buffer", None)
+    if raw is not None:
+        return decode_source(raw.read(), "<stdin>", SpecError)
+    text = sys.stdin.read()  # a text stream without bytes (a test's StringIO)
+    check_unicode(text, "<stdin>", SpecError)
+    return text
 
 
 # --- the parser and the entry point --------------------------------------------------------
@@ -209,7 +221,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if out and (Path(out) / "checkpoint.pt").is_file()
                 else ""
             )
-        print(f"ldlf {args.command}: {done}", file=sys.stderr)
+        print(printable(f"ldlf {args.command}: {done}"), file=sys.stderr)
         return 130
     except Exception:  # not the user's input: a bug, shown as one
         return report_bug(args.command, sys.stderr)

@@ -32,6 +32,7 @@ from ldlf.cli.reporting import (
     EXIT_USAGE,
     error_message,
     format_error,
+    printable,
 )
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
@@ -207,7 +208,7 @@ def _graphviz_missing(args: argparse.Namespace, err: TextIO) -> bool:
     try:
         graphviz_dot(args.format)
     except AutomatonError as e:
-        print(f"ldlf compile: --format {args.format}: {e}", file=err)
+        print(printable(f"ldlf compile: --format {args.format}: {e}"), file=err)
         return True
     return False
 
@@ -274,10 +275,13 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             _report(error, err)
         return EXIT_BAD_INPUT
     if _graphviz_missing(args, err):
-        print(f"ldlf compile: nothing written to {args.output}", file=err)
+        print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
         return EXIT_BAD_INPUT
     if not specs:
-        print(f"ldlf compile: warning: {path} has no formulas; no automata written", file=err)
+        print(
+            printable(f"ldlf compile: warning: {path} has no formulas; no automata written"),
+            file=err,
+        )
     ext = EXTENSIONS.get(args.format, args.format)
     progress = _Progress(err, len(specs), enabled=not args.quiet)
     results: list[_Compiled] = []
@@ -290,8 +294,10 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             data = _export(dfa, args.format, args.hide_sink, spec.name, spec.reward)
         except AutomatonError as e:
             progress.done()
-            print(f"{path}:{spec.line}: entry '{spec.name}': {error_message(e)}", file=err)
-            print(f"ldlf compile: nothing written to {args.output}", file=err)
+            print(
+                printable(f"{path}:{spec.line}: entry '{spec.name}': {error_message(e)}"), file=err
+            )
+            print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
             return EXIT_BAD_INPUT
         results.append(_Compiled(spec, dfa, data, millis))
     progress.done()
@@ -299,8 +305,8 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
     except OSError as e:
         reason = str(e) if isinstance(e, OutputError) else e.strerror or str(e)
-        print(f"ldlf compile: cannot write to {args.output}: {reason}", file=err)
-        print(f"ldlf compile: nothing written to {args.output}", file=err)
+        print(printable(f"ldlf compile: cannot write to {args.output}: {reason}"), file=err)
+        print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
         return EXIT_BAD_INPUT
     if not args.quiet:
         _summary(results, out)

@@ -22,6 +22,7 @@ __all__ = [
     "BUG_HINT",
     "format_error",
     "error_message",
+    "printable",
     "report_bug",
 ]
 
@@ -33,6 +34,22 @@ BUG_HINT = "this is a bug in ldlf, not in your input: please report it with the 
 
 #: library parameter -> the command-line flag that sets it
 _FLAGS = {"max_states": "--max-states"}
+
+
+def printable(text: str) -> str:
+    r"""``text`` with every control or unprintable character escaped, line breaks kept.
+
+    Messages echo what the user gave (file names, fields of a damaged file, formula text);
+    a raw NUL, escape sequence or lone surrogate in them would garble the terminal or make
+    the message unwritable, so each such character is shown as its Python escape.
+
+    Example:
+        >>> printable("runs/a\x00b: bad\nnext line \x1b[31m \udcff")
+        'runs/a\\x00b: bad\nnext line \\x1b[31m \\udcff'
+    """
+    if text.replace("\n", "").isprintable():
+        return text
+    return "".join(c if c == "\n" or c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def format_error(err: SourceError, *, excerpt: bool = True) -> str:
@@ -48,7 +65,7 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
             G(a ->)
                  ^
     """
-    return err.render(excerpt=excerpt)
+    return printable(err.render(excerpt=excerpt))
 
 
 def error_message(e: LdlfError | OSError) -> str:
@@ -61,13 +78,15 @@ def error_message(e: LdlfError | OSError) -> str:
         'g.ltlf: No such file or directory'
     """
     if isinstance(e, StateLimitError):
-        return e.hint(_FLAGS["max_states"])
-    if isinstance(e, SourceError):
-        return e.render()
-    if isinstance(e, OSError):
+        text = e.hint(_FLAGS["max_states"])
+    elif isinstance(e, SourceError):
+        text = e.render()
+    elif isinstance(e, OSError):
         text = e.strerror or str(e)
-        return f"{e.filename}: {text}" if e.filename else text
-    return str(e)
+        text = f"{e.filename}: {text}" if e.filename else text
+    else:
+        text = str(e)
+    return printable(text)
 
 
 def report_bug(command: str, err: TextIO) -> int:

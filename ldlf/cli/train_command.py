@@ -29,6 +29,7 @@ import typing
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TextIO
 
+from ldlf.cli.reporting import error_message
 from ldlf.errors import ConfigError, LdlfError
 from ldlf.rl.training.config import ALGORITHMS, Args, algorithm
 
@@ -229,7 +230,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
         print(f"ldlf train: {e}", file=err)
         return 2
     except LdlfError as e:
-        print(f"ldlf train: {e}", file=err)
+        print(f"ldlf train: {error_message(e)}", file=err)
         return 1
 
     import torch
@@ -263,11 +264,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
         result = train(args, progress)
     except (LdlfError, OSError) as e:
-        msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-        name = getattr(e, "filename", None)
-        if isinstance(e, OSError) and name:
-            msg = f"{name}: {msg}"
-        print(f"ldlf train: {msg}", file=err)
+        print(f"ldlf train: {error_message(e)}", file=err)
         return 1
     n = min(window, len(result.episodes))
     if result.resumed_at is not None:
