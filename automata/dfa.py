@@ -331,11 +331,15 @@ class DFA:
         return to_json(self)
 
     @classmethod
-    def from_json(cls, text: str) -> DFA:
+    def from_json(
+        cls, text: str, *, filename: str | None = None, max_states: int | None = None
+    ) -> DFA:
         """Read :meth:`to_json` text back (see :func:`automata.edges.from_json`)."""
         from ldlf.automata.edges import from_json
+        from ldlf.automata.reading import DEFAULT_MAX_STATES
 
-        return from_json(text)
+        limit = DEFAULT_MAX_STATES if max_states is None else max_states
+        return from_json(text, filename=filename, max_states=limit)
 
     def to_mona(self) -> str:
         """MONA's external DFA format (see :func:`automata.mona.to_mona`)."""
@@ -344,11 +348,20 @@ class DFA:
         return to_mona(self)
 
     @classmethod
-    def from_mona(cls, text: str, *, lower: bool = False) -> DFA:
+    def from_mona(
+        cls,
+        text: str,
+        *,
+        lower: bool = False,
+        filename: str | None = None,
+        max_states: int | None = None,
+    ) -> DFA:
         """Read a DFA that MONA wrote (see :func:`automata.mona.from_mona`)."""
         from ldlf.automata.mona import from_mona
+        from ldlf.automata.reading import DEFAULT_MAX_STATES
 
-        return from_mona(text, lower=lower)
+        limit = DEFAULT_MAX_STATES if max_states is None else max_states
+        return from_mona(text, lower=lower, filename=filename, max_states=limit)
 
     def to_rm(self, reward: float = 1.0, *, reward_on: str = "accepting") -> str:
         """Reward-machine text (see :func:`automata.reward_machine.to_rm`)."""

@@ -19,12 +19,13 @@ from typing import Any
 from ldlf import formula as F
 from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
-from ldlf.errors import AutomatonError, ParseError
+from ldlf.automata.reading import DEFAULT_MAX_STATES, MAX_DIGITS, Located
+from ldlf.errors import AutomatonError, AutomatonTextError, ParseError
 from ldlf.printer import atom_text
 from ldlf.reader import parse
 from ldlf.traversal import fold, subnodes
 
-__all__ = ["from_json", "from_edges", "Edge"]
+__all__ = ["from_json", "from_edges", "dfa_of_diagrams", "Edge"]
 
 #: (source state, guard, target state, where): ``where`` names the edge in error messages
 Edge = tuple[int, F.Formula, int, str]
@@ -131,36 +132,70 @@ def from_edges(
                 f"expected the guards of state {q} to cover every letter, actually: no edge "
                 f"for the letter {_letter_text(mgr, r, None, atoms)}"
             )
+    return dfa_of_diagrams(mgr, atoms, roots, accepting, initial)
+
+
+def dfa_of_diagrams(
+    mgr: MTBDD,
+    atoms: Sequence[str],
+    roots: Sequence[int],
+    accepting: Sequence[int],
+    initial: int = 0,
+) -> DFA:
+    """The DFA whose state q goes by the diagram ``roots[q]`` (terminals: state numbers)."""
     nodes: list[tuple[int, int, int]] = []
     memo: dict[int, int] = {}
     flat = tuple(mgr.export(r, int, nodes, memo) for r in roots)
-    return DFA(atoms, tuple(nodes), flat, frozenset(accepting), initial)
+    return DFA(tuple(atoms), tuple(nodes), flat, frozenset(accepting), initial)
 
 
-def _field(data: dict[str, Any], name: str, kind: type | tuple[type, ...], what: str) -> Any:
+def _field(
+    data: dict[str, Any], name: str, kind: type | tuple[type, ...], what: str, at: Located
+) -> Any:
     if name not in data:
-        raise AutomatonError(f"expected a field '{name}' ({what}), actually: missing")
+        raise at.error(f"expected a field '{name}' ({what}), actually: missing")
     value = data[name]
     if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-        raise AutomatonError(f"expected '{name}' to be {what}, actually: {value!r}"[:300])
+        raise at.error(f"expected '{name}' to be {what}, actually: {_shown(value)}")
     return value
 
 
-def _state(value: Any, n: int, where: str) -> int:
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:80] + "…"
+
+
+def _state(value: Any, n: int, where: str, at: Located) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
-        raise AutomatonError(f"expected {where} to be a state in 0..{n - 1}, actually: {value!r}")
+        raise at.error(f"expected {where} to be a state in 0..{n - 1}, actually: {_shown(value)}")
     return value
 
 
-def from_json(text: str) -> DFA:
+def _integer(text: str) -> int:
+    """A JSON integer; one of more than ``MAX_DIGITS`` digits is refused, not converted."""
+    if len(text.lstrip("-")) > MAX_DIGITS:
+        raise ValueError(f"a number of more than {MAX_DIGITS} digits: {text[:40]}…")
+    return int(text)
+
+
+def from_json(
+    text: str, *, filename: str | None = None, max_states: int = DEFAULT_MAX_STATES
+) -> DFA:
     """Read the JSON that :meth:`DFA.to_json` writes (the same automaton, same numbering).
 
     Fields: ``atoms`` (sorted distinct names), ``num_states``, ``initial``, ``accepting`` and
     ``transitions`` (``{"source", "guard", "target"}``, guards in the formula syntax).
 
+    Args:
+        text: the JSON text.
+        filename: named in error messages (``FILE:LINE: ...``) when given.
+        max_states: refuse a text that declares more states than this.
+
     Raises:
-        AutomatonError: the text is not JSON, or a field is missing or wrong; the message
-            names the field (``transitions[3].guard``) and says what was expected.
+        AutomatonTextError: the text is not JSON, or a field is missing or wrong; the
+            message names the file, the line where JSON does not parse, and the field
+            (``transitions[3].guard``) with what was expected.
+        StateLimitError: ``num_states`` is above ``max_states``.
 
     Example:
         >>> from ldlf import automata
@@ -168,50 +203,61 @@ def from_json(text: str) -> DFA:
         >>> from_json(d.to_json()) == d
         True
     """
+    at = Located(filename)
     try:
-        data = json.loads(text)
+        data = json.loads(text, parse_int=_integer)
     except json.JSONDecodeError as bad:
-        raise AutomatonError(
-            f"expected JSON text, actually: {bad.msg} at line {bad.lineno} column {bad.colno}"
+        raise at.error(
+            f"expected JSON text, actually: {bad.msg} at column {bad.colno}", bad.lineno
         ) from None
+    except RecursionError:  # the decoder's own nesting guard: no Python frames are lost
+        raise at.error("expected JSON text, actually: brackets nested too deeply") from None
+    except ValueError as bad:  # a number too long, or a float json cannot convert
+        raise at.error(f"expected JSON numbers, actually: {bad}") from None
     if not isinstance(data, dict):
-        raise AutomatonError(f"expected a JSON object, actually: {type(data).__name__}")
-    atoms = _field(data, "atoms", list, "a list of atom names")
+        raise at.error(f"expected a JSON object, actually: {type(data).__name__}")
+    atoms = _field(data, "atoms", list, "a list of atom names", at)
     if not all(isinstance(a, str) and a for a in atoms):
-        raise AutomatonError(f"expected 'atoms' to be non-empty strings, actually: {atoms!r}")
+        raise at.error(f"expected 'atoms' to be non-empty strings, actually: {_shown(atoms)}")
     if atoms != sorted(set(atoms)):
-        raise AutomatonError(f"expected 'atoms' sorted and distinct, actually: {atoms!r}")
-    n = _field(data, "num_states", int, "a positive number of states")
-    if n < 1:
-        raise AutomatonError(f"expected 'num_states' to be at least 1, actually: {n}")
-    initial = _state(_field(data, "initial", int, "a state number"), n, "'initial'")
-    accepting = _field(data, "accepting", list, "a list of state numbers")
-    acc = [_state(q, n, f"accepting[{i}]") for i, q in enumerate(accepting)]
-    transitions = _field(data, "transitions", list, "a list of edges")
+        raise at.error(f"expected 'atoms' sorted and distinct, actually: {_shown(atoms)}")
+    n = _field(data, "num_states", int, "a positive number of states", at)
+    transitions = _field(data, "transitions", list, "a list of edges", at)
+    # every state of a complete automaton has an edge of its own
+    at.states(n, len(transitions), max_states, "'num_states'", 0)
+    initial = _state(_field(data, "initial", int, "a state number", at), n, "'initial'", at)
+    accepting = _field(data, "accepting", list, "a list of state numbers", at)
+    acc = [_state(q, n, f"accepting[{i}]", at) for i, q in enumerate(accepting)]
     edges: list[Edge] = []
     for i, e in enumerate(transitions):
         where = f"transitions[{i}]"
         if not isinstance(e, dict):
-            raise AutomatonError(f"expected {where} to be an object, actually: {e!r}")
+            raise at.error(f"expected {where} to be an object, actually: {_shown(e)}")
         for key in ("source", "guard", "target"):
             if key not in e:
-                raise AutomatonError(f"expected a field '{key}' in {where}, actually: missing")
-        source = _state(e["source"], n, f"{where}.source")
-        target = _state(e["target"], n, f"{where}.target")
+                raise at.error(f"expected a field '{key}' in {where}, actually: missing")
+        source = _state(e["source"], n, f"{where}.source", at)
+        target = _state(e["target"], n, f"{where}.target", at)
         if not isinstance(e["guard"], str):
-            raise AutomatonError(
-                f"expected {where}.guard to be formula text, actually: {e['guard']!r}"
+            raise at.error(
+                f"expected {where}.guard to be formula text, actually: {_shown(e['guard'])}"
             )
         try:
             guard = parse(e["guard"])
         except ParseError as err:
-            raise AutomatonError(
+            raise at.error(
                 f"expected {where}.guard to be a propositional formula, actually: "
-                f"{e['guard']!r} ({err.message} at column {err.column})"
+                f"{_shown(e['guard'])} ({err.message} at column {err.column})"
             ) from None
         if not all(isinstance(x, _PROPOSITIONAL) for x in subnodes(guard)):
-            raise AutomatonError(
-                f"expected {where}.guard to be a propositional formula, actually: {e['guard']!r}"
+            raise at.error(
+                f"expected {where}.guard to be a propositional formula, actually: "
+                f"{_shown(e['guard'])}"
             )
         edges.append((source, guard, target, f"{where}.guard"))
-    return from_edges(atoms, n, edges, acc, initial)
+    try:
+        return from_edges(atoms, n, edges, acc, initial)
+    except AutomatonTextError:
+        raise
+    except AutomatonError as err:  # the guards of a state overlap or leave a letter out
+        raise at.error(str(err)) from None

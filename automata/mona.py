@@ -38,10 +38,12 @@ import re
 from collections.abc import Callable
 
 from ldlf import formula as F
+from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
-from ldlf.automata.edges import Edge, from_edges
+from ldlf.automata.edges import Edge, dfa_of_diagrams, from_edges
 from ldlf.automata.flat import Flat, from_dfa
 from ldlf.automata.minimize import canonical, reachable_part, refine
+from ldlf.automata.reading import DEFAULT_MAX_STATES, Located
 from ldlf.errors import AutomatonError
 from ldlf.formula import FACTORY
 
@@ -111,23 +113,7 @@ def to_mona(dfa: DFA) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _ints(line: str, key: str, where: int) -> list[int]:
-    head, _, rest = line.partition(":")
-    if head.strip() != key:
-        raise AutomatonError(f"MONA line {where}: expected '{key}:', actually: {line!r}")
-    try:
-        return [int(x) for x in rest.split()]
-    except ValueError:
-        raise AutomatonError(
-            f"MONA line {where}: expected integers after '{key}:', actually: {rest.strip()!r}"
-        ) from None
-
-
 def _cube(names: list[str], bits: str, where: str) -> F.Formula:
-    if len(bits) != len(names) or set(bits) - set("01X"):
-        raise AutomatonError(
-            f"{where}: expected {len(names)} symbols of 0, 1, X, actually: {bits!r}"
-        )
     lits = [
         FACTORY.atom(a) if b == "1" else FACTORY.not_(FACTORY.atom(a))
         for a, b in zip(names, bits, strict=True)
@@ -136,99 +122,196 @@ def _cube(names: list[str], bits: str, where: str) -> F.Formula:
     return FACTORY.and_(*lits)
 
 
-def _external(lines: list[str], rename: Callable[[str], str]) -> tuple[DFA, list[str]]:
-    fields: dict[str, str] = {}
-    i = 1
+def _names(text: str, rename: Callable[[str], str], at: Located, line: int) -> list[str]:
+    names = [rename(v) for v in text.split()]
+    bad = [v for v in names if not _NAME.match(v)]
+    if bad:
+        raise at.error(f"expected MONA variable names, actually: {bad[0]!r}", line)
+    return names
+
+
+def _external(
+    lines: list[str], i: int, rename: Callable[[str], str], at: Located, max_states: int
+) -> DFA:
+    """The automaton of the external format whose fields start at line index ``i``."""
+    fields: dict[str, tuple[str, int]] = {}
     while i < len(lines) and lines[i].strip() != "bdd:":
         key, sep, value = lines[i].partition(":")
         if not sep:
-            raise AutomatonError(
-                f"MONA line {i + 1}: expected 'field: value', actually: {lines[i]!r}"
-            )
-        fields[key.strip()] = value
+            raise at.error(f"expected 'field: value', actually: {lines[i]!r}", i + 1)
+        fields[key.strip()] = (value, i + 1)
         i += 1
     for key in ("number of variables", "variables", "states", "final", "behaviour"):
         if key not in fields:
-            raise AutomatonError(f"expected a MONA field '{key}:', actually: missing")
-    names = [rename(v) for v in fields["variables"].split()]
-    n = int(fields["states"])
-    final = [int(x) for x in fields["final"].split()]
-    behaviour = [int(x) for x in fields["behaviour"].split()]
-    if len(final) != n or len(behaviour) != n:
-        raise AutomatonError(
-            f"expected {n} entries in MONA's 'final' and 'behaviour', actually: "
-            f"{len(final)} and {len(behaviour)}"
+            raise at.error(f"expected a MONA field '{key}:', actually: missing")
+
+    def ints(key: str, what: str, **bounds: int) -> list[int]:
+        value, line = fields[key]
+        return [at.integer(x, what, line, **bounds) for x in value.split()]
+
+    names = _names(fields["variables"][0], rename, at, fields["variables"][1])
+    (nvars,) = ints("number of variables", "the number of variables", low=0) or [-1]
+    if nvars != len(names):
+        raise at.error(
+            f"expected {nvars} names in 'variables:', actually: {len(names)}",
+            fields["variables"][1],
         )
+    final = ints("final", "a 'final' entry (-1, 0 or 1)", low=-1, high=1)
+    behaviour = ints("behaviour", "a BDD row", low=0)
+    count = ints("states", "the number of states", low=1)
+    line_n = fields["states"][1]
+    if len(count) != 1:
+        raise at.error(f"expected one number after 'states:', actually: {len(count)}", line_n)
+    n = count[0]
+    at.states(n, min(len(final), len(behaviour)), max_states, "'states:'", line_n)
+    if len(final) != n or len(behaviour) != n:
+        raise at.error(
+            f"expected {n} entries in MONA's 'final' and 'behaviour', actually: "
+            f"{len(final)} and {len(behaviour)}",
+            line_n,
+        )
+    initial = 0
+    if "initial" in fields:
+        value, line = fields["initial"]
+        initial = at.integer(value.strip(), "the initial state", line, low=0, high=n - 1)
     rows: list[tuple[int, int, int]] = []
+    where: list[int] = []
     for j, line in enumerate(lines[i + 1 :], start=i + 2):
         if line.strip() == "end":
             break
         parts = line.split()
         if len(parts) != 3:
-            raise AutomatonError(
-                f"MONA line {j}: expected a BDD row 'var low high', actually: {line!r}"
-            )
-        rows.append((int(parts[0]), int(parts[1]), int(parts[2])))
+            raise at.error(f"expected a BDD row 'var low high', actually: {line!r}", j)
+        v = at.integer(parts[0], "a variable index", j, low=-1, high=nvars - 1)
+        lo = at.integer(parts[1], "a state" if v == -1 else "a BDD row", j, low=0)
+        hi = at.integer(parts[2], "a BDD row", j, low=0)
+        if v == -1 and lo >= n:
+            raise at.error(f"expected a state in 0..{n - 1} in a BDD leaf, actually: {lo}", j)
+        rows.append((v, lo, hi))
+        where.append(j)
     else:
-        raise AutomatonError("expected MONA's closing 'end', actually: end of text")
-    edges: list[Edge] = []
-    for q, root in enumerate(behaviour):
-        # every path of the state's BDD is one cube (small automata: MONA shares rows)
-        stack: list[tuple[int, dict[int, bool]]] = [(root, {})]
-        while stack:
-            r, cube = stack.pop()
-            v, lo, hi = rows[r]
-            if v == -1:
-                bits = "".join(
-                    "X" if k not in cube else "1" if cube[k] else "0" for k in range(len(names))
+        raise at.error("expected MONA's closing 'end', actually: end of text", len(lines))
+    for q, r in enumerate(behaviour):
+        if r >= len(rows):
+            raise at.error(
+                f"expected state {q}'s behaviour to be a BDD row in 0..{len(rows) - 1}, "
+                f"actually: {r}",
+                fields["behaviour"][1],
+            )
+    for j, (v, lo, hi) in zip(where, rows, strict=True):
+        # an ordered diagram: a child tests a later variable, so no row can reach itself
+        for child in () if v == -1 else (lo, hi):
+            if child >= len(rows) or (rows[child][0] != -1 and rows[child][0] <= v):
+                raise at.error(
+                    f"expected the children of a BDD row to be rows that test a later "
+                    f"variable than {v} (or leaves), actually: {child}",
+                    j,
                 )
-                edges.append((q, _cube(names, bits, f"MONA state {q}"), lo, f"MONA state {q}"))
-                continue
-            stack.append((hi, {**cube, v: True}))
-            stack.append((lo, {**cube, v: False}))
-    accepting = [q for q in range(n) if final[q] == 1]
-    initial = int(fields.get("initial", "0"))
-    return from_edges(sorted(set(names)), n, edges, accepting, initial), names
+    atoms = sorted(set(names))
+    return _diagrams(atoms, [atoms.index(a) for a in names], rows, behaviour, final, initial)
 
 
-_TRANSITION = re.compile(r"State (\d+):\s*([01X]*)\s*->\s*state (\d+)")
+def _diagrams(
+    atoms: list[str],
+    var_map: list[int],
+    rows: list[tuple[int, int, int]],
+    behaviour: list[int],
+    final: list[int],
+    initial: int,
+) -> DFA:
+    """The DFA of MONA's ordered diagram ``rows``: one pass per row, children first."""
+    mgr = MTBDD(len(atoms))
+    t, f = mgr.leaf(True), mgr.leaf(False)
+    memo_pair: dict[tuple[int, int], int] = {}
+    memo_pick: dict[tuple[int, int], int] = {}
+    made: dict[int, int] = {}
+    # in_order[v]: MONA's variables v, v + 1, ... are in the atoms' order
+    in_order = [True] * (len(var_map) + 1)
+    for w in range(len(var_map) - 2, -1, -1):
+        in_order[w] = in_order[w + 1] and var_map[w] < var_map[w + 1]
+    # leaves, then rows by decreasing variable: a child tests a later variable, so it is made
+    # first
+    for r in sorted(range(len(rows)), key=lambda r: (rows[r][0] != -1, -rows[r][0])):
+        v, lo, hi = rows[r]
+        if v == -1:
+            made[r] = mgr.leaf(lo)
+            continue
+        a, b, x = made[lo], made[hi], var_map[v]
+        if in_order[v]:
+            made[r] = mgr.node(x, a, b)  # MONA's order is the atoms' order from v on
+            continue
+        # otherwise if-then-else by apply: the pairs (low, high), then the atom picks one
+        pair = mgr.apply(lambda p, q: (p, q), a, b, memo_pair)
+        atom = mgr.node(x, f, t)
+        made[r] = mgr.apply(lambda c, pq: pq[1] if c else pq[0], atom, pair, memo_pick)
+    roots = [made[r] for r in behaviour]
+    accepting = [q for q in range(len(final)) if final[q] == 1]
+    return dfa_of_diagrams(mgr, atoms, roots, accepting, initial)
 
 
-def _listing(lines: list[str], rename: Callable[[str], str]) -> DFA:
-    head = next((ln for ln in lines if ln.startswith("DFA for formula with free variables:")), None)
+_TRANSITION = re.compile(r"State ([0-9]+):\s*([01X]*)\s*->\s*state ([0-9]+)\Z", re.ASCII)
+
+
+def _listing(lines: list[str], rename: Callable[[str], str], at: Located, max_states: int) -> DFA:
+    head = next(
+        (j for j, ln in enumerate(lines) if ln.startswith("DFA for formula with free variables:")),
+        None,
+    )
     if head is None:
-        raise AutomatonError(
+        raise at.error(
             "expected MONA output ('MONA DFA' or 'DFA for formula with free variables:'), "
             "actually: neither (was MONA run with -w or -xw?)"
         )
-    names = [rename(v) for v in head.partition(":")[2].split()]
-    initial = accepting = None
-    count = 0
-    edges: list[Edge] = []
+    names = _names(lines[head].partition(":")[2], rename, at, head + 1)
+    initial: tuple[str, int] | None = None
+    accepting: tuple[str, int] | None = None
+    count: tuple[str, int] | None = None
+    found: list[tuple[int, str, str, str]] = []
     for j, line in enumerate(lines, start=1):
         if line.startswith("Initial state:"):
-            initial = int(line.partition(":")[2])
+            initial = (line.partition(":")[2].strip(), j)
         elif line.startswith("Accepting states:"):
-            accepting = [int(x) for x in line.partition(":")[2].split()]
+            accepting = (line.partition(":")[2], j)
         elif line.startswith("Automaton has"):
-            count = int(line.split()[2])
+            words = line.split()
+            count = (words[2] if len(words) > 2 else "", j)
         elif line.startswith("State "):
-            m = _TRANSITION.match(line)
+            m = _TRANSITION.match(line.strip())
             if m is None:
-                raise AutomatonError(
-                    f"MONA line {j}: expected 'State I: BITS -> state J', actually: {line!r}"
+                raise at.error(f"expected 'State I: BITS -> state J', actually: {line!r}", j)
+            if len(m[2]) != len(names):
+                raise at.error(
+                    f"expected {len(names)} symbols of 0, 1, X, actually: {m[2]!r}", j, line
                 )
-            q, bits, t = int(m[1]), m[2], int(m[3])
-            edges.append((q, _cube(names, bits, f"MONA line {j}"), t, f"MONA line {j}"))
-    if initial is None or accepting is None or count == 0:
-        raise AutomatonError(
+            found.append((j, m[1], m[2], m[3]))
+    if initial is None or accepting is None or count is None:
+        raise at.error(
             "expected MONA's 'Initial state:', 'Accepting states:' and 'Automaton has N states' "
             "lines, actually: one is missing"
         )
-    return from_edges(sorted(set(names)), count, edges, accepting, initial)
+    n = at.integer(count[0], "the number of states", count[1])
+    at.states(n, len(found), max_states, "'Automaton has N states'", count[1])
+    q0 = at.integer(initial[0], "the initial state", initial[1], low=0, high=n - 1)
+    acc = [
+        at.integer(x, "an accepting state", accepting[1], low=0, high=n - 1)
+        for x in accepting[0].split()
+    ]
+    edges: list[Edge] = []
+    for j, q, bits, t in found:
+        source = at.integer(q, "a state", j, low=0, high=n - 1)
+        target = at.integer(t, "a state", j, low=0, high=n - 1)
+        where = f"{at.filename or '<string>'}:{j}"
+        edges.append((source, _cube(names, bits, where), target, where))
+    return from_edges(sorted(set(names)), n, edges, acc, q0)
 
 
-def from_mona(text: str, *, lower: bool = False) -> DFA:
+def from_mona(
+    text: str,
+    *,
+    lower: bool = False,
+    filename: str | None = None,
+    max_states: int = DEFAULT_MAX_STATES,
+) -> DFA:
     """The minimal DFA of an automaton MONA wrote (external format or ``mona -w`` listing).
 
     MONA's leading state (which reads the extra first symbol of M2L-Str) is stepped over, so
@@ -237,9 +320,13 @@ def from_mona(text: str, *, lower: bool = False) -> DFA:
     Args:
         text: the output of ``mona -xw`` (or an exported ``.dfa`` file), or of ``mona -w``.
         lower: lower-case MONA's variable names (LTLf2DFA upper-cases the atoms).
+        filename: named in error messages (``FILE:LINE: ...``) when given.
+        max_states: refuse a text that declares more states than this.
 
     Raises:
-        AutomatonError: the text is neither format, or is malformed (the message says where).
+        AutomatonTextError: the text is neither format, or is malformed; the message names
+            the file and the line (an :class:`~ldlf.errors.AutomatonError`).
+        StateLimitError: the text declares more than ``max_states`` states.
 
     Example:
         >>> from ldlf import automata
@@ -250,14 +337,15 @@ def from_mona(text: str, *, lower: bool = False) -> DFA:
     lines = [ln.rstrip() for ln in text.splitlines()]
     rename: Callable[[str], str] = str.lower if lower else (lambda s: s)
     first = next((ln.strip() for ln in lines if ln.strip()), "")
+    at = Located(filename)
     if first == "MONA DFA":
-        lines = lines[lines.index(next(ln for ln in lines if ln.strip() == "MONA DFA")) :]
-        raw, _ = _external(lines, rename)
+        skip = next(j for j, ln in enumerate(lines) if ln.strip() == "MONA DFA")
+        raw = _external(lines, skip + 1, rename, at, max_states)
     else:
-        raw = _listing(lines, rename)
+        raw = _listing(lines, rename, at, max_states)
     lead = raw.roots[raw.initial]
     if lead >= 0:
-        raise AutomatonError(
+        raise at.error(
             f"expected MONA's initial state {raw.initial} to go to one state on every "
             "symbol (M2L-Str), actually: its successor depends on the symbol"
         )

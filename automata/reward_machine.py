@@ -24,21 +24,28 @@ exactly like their loader's machine, which the tests use to check what we write.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ldlf.automata.dfa import DFA
 from ldlf.automata.guards import merge_cubes
-from ldlf.errors import AutomatonError
+from ldlf.automata.reading import DEFAULT_MAX_STATES, Located
+from ldlf.errors import AutomatonError, StateLimitError
 
 __all__ = ["to_rm", "read_rm", "RewardMachine", "evaluate_dnf"]
 
 _EVENT = re.compile(r"[A-Za-z0-9_]+\Z")
-_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+# ASCII only: Python's \d and int() take any script's digits, the reference loader does not
+_NUMBER = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _LINE = re.compile(
-    rf"\(\s*(\d+)\s*,\s*(\d+)\s*,\s*'([^']*)'\s*,\s*ConstantRewardFunction\(\s*({_NUMBER})\s*\)\s*\)\Z"
+    rf"\(\s*([0-9]+)\s*,\s*([0-9]+)\s*,\s*'([^']*)'\s*,\s*"
+    rf"ConstantRewardFunction\(\s*({_NUMBER})\s*\)\s*\)\Z"
 )
+_TERMINAL = re.compile(r"\[\s*((?:[0-9]+\s*,\s*)*[0-9]+)?\s*,?\s*\]")
+_LITERAL = r"!*[A-Za-z0-9_]+"
+_DNF = re.compile(rf"{_LITERAL}(?:[&|]{_LITERAL})*\Z")
 
 
 def _dnf(dfa: DFA, q: int, cubes: Iterable[frozenset[tuple[int, bool]]]) -> str:
@@ -96,15 +103,18 @@ def to_rm(dfa: DFA, reward: float = 1.0, *, reward_on: str = "accepting") -> str
 
 
 def evaluate_dnf(dnf: str, letter: Iterable[str]) -> bool:
-    """Whether a letter (the set of true events) satisfies a reward-machine DNF."""
+    """Whether a letter (the set of true events) satisfies a reward-machine DNF.
+
+    Example:
+        >>> evaluate_dnf("a&!b|c", {"a"}), evaluate_dnf("!!a", set())
+        (True, False)
+    """
     true = set(letter)
 
     def literal(lit: str) -> bool:
-        if lit.startswith("!"):
-            return not literal(lit[1:])
-        if lit in ("True", "False"):
-            return lit == "True"
-        return lit in true
+        name = lit.lstrip("!")  # any number of negations, without recursion
+        value = name == "True" if name in ("True", "False") else name in true
+        return value != ((len(lit) - len(name)) % 2 == 1)
 
     return any(all(literal(x) for x in term.split("&")) for term in dnf.split("|"))
 
@@ -131,38 +141,73 @@ class RewardMachine:
         return frozenset(x for u1, u2, _, _ in self.transitions for x in (u1, u2))
 
 
-def read_rm(text: str) -> RewardMachine:
-    """Read reward-machine text (without ``eval``).
+def read_rm(
+    text: str, *, filename: str | None = None, max_states: int = DEFAULT_MAX_STATES
+) -> RewardMachine:
+    r"""Read reward-machine text (without ``eval``).
+
+    Args:
+        text: the machine, in the format of the module docstring.
+        filename: named in error messages (``FILE:LINE: ...``) when given.
+        max_states: refuse a machine with more distinct states than this.
 
     Raises:
-        AutomatonError: a line is not of the format; the message names the line.
+        AutomatonTextError: a line is not of the format (a state that is not a number of
+            ASCII digits, a DNF that is not ``|`` of ``&`` of literals, a reward that is not
+            a finite number); the message names the file and the line.
+        StateLimitError: the machine names more than ``max_states`` states.
+
+    Example:
+        >>> rm = read_rm("0\n[1]\n(0,1,'a&!b',ConstantRewardFunction(2.5))\n")
+        >>> rm.step(0, {"a"}), rm.step(0, {"b"})
+        ((-1, 2.5, True), (-1, 0.0, True))
     """
+    at = Located(filename)
     lines = [(i, ln.split("#", 1)[0].strip()) for i, ln in enumerate(text.splitlines(), 1)]
     lines = [(i, ln) for i, ln in lines if ln]
     if len(lines) < 2:
-        raise AutomatonError(
+        raise at.error(
             "expected an initial state and a list of terminal states, actually: too few lines"
         )
     (i0, first), (i1, second) = lines[0], lines[1]
-    if not first.isdigit():
-        raise AutomatonError(
-            f"line {i0}: expected the initial state (a number), actually: {first!r}"
-        )
-    m = re.fullmatch(r"\[\s*((?:\d+\s*,\s*)*\d+)?\s*,?\s*\]", second)
+    initial = at.integer(first, "the initial state", i0, low=0)
+    m = _TERMINAL.fullmatch(second)
     if m is None:
-        raise AutomatonError(
-            f"line {i1}: expected the terminal states as [n, ...], actually: {second!r}"
-        )
-    terminal = frozenset(int(x) for x in re.findall(r"\d+", second))
+        raise at.error(f"expected the terminal states as [n, ...], actually: {_shown(second)}", i1)
+    terminal = frozenset(
+        at.integer(x, "a terminal state", i1, low=0) for x in re.findall(r"[0-9]+", second)
+    )
+    states = {initial, *terminal}
     out = []
     for i, ln in lines[2:]:
         t = _LINE.match(ln)
         if t is None:
-            raise AutomatonError(
-                f"line {i}: expected (from,to,'dnf',ConstantRewardFunction(r)), actually: {ln!r}"
+            raise at.error(
+                f"expected (from,to,'dnf',ConstantRewardFunction(r)), actually: {_shown(ln)}", i
             )
-        u1, u2 = int(t[1]), int(t[2])
+        u1 = at.integer(t[1], "a state", i, low=0)
+        u2 = at.integer(t[2], "a state", i, low=0)
+        dnf = t[3]
+        if not _DNF.match(dnf):
+            raise at.error(
+                "expected a DNF of events ('|' of '&' of literals e or !e, or True/False), "
+                f"actually: {_shown(dnf)}",
+                i,
+            )
+        reward = float(t[4])
+        if not math.isfinite(reward):
+            raise at.error(f"expected a finite reward, actually: {t[4]}", i)
+        states.update((u1, u2))
+        if len(states) > max_states:
+            where = f"{filename}:{i}: " if filename else ""
+            raise StateLimitError(
+                f"{where}expected at most {max_states} states, but the machine names more"
+            )
         if u1 in terminal:  # as the reference loader: a terminal state has no transitions
             continue
-        out.append((u1, u2, t[3], float(t[4])))
-    return RewardMachine(int(first), terminal, tuple(out))
+        out.append((u1, u2, dnf, reward))
+    return RewardMachine(initial, terminal, tuple(out))
+
+
+def _shown(text: str) -> str:
+    return repr(text if len(text) <= 80 else text[:80] + "…")

@@ -8,6 +8,7 @@ __all__ = [
     "ParseError",
     "SpecError",
     "AutomatonError",
+    "AutomatonTextError",
     "MixedReadingError",
     "StateLimitError",
     "ConfigError",
@@ -49,9 +50,10 @@ class SourceError(LdlfError, ValueError):
         super().__init__(self.render())
 
     def located(self) -> str:
-        """``FILE:LINE:COL: message`` (``<string>`` when there is no file)."""
+        """``FILE:LINE:COL: message`` (``<string>`` when there is no file, no COL if unknown)."""
         where = self.filename if self.filename is not None else "<string>"
-        return f"{where}:{self.line}:{self.column}: {self.message}"
+        column = f"{self.column}:" if self.column else ""
+        return f"{where}:{self.line}:{column} {self.message}"
 
     def excerpt(self) -> str:
         """The offending line with a caret under the column (empty if unknown)."""
@@ -103,6 +105,23 @@ class SpecError(SourceError):
 
 class AutomatonError(LdlfError):
     """An automaton construction or operation that cannot be carried out (e.g. state limit)."""
+
+
+class AutomatonTextError(AutomatonError, SourceError):
+    """Automaton text (MONA, JSON, reward machine) that is malformed, located by file and line.
+
+    Example:
+        >>> str(AutomatonTextError("expected a number, actually: 'x'", line=3, filename="a.dfa"))
+        "a.dfa:3: expected a number, actually: 'x'"
+        >>> str(AutomatonTextError("expected a field 'atoms'", filename="a.json"))
+        "a.json: expected a field 'atoms'"
+    """
+
+    def render(self, *, excerpt: bool = True) -> str:
+        """As :meth:`SourceError.render`; without a line, ``FILE: message``."""
+        if not self.line and self.filename is not None:
+            return f"{self.filename}: {self.message}"
+        return super().render(excerpt=excerpt)
 
 
 class MixedReadingError(LdlfError, ValueError):

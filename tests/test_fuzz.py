@@ -1,4 +1,5 @@
-"""Fuzz targets for the three readers of untrusted text: ``parse``, ``scan_spec`` and map parsing.
+"""Fuzz targets for the readers of untrusted text: ``parse``, ``scan_spec``, map parsing, and the
+automaton readers ``DFA.from_mona``, ``DFA.from_json`` and ``read_rm``.
 
 Each target feeds a bounded number of inputs (``FUZZ_EXAMPLES``, derandomized under the
 ``ci`` profile of ``tests/conftest.py``) built from the corpus in ``tests/fuzz_corpus/`` --
@@ -7,8 +8,9 @@ BOM, CR, form feed, vertical tab, U+2028, emoji) -- by splicing corpus texts and
 deleting and replacing characters.  The properties are those of the brief: a reader either
 returns a valid result or raises its located error (line and column inside the text, a
 printable excerpt with the caret under the column), never anything else, and a parsed
-formula prints back to itself.  ``FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz.py``
-runs a longer campaign; a failing input is worth adding to the corpus.
+formula prints back to itself; an automaton reader returns a DFA (or reward machine) or
+raises its :class:`~ldlf.errors.AutomatonError` naming the file.
+``FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz.py`` runs a longer campaign; a failing input is worth adding to the corpus.
 """
 
 from __future__ import annotations
@@ -21,7 +23,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ldlf import ParseError, parse, to_str
-from ldlf.errors import SourceError
+from ldlf.automata import DFA
+from ldlf.automata.reward_machine import RewardMachine, read_rm
+from ldlf.errors import AutomatonError, SourceError
 from ldlf.formula import Formula
 from ldlf.rl.envs.maps import MapError, SapientinoMap, parse_map
 from ldlf.source import decode_source, source_lines
@@ -44,19 +48,22 @@ def _corpus(kind: str) -> list[str]:
 
 
 FORMULAS, SPECS, MAPS = _corpus("formulas"), _corpus("specs"), _corpus("maps")
+MONA, JSON, RM = _corpus("mona"), _corpus("json"), _corpus("rm")
+#: automaton text is mostly numbers and brackets; these edits break it where readers looked
+AUTOMATON_SYNTAX = "0123456789-  \n:[]{},\"'()!&|X٣²_eE.9"
 _MAPS_DIR = Path(__file__).resolve().parents[1] / "examples" / "maps"
 _EXTRA_MAPS = [p.read_text(encoding="utf-8") for p in sorted(_MAPS_DIR.glob("*.txt"))]
 
 
 @st.composite
-def mutated(draw: st.DrawFn, seeds: list[str]) -> str:
+def mutated(draw: st.DrawFn, seeds: list[str], alphabet: str = ODD + SYNTAX) -> str:
     """A corpus text, possibly spliced with another, then a few edits."""
     text = draw(st.sampled_from(seeds))
     if draw(st.booleans()):
         other = draw(st.sampled_from(seeds))
         cut, at = draw(st.integers(0, len(text))), draw(st.integers(0, len(other)))
         text = text[:cut] + other[at:]
-    chars = st.sampled_from(ODD + SYNTAX)
+    chars = st.sampled_from(alphabet)
     for _ in range(draw(st.integers(0, 6))):
         i = draw(st.integers(0, len(text)))
         op = draw(st.sampled_from(("insert", "delete", "replace")))
@@ -160,3 +167,44 @@ def test_fuzz_decoding(junk: bytes, seed: str) -> None:
         _check_located(e, data.decode("utf-8", errors="replace"))
         return
     assert text == data.decode("utf-8-sig")
+
+
+def check_automaton(read: object, text: str) -> None:
+    """An automaton reader returns its result or raises an AutomatonError naming the file."""
+    assert callable(read)
+    try:
+        result = read(text, filename="fuzz.txt", max_states=1000)
+    except AutomatonError as e:
+        assert "fuzz.txt" in str(e), str(e)
+        return
+    assert isinstance(result, DFA | RewardMachine)
+    if isinstance(result, DFA):
+        assert result.num_states >= 1 and DFA.from_json(result.to_json()) == result
+
+
+READERS = {"mona": (DFA.from_mona, MONA), "json": (DFA.from_json, JSON), "rm": (read_rm, RM)}
+
+
+@pytest.mark.parametrize("kind", sorted(READERS))
+def test_automaton_corpus(kind: str) -> None:
+    read, corpus = READERS[kind]
+    for text in corpus:
+        check_automaton(read, text)
+
+
+@FUZZ
+@given(mutated(MONA, AUTOMATON_SYNTAX + ODD))
+def test_fuzz_from_mona(text: str) -> None:
+    check_automaton(DFA.from_mona, text)
+
+
+@FUZZ
+@given(mutated(JSON, AUTOMATON_SYNTAX + ODD))
+def test_fuzz_from_json(text: str) -> None:
+    check_automaton(DFA.from_json, text)
+
+
+@FUZZ
+@given(mutated(RM, AUTOMATON_SYNTAX + ODD))
+def test_fuzz_read_rm(text: str) -> None:
+    check_automaton(read_rm, text)

@@ -100,7 +100,7 @@ def _del(d: dict[str, Any], path: tuple[Any, ...]) -> None:
         (lambda d: _set(d, ("atoms",), ["a", 3]), "expected 'atoms' to be non-empty strings"),
         (
             lambda d: _set(d, ("num_states",), 0),
-            "expected 'num_states' to be at least 1, actually: 0",
+            "expected at least 1 state in 'num_states', actually: 0",
         ),
         (
             lambda d: _set(d, ("num_states",), "3"),
@@ -376,9 +376,9 @@ def test_evaluate_dnf() -> None:
     ("text", "message"),
     [
         ("0\n", "too few lines"),
-        ("x\n[]\n", "line 1: expected the initial state"),
-        ("0\n2\n", "line 2: expected the terminal states"),
-        ("0\n[1]\n(0,1,'a',lambda: 1)\n", "line 3: expected (from,to,'dnf',"),
+        ("x\n[]\n", "<string>:1: expected the initial state"),
+        ("0\n2\n", "<string>:2: expected the terminal states"),
+        ("0\n[1]\n(0,1,'a',lambda: 1)\n", "<string>:3: expected (from,to,'dnf',"),
     ],
 )
 def test_read_rm_errors(text: str, message: str) -> None:
