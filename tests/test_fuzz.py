@@ -10,7 +10,8 @@ returns a valid result or raises its located error (line and column inside the t
 printable excerpt with the caret under the column), never anything else, and a parsed
 formula prints back to itself; an automaton reader returns a DFA (or reward machine) or
 raises its :class:`~ldlf.errors.AutomatonError` naming the file.
-``FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz.py`` runs a longer campaign; a failing input is worth adding to the corpus.
+``FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz.py`` runs a longer campaign;
+a failing input is worth adding to the corpus.
 """
 
 from __future__ import annotations
