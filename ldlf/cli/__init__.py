@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ldlf.cli.automata_commands import register as register_automata_commands
+from ldlf.cli.outputs import Interrupted
 from ldlf.cli.reporting import (
     EXIT_BAD_INPUT,
     EXIT_BUG,
@@ -211,8 +212,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    except Interrupted as e:  # SIGINT/SIGTERM while compile wrote its folder: all or nothing
+        print(printable(f"ldlf {args.command}: {e}"), file=sys.stderr)
+        return 128 + e.signum
     except KeyboardInterrupt:
-        # compile undoes its moves before the interrupt gets here; train writes as it goes
+        # compile has written nothing yet (write_all reports its own); train writes as it goes
         done = "interrupted, nothing written"
         if args.command == "train":
             out = getattr(args, "resume", None) or getattr(args, "out", None)

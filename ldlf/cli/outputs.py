@@ -8,6 +8,13 @@ are undone: files that existed before get their old content back (a hard link to
 copy where links are impossible -- is kept in the staging folder until the end), new files
 are removed, and folders the command created are removed again.
 
+SIGINT and SIGTERM keep the all-or-nothing promise: while :func:`write_all` runs, both are
+caught (in the main thread).  One that arrives while the files are staged stops the write,
+the staging folder is removed and nothing is written (:class:`Interrupted` with
+``written=False``); one that arrives while the files are moved in is held until every move is
+done -- renames within one folder take microseconds each -- and then reported
+(``written=True``): every file is new.  Either way the message says which.
+
 What a ``kill -9`` can leave, since no code runs then:
 
 * killed while staging: the target folder's files are untouched; the staging folder
@@ -22,13 +29,17 @@ same folder recognises it by its name and removes it.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
+import signal
 import tempfile
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+from types import FrameType
 
-__all__ = ["OutputError", "STAGING_PREFIX", "write_all", "remove_stale_staging"]
+__all__ = ["OutputError", "Interrupted", "STAGING_PREFIX", "write_all", "remove_stale_staging"]
 
 #: name prefix of staging folders; the writer's process id follows, then ``-`` and a suffix
 STAGING_PREFIX = ".ldlf-staging-"
@@ -36,6 +47,59 @@ STAGING_PREFIX = ".ldlf-staging-"
 
 class OutputError(OSError):
     """The output folder cannot take the files (a target is a folder, a path is a file…)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM during :func:`write_all`; the message says what is on disk.
+
+    Attributes:
+        signum: the signal.
+        written: True when every file had been moved in (all new), False when none had.
+    """
+
+    def __init__(self, signum: int, written: bool, folder: Path, count: int) -> None:
+        self.signum = signum
+        self.written = written
+        name = signal.Signals(signum).name
+        what = (
+            f"all {count} file{'' if count == 1 else 's'} written to {folder}"
+            if written
+            else f"nothing written to {folder}"
+        )
+        super().__init__(f"interrupted ({name}); {what}")
+
+
+class _Signals:
+    """SIGINT/SIGTERM while writing: stop while staging, hold while moving."""
+
+    def __init__(self) -> None:
+        self.moving = False
+        self.pending: int | None = None
+
+    def handle(self, signum: int, _frame: FrameType | None) -> None:
+        first = self.pending is None
+        self.pending = signum if first else self.pending
+        if first and not self.moving:
+            raise _Stop(signum)
+
+
+class _Stop(Exception):  # noqa: N818 - internal: a signal while staging, turned into Interrupted
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _caught(signals: _Signals) -> Iterator[None]:
+    """Route SIGINT and SIGTERM to ``signals`` (main thread only), then restore them."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    kept = {s: signal.signal(s, signals.handle) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in kept.items():
+            signal.signal(s, handler)
 
 
 def write_all(folder: Path, files: Sequence[tuple[str, bytes]]) -> None:
@@ -62,8 +126,22 @@ def write_all(folder: Path, files: Sequence[tuple[str, bytes]]) -> None:
     for name in names:
         if not name or os.sep in name or name in (".", ".."):
             raise ValueError(f"expected a plain file name, actually: {name!r}")
-    created = _make_folders(folder)
+    signals = _Signals()
     try:
+        with _caught(signals):
+            _write_all(folder, files, names, signals)
+    except _Stop as stop:
+        raise Interrupted(stop.signum, False, folder, len(files)) from None
+    if signals.pending is not None:  # held while moving: every file is in place
+        raise Interrupted(signals.pending, True, folder, len(files))
+
+
+def _write_all(
+    folder: Path, files: Sequence[tuple[str, bytes]], names: list[str], signals: _Signals
+) -> None:
+    created: list[Path] = []
+    try:
+        created = _make_folders(folder)
         remove_stale_staging(folder)
         staging = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=folder))
         try:
@@ -73,8 +151,10 @@ def write_all(folder: Path, files: Sequence[tuple[str, bytes]]) -> None:
             for name, data in files:
                 (new / name).write_bytes(data)
             _check_targets(folder, names)
+            signals.moving = True  # from here a signal waits for the last move (or undo)
             _move_in(folder, new, old, names)
         finally:
+            signals.moving = True  # the clean-up is not interrupted either
             shutil.rmtree(staging, ignore_errors=True)
     except BaseException:
         for d in reversed(created):

@@ -2,7 +2,8 @@
 
 Failures are injected at the one seam where a staged file is moved into place
 (``outputs._install``); a blocked target is a folder where a file should go; a kill during
-the moves is a real ``SIGKILL`` of a subprocess.
+the moves is a real ``SIGKILL`` of a subprocess, and SIGINT/SIGTERM are real signals sent to
+a real ``ldlf compile`` of 3,000 formulas while it stages or moves its files.
 """
 
 from __future__ import annotations
@@ -260,3 +261,66 @@ def test_out_of_memory_while_compiling(
     err = capsys.readouterr().err
     assert err.startswith("ldlf compile: out of memory") and "nothing written" in err
     assert not (tmp_path / "out").exists()
+
+
+# --- SIGINT and SIGTERM against a real ldlf compile --------------------------------------
+SIGNALLED = """
+import functools, sys, time
+from ldlf import automata
+from ldlf.cli import main, outputs
+automata.compile = functools.lru_cache(automata.compile)  # 7 distinct formulas: fast
+where = sys.argv[3]
+real_install, real_check = outputs._install, outputs._check_targets
+count = 0
+def slow_install(src, dst):
+    global count
+    real_install(src, dst)
+    count += 1
+    if count == 100 and where == "moving":
+        print("moving", flush=True)
+    if count >= 100:
+        time.sleep(0.0005)
+def slow_check(folder, names):
+    if where == "staged":
+        print("staged", flush=True)
+        time.sleep(30)
+    real_check(folder, names)
+outputs._install, outputs._check_targets = slow_install, slow_check
+sys.exit(main(["compile", sys.argv[1], "-o", sys.argv[2], "-q"]))
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("where", ["moving", "staged"])
+def test_a_signal_during_compile_keeps_all_or_nothing(
+    tmp_path: Path, sig: signal.Signals, where: str
+) -> None:
+    n = 3000
+    spec = tmp_path / "many.ltlf"
+    spec.write_text("".join(f"f{i:04}: F x{i % 7}\n" for i in range(n)))
+    out = tmp_path / "out"
+    out.mkdir()
+    for i in range(0, n, 2):  # every other file exists with old content
+        (out / f"f{i:04}.dot").write_text(f"old {i}")
+    proc = subprocess.Popen(
+        [sys.executable, "-c", SIGNALLED, str(spec), str(out), where],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stdout.readline() == f"{where}\n".encode()
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, err
+    files = {p.name: p.read_text() for p in out.iterdir() if p.is_file()}
+    new = sorted(name for name, text in files.items() if text.startswith("digraph"))
+    if where == "moving":  # held until the last move: every file new
+        assert len(new) == n and len(files) == n
+        assert (
+            err.decode()
+            == f"ldlf compile: interrupted ({sig.name}); all {n} files written to {out}\n"
+        )
+    else:  # stopped before the first move: every file old
+        assert new == [] and files == {f"f{i:04}.dot": f"old {i}" for i in range(0, n, 2)}
+        assert err.decode() == f"ldlf compile: interrupted ({sig.name}); nothing written to {out}\n"
+    assert _staging(out) == []
