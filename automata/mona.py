@@ -44,7 +44,7 @@ from ldlf.automata.edges import Edge, dfa_of_diagrams, from_edges
 from ldlf.automata.flat import Flat, from_dfa
 from ldlf.automata.minimize import canonical, reachable_part, refine
 from ldlf.automata.reading import DEFAULT_MAX_STATES, Located
-from ldlf.errors import AutomatonError
+from ldlf.errors import AutomatonError, AutomatonTextError
 from ldlf.formula import FACTORY
 
 __all__ = ["to_mona", "from_mona"]
@@ -172,8 +172,8 @@ def _external(
         )
     initial = 0
     if "initial" in fields:
-        value, line = fields["initial"]
-        initial = at.integer(value.strip(), "the initial state", line, low=0, high=n - 1)
+        value, at_line = fields["initial"]
+        initial = at.integer(value.strip(), "the initial state", at_line, low=0, high=n - 1)
     rows: list[tuple[int, int, int]] = []
     where: list[int] = []
     for j, line in enumerate(lines[i + 1 :], start=i + 2):
@@ -280,9 +280,7 @@ def _listing(lines: list[str], rename: Callable[[str], str], at: Located, max_st
             if m is None:
                 raise at.error(f"expected 'State I: BITS -> state J', actually: {line!r}", j)
             if len(m[2]) != len(names):
-                raise at.error(
-                    f"expected {len(names)} symbols of 0, 1, X, actually: {m[2]!r}", j, line
-                )
+                raise at.error(f"expected {len(names)} symbols of 0, 1, X, actually: {m[2]!r}", j)
             found.append((j, m[1], m[2], m[3]))
     if initial is None or accepting is None or count is None:
         raise at.error(
@@ -302,7 +300,12 @@ def _listing(lines: list[str], rename: Callable[[str], str], at: Located, max_st
         target = at.integer(t, "a state", j, low=0, high=n - 1)
         where = f"{at.filename or '<string>'}:{j}"
         edges.append((source, _cube(names, bits, where), target, where))
-    return from_edges(sorted(set(names)), n, edges, acc, q0)
+    try:
+        return from_edges(sorted(set(names)), n, edges, acc, q0)
+    except AutomatonTextError:
+        raise
+    except AutomatonError as err:  # the cubes of a state overlap or leave a letter out
+        raise at.error(str(err)) from None
 
 
 def from_mona(
