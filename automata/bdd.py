@@ -13,7 +13,7 @@ actually reads: ``G(a0 | … | a29)`` has 31 nodes, not 2^30 letters.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterator
+from collections.abc import Callable, Hashable, Iterator, Sequence
 from typing import Any
 
 __all__ = ["MTBDD"]
@@ -115,6 +115,41 @@ class MTBDD:
                 memo[(x, y)] = r
                 out.append(r)
         return out[0]
+
+    def apply_all(self, fn: Callable[[tuple[Any, ...]], Hashable], parts: Sequence[int]) -> int:
+        """Combine any number of diagrams pointwise: ``fn`` of the tuple of their values.
+
+        One walk over the joint cofactors, so it costs ``len(parts)`` per node of the
+        result -- where folding :meth:`apply` over the parts one at a time builds (and
+        keeps as terminals) every partial tuple, quadratic in ``len(parts)``.
+
+        Example:
+            >>> m = MTBDD(1)
+            >>> a = m.node(0, m.leaf(False), m.leaf(True))
+            >>> f = m.apply_all(tuple, [a, m.leaf(7), a])
+            >>> m.evaluate(f, 0), m.evaluate(f, 1)
+            ((False, 7, False), (True, 7, True))
+        """
+        var, lo, hi, nv, value = self.var, self.lo, self.hi, self.nvars, self.value
+        memo: dict[tuple[int, ...], int] = {}
+        stack: list[tuple[tuple[int, ...], bool]] = [(tuple(parts), False)]
+        while stack:
+            key, expanded = stack.pop()
+            if key in memo:
+                continue
+            v = min((var[x] for x in key), default=nv)
+            if v == nv:
+                memo[key] = self.leaf(fn(tuple(value[x] for x in key)))
+                continue
+            k0 = tuple(lo[x] if var[x] == v else x for x in key)
+            k1 = tuple(hi[x] if var[x] == v else x for x in key)
+            if expanded:
+                memo[key] = self.node(v, memo[k0], memo[k1])
+                continue
+            stack.append((key, True))
+            stack.append((k1, False))
+            stack.append((k0, False))
+        return memo[tuple(parts)]
 
     def map_leaves(self, fn: Callable[[Any], Hashable], a: int, memo: dict[int, int]) -> int:
         """The diagram ``a`` with every terminal value ``x`` replaced by ``fn(x)``."""

@@ -25,6 +25,7 @@ from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
 from ldlf.automata.bdd import MTBDD
 from ldlf.automata.dfa import DFA
+from ldlf.automata.memory import check_memory
 from ldlf.automata.minimize import minimize
 from ldlf.errors import StateLimitError
 from ldlf.printer import short_text
@@ -159,10 +160,13 @@ class _Builder:
                     raise TypeError(
                         f"expected a pure-past formula node, actually: {type(n).__name__}"
                     )
-        vec = self.mgr.leaf((True,))
-        for m in self.memory:
-            vec = self._apply("append", lambda t, b: (*t, b), vec, bdd[m])  # type: ignore[misc]
-        return vec
+        # the new vector in one n-ary walk: only whole vectors become terminals
+        return self.mgr.apply_all(_read, [bdd[m] for m in self.memory])
+
+
+def _read(values: tuple[object, ...]) -> _State:
+    """The state after a letter: one has been read, then the memory's new values."""
+    return (True, *(bool(v) for v in values))
 
 
 def compile_past(f: F.Formula, *, max_states: int | None = None) -> DFA:
@@ -197,6 +201,7 @@ def compile_past(f: F.Formula, *, max_states: int | None = None) -> DFA:
                         f"expected at most {max_states} states, but the past construction "
                         f"for {short_text(f)!r} reached more"
                     )
+                check_memory(len(order))
                 number[s] = len(order)
                 order.append(s)
     memo: dict[int, int] = {}

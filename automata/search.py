@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Iterator
 from typing import Generic, TypeVar
 
+from ldlf.automata.memory import EVERY, check_memory
 from ldlf.errors import AutomatonError
 
 __all__ = ["Discovery", "DenseDiscovery"]
@@ -61,6 +62,8 @@ class Discovery(Generic[K]):
             i = len(self.order)
             if self._limit is not None and i >= self._limit:
                 raise (self._exceeded or _default_exceeded(self._limit))()
+            if not i & (EVERY - 1):
+                check_memory(i)
             self.ids[key] = i
             self.order.append(key)
         return i
@@ -108,6 +111,8 @@ class DenseDiscovery(Discovery[int]):
             i = len(self.order)
             if self._limit is not None and i >= self._limit:
                 raise (self._exceeded or _default_exceeded(self._limit))()
+            if not i & (EVERY - 1):
+                check_memory(i)
             self.ids[key] = i
             self.order.append(key)
         return i

@@ -203,12 +203,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (LdlfError, OSError) as e:
         print(f"ldlf {args.command}: {error_message(e)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except MemoryError:
+    except MemoryError as e:
         # the frames that held the memory are gone by now, so printing works again
         done = "" if args.command == "train" else "; nothing written"
+        detail = f": {e}" if str(e) else ""
         print(
             f"ldlf {args.command}: out of memory (the input needs more memory than this "
-            f"process may use){done}",
+            f"process may use{detail}){done}",
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
