@@ -113,20 +113,35 @@ def _no_cyclic_gc() -> Iterator[None]:
 
 
 def _monolithic(
-    core: F.Formula, atoms: tuple[str, ...], max_states: int | None, label: str
+    core: F.Formula,
+    atoms: tuple[str, ...],
+    max_states: int | None,
+    label: str,
+    index: dict[str, int] | None = None,
 ) -> Flat:
-    return refine(explore(core, max_states=max_states, atoms=atoms, prepared=True, label=label))
+    return refine(
+        explore(core, max_states=max_states, atoms=atoms, prepared=True, label=label, index=index)
+    )
 
 
-def _build(core: F.Formula, atoms: tuple[str, ...], max_states: int | None, label: str) -> Flat:
+def _build(
+    core: F.Formula,
+    atoms: tuple[str, ...],
+    max_states: int | None,
+    label: str,
+    index: dict[str, int] | None = None,
+) -> Flat:
     conj = isinstance(core, F.And)
+    index = {a: i for i, a in enumerate(atoms)} if index is None else index  # one per compile
     heap: list[tuple[int, int, Flat]] = []
     for i, part in enumerate(core.args):
         # operands of operands alternate ∧/∨, so this recursion is as deep as that nesting
         d = (
-            _build(part, atoms, max_states, label)
+            _build(part, atoms, max_states, label, index)
             if isinstance(part, (F.And, F.Or))
-            else _monolithic(part, atoms, max_states, f"{label} (operand {short_text(part, 40)})")
+            else _monolithic(
+                part, atoms, max_states, f"{label} (operand {short_text(part, 40)})", index
+            )
         )
         heap.append((d.num_states, i, d))
     heapq.heapify(heap)

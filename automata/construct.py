@@ -10,7 +10,7 @@ to the 2^|atoms| letters.  D accepts iff some c ∈ D has ∂(ψ, ε) for all it
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from ldlf import formula as F
 from ldlf.atoms import atoms as atoms_of
@@ -39,7 +39,7 @@ class SymbolicLetters:
     """The letter algebra of ∂ as MTBDDs with DNF terminals (see :mod:`ldlf.delta`)."""
 
     def __init__(
-        self, mgr: MTBDD, index: dict[str, int], implication: Implication | None = None
+        self, mgr: MTBDD, index: Mapping[str, int], implication: Implication | None = None
     ) -> None:
         self.mgr = mgr
         self.index = index
@@ -152,6 +152,7 @@ def explore(
     atoms: Sequence[str] | None = None,
     prepared: bool = False,
     label: str | None = None,
+    index: Mapping[str, int] | None = None,
 ) -> Flat:
     """Determinise LDLf2NFA of ``formula`` on the fly from its initial state.
 
@@ -161,6 +162,7 @@ def explore(
         atoms: the alphabet (sorted); defaults to the formula's own atoms.
         prepared: ``formula`` is already the output of :func:`ldlf.delta.prepare`.
         label: how error messages name the formula (default: its text).
+        index: ``atoms`` by position, when the caller already has it.
 
     Returns:
         The reachable automaton (not minimised), state 0 initial, variables numbered by
@@ -173,7 +175,11 @@ def explore(
     names = tuple(sorted(atoms_of(f))) if atoms is None else tuple(atoms)
     mgr = MTBDD(len(names))
     implication = Implication()
-    alg = SymbolicLetters(mgr, {a: i for i, a in enumerate(names)}, implication)
+    # the caller's index of ``atoms`` when given: the operands of one compilation share it
+    # (built per operand, a conjunction of n atoms cost n^2)
+    alg = SymbolicLetters(
+        mgr, {a: i for i, a in enumerate(names)} if index is None else index, implication
+    )
     delta = Delta(alg)
     init = alg.canonical(successor_dnf(f))
     label_text = label or short_text(formula)

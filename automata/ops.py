@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections import deque
+from collections import defaultdict, deque
 from collections.abc import Callable
 
 from ldlf.automata.dfa import DFA
@@ -73,7 +73,9 @@ def combine(
     lo: list[int] = []
     hi: list[int] = []
     nvars = max(max(av, default=-1), max(bv, default=-1)) + 1
-    unique: list[dict[int, int]] = [{} for _ in range(nvars)]  # per variable: packed children
+    # per variable tested: packed children -> row (a dict: one operand of a conjunction over
+    # 10,000 atoms tests one of them, and a list per variable made the products quadratic)
+    unique: defaultdict[int, dict[int, int]] = defaultdict(dict)
     memo: dict[int, int] = {}
     na, nb = len(ar), len(br)
     width = len(bv) + nb
