@@ -23,12 +23,6 @@ EVERY = 4096
 #: the share of the limit at which a construction stops
 HEADROOM = 0.9
 
-try:
-    import resource
-except ImportError:  # pragma: no cover - not on Windows
-    resource = None  # type: ignore[assignment]
-
-
 def address_space() -> tuple[int, int] | None:
     """``(bytes in use, soft limit)`` of the process's address space, or None if unlimited.
 
@@ -37,7 +31,9 @@ def address_space() -> tuple[int, int] | None:
         >>> used is None or 0 < used[0]
         True
     """
-    if resource is None:  # pragma: no cover - not on Windows
+    try:
+        import resource  # once imported, a dictionary look-up
+    except ImportError:  # pragma: no cover - not on Windows
         return None
     soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     if soft == resource.RLIM_INFINITY or soft <= 0:

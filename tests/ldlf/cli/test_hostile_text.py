@@ -109,3 +109,27 @@ def test_messages_escape_control_characters(tmp_path: Path) -> None:
     assert "\x00" not in err and "\x1b" not in err
     assert "actually: 1,0,a\\x00\\x1b[2Jb,1,1,1" in err
     assert printable("a\tb\nc\u2028") == "a\\tb\nc\\u2028"
+
+
+OUT_OF_MEMORY = """
+import os, resource, sys
+from ldlf.cli import main
+with open("/proc/self/statm", "rb") as fh:
+    used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+resource.setrlimit(resource.RLIMIT_AS, (used + (120 << 20), resource.RLIM_INFINITY))
+sys.exit(main(["compile", "-e", "Y " * 30 + "a"]))
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/statm").exists(), reason="Linux only")
+def test_out_of_memory_is_one_sentence() -> None:
+    # Y^30 a needs 2^31 states; 120 MB above the start-up size it runs out.  Without the
+    # guard of automata/memory.py CPython could lose the MemoryError while unwinding
+    # (SystemError: error return without exception set, a traceback and exit 70)
+    r = subprocess.run(
+        [sys.executable, "-c", OUT_OF_MEMORY], capture_output=True, cwd=ROOT, timeout=600
+    )
+    err = r.stderr.decode()
+    assert r.returncode == 1, err
+    assert err.startswith("ldlf compile: out of memory") and err.endswith("nothing written\n")
+    assert "Traceback" not in err and "SystemError" not in err
