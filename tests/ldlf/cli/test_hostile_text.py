@@ -116,14 +116,15 @@ import os, resource, sys
 from ldlf.cli import main
 with open("/proc/self/statm", "rb") as fh:
     used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
-resource.setrlimit(resource.RLIMIT_AS, (used + (120 << 20), resource.RLIM_INFINITY))
+resource.setrlimit(resource.RLIMIT_AS, (used + (60 << 20), resource.RLIM_INFINITY))
 sys.exit(main(["compile", "-e", "Y " * 30 + "a"]))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/statm").exists(), reason="Linux only")
 def test_out_of_memory_is_one_sentence() -> None:
-    # Y^30 a needs 2^31 states; 120 MB above the start-up size it runs out.  Without the
+    # Y^30 a needs 2^31 states; 60 MB above the start-up size it runs out (about 40 s).  Without the
     # guard of automata/memory.py CPython could lose the MemoryError while unwinding
     # (SystemError: error return without exception set, a traceback and exit 70)
     r = subprocess.run(
