@@ -132,10 +132,10 @@ def _add_compile(sub: SubParsers) -> None:
         "nothing: if any entry fails, no file is written), or one formula (-e) "
         "to standard output.",
         epilog="The files are staged in DIR/.ldlf-staging-<pid>-*/ and moved in once all are "
-        "ready; a failed move undoes the others.  SIGINT or SIGTERM while staging writes nothing; "
-        "while moving, they wait for the last move (all files new).  Killed with SIGKILL while moving, DIR "
-        "holds some new and some old files (each complete) and the staging folder, which "
-        "the next compile into DIR removes.",
+        "ready; a failed move undoes the others.  SIGINT or SIGTERM while staging writes "
+        "nothing; while moving, they wait for the last move (all files new).  Killed with "
+        "SIGKILL while moving, DIR holds some new and some old files (each complete) and "
+        "the staging folder, which the next compile into DIR removes.",
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("file", nargs="?", metavar="FILE", help="a spec file")
