@@ -23,6 +23,7 @@ EVERY = 4096
 #: the share of the limit at which a construction stops
 HEADROOM = 0.9
 
+
 def address_space() -> tuple[int, int] | None:
     """``(bytes in use, soft limit)`` of the process's address space, or None if unlimited.
 
