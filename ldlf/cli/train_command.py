@@ -12,9 +12,11 @@ several trainers share is one flag whose default depends on ``--algo``; a flag o
 trainer than the chosen one is a usage error.  Two flags are the command's own:
 ``--log-every`` and ``--threads``.
 
-Progress goes to standard error every ``--log-every`` updates; the final summary (success
-rate and mean return over the last ``--window`` episodes, files written) goes to standard
-output.  Exit status: 0 on success, 1 on bad input (unreadable map or spec, unknown colours,
+Progress goes to standard error every ``--log-every`` updates (with the last greedy
+evaluation's success rate and step, ``greedy 0.85@120000``, once there is one); the final
+summary (success rate and mean return over the last ``--window`` training episodes, the
+final greedy evaluation, files written) goes to standard output.  Exit status: 0 on
+success, 1 on bad input (unreadable map or spec, unknown colours,
 bad values) with a one-line message and no traceback, 2 on bad usage (argparse).
 """
 
@@ -29,19 +31,14 @@ import typing
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TextIO
 
-from ldlf.cli.reporting import error_message
+from ldlf.cli.reporting import error_message, flag_of
 from ldlf.errors import ConfigError, LdlfError
-from ldlf.rl.training.config import ALGORITHMS, Args, algorithm
+from ldlf.rl.training.config import ALGORITHMS, Args, algorithm, shown_value
 
 if TYPE_CHECKING:  # torch is imported when the command runs, not when the parser is built
     from ldlf.rl.agents import UpdateStats
 
 __all__ = ["register", "cmd_train", "args_from_namespace", "flag_of", "run_fields", "agent_fields"]
-
-
-def flag_of(name: str) -> str:
-    """The flag of a config field: ``num_envs`` -> ``--num-envs``."""
-    return "--" + name.replace("_", "-")
 
 
 def run_fields() -> list[dataclasses.Field[Any]]:
@@ -106,10 +103,6 @@ def _kwargs(tp: Any, f: dataclasses.Field[Any]) -> dict[str, Any]:
     return kw
 
 
-def _shown(value: Any) -> str:
-    return ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
-
-
 def _default_of(f: dataclasses.Field[Any]) -> Any:
     if f.default is not dataclasses.MISSING:
         return f.default
@@ -133,7 +126,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     # defaults None: a flag not given is told apart from one given (--resume keeps the run's)
     for f in run_fields():
         d = _default_of(f)
-        text = f.metadata["help"] + ("" if d is None or d is False else f" (default: {_shown(d)})")
+        text = f.metadata["help"] + (
+            "" if d is None or d is False else f" (default: {shown_value(d)})"
+        )
         run.add_argument(
             flag_of(f.name), dest=f.name, default=None, help=text, **_kwargs(hints[f.name], f)
         )
@@ -143,9 +138,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         hint = typing.get_type_hints(ALGORITHMS[next(iter(by_algo))].config)[name]
         defaults = {a: _default_of(f) for a, f in by_algo.items()}
         if len(set(map(repr, defaults.values()))) == 1 and len(by_algo) == len(ALGORITHMS):
-            shown = f"default: {_shown(next(iter(defaults.values())))}"
+            shown = f"default: {shown_value(next(iter(defaults.values())))}"
         else:
-            shown = "default " + ", ".join(f"{a}: {_shown(v)}" for a, v in defaults.items())
+            shown = "default " + ", ".join(f"{a}: {shown_value(v)}" for a, v in defaults.items())
         group.add_argument(
             flag_of(name),
             dest=name,
@@ -162,6 +157,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="progress line on stderr every K updates, 0: none (default: 50)",
     )
     own.add_argument("--threads", type=int, default=1, help="torch threads (default: 1)")
+    own.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the run already in --out (without it such a folder is refused, unless "
+        "resumed)",
+    )
     p.set_defaults(run=cmd_train, _parser=p)
 
 
@@ -243,6 +244,7 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     window = max(1, args.window)
 
     shown = [0]  # the update count of the last progress line
+    greedy: list[Any] = []  # the last greedy evaluation (an EvalRow)
 
     def progress(agent: Any, stats: UpdateStats) -> None:
         # a line once the update count reaches the next multiple of --log-every (the
@@ -251,9 +253,10 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
             shown[0] = stats.update - stats.update % ns.log_every
             eps = agent.episodes[-window:]
             rate = sum(bool(e.success) for e in eps) / len(eps) if eps else float("nan")
+            last = f"  greedy {greedy[-1].success_rate:4.2f}@{greedy[-1].step}" if greedy else ""
             print(
                 f"step {stats.step:>9}  episodes {len(agent.episodes):>6}  "
-                f"success@{window} {rate:5.2f}  {stats.progress()}  "
+                f"success@{window} {rate:5.2f}{last}  {stats.progress()}  "
                 f"{time.perf_counter() - start:6.1f}s",
                 file=err,
                 flush=True,
@@ -262,7 +265,9 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     try:
         if args.init_from is not None:  # fail early, before building environments
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
-        result = train(args, progress)
+        result = train(
+            args, progress, on_eval=greedy.append, overwrite=getattr(ns, "overwrite", False)
+        )
     except (LdlfError, OSError) as e:
         print(f"ldlf train: {error_message(e)}", file=err)
         return 1
@@ -280,6 +285,14 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
         f"{result.mean_return():.3f}",
         file=out,
     )
+    if result.final_eval is not None:
+        f = result.final_eval
+        print(
+            f"greedy evaluation at step {f.step} ({f.episodes} episodes on evaluation "
+            f"environments): success rate {f.success_rate:.3f}; mean return "
+            f"{f.mean_return:.3f}; mean length {f.mean_length:.1f}",
+            file=out,
+        )
     for kind, path in result.files.items():
         print(f"wrote {kind}: {path}", file=out)
     for note in (result.plot_skipped, result.checkpoint_skipped):

@@ -83,7 +83,9 @@ def check_choices(obj: object) -> None:
         choices = f.metadata.get("choices")
         value = getattr(obj, f.name)
         if choices is not None and value is not None and value not in choices:
-            raise ConfigError(f"expected {f.name} in {choices}, actually: {value!r}")
+            raise ConfigError(
+                f"expected {f.name} in {choices}, actually: {value!r}", fields=[f.name]
+            )
 
 
 def check_positive(obj: object, *names: str) -> None:
@@ -91,7 +93,7 @@ def check_positive(obj: object, *names: str) -> None:
     for name in names:
         value = getattr(obj, name)
         if not value >= 1:
-            raise ConfigError(f"expected {name} >= 1, actually: {value}")
+            raise ConfigError(f"expected {name} >= 1, actually: {value}", fields=[name])
 
 
 def check_unit(obj: object, *names: str) -> None:
@@ -99,7 +101,7 @@ def check_unit(obj: object, *names: str) -> None:
     for name in names:
         value = getattr(obj, name)
         if not 0.0 <= value <= 1.0:
-            raise ConfigError(f"expected {name} in [0, 1], actually: {value}")
+            raise ConfigError(f"expected {name} in [0, 1], actually: {value}", fields=[name])
 
 
 @dataclass(frozen=True)
@@ -275,9 +277,9 @@ class QConfig(TabularConfig):
 class HRMConfig(TabularConfig):
     """HRM: tabular Q-learning of the automaton's options (``--algo q --options automaton``).
 
-    One option per edge of the goal automaton (``rl.options.automaton``), every option
+    One option per edge of the goal automaton (``ldlf.rl.agents.automaton_options``), every option
     learned from every transition, and a policy over options per automaton state
-    (``rl.options.hrm.HRM``).  Defaults measured on Sapientino
+    (``ldlf.rl.agents.hrm.HRM``).  Defaults measured on Sapientino
     (``examples/options/hrm_sapientino.py``): epsilon 0.05 and optimistic initial values 1.0
     (``q_init`` of the policy over options, ``option_q_init`` of the options' policies); with
     Q-learning's gamma 0.9, epsilon 0.1 and 2.0 two colours took 64-80k steps, not 17-18k.

@@ -8,7 +8,7 @@ clipped epochs of minibatches).
 
 Vector environments: any ``gymnasium.vector.VectorEnv`` whose single observation space is
 the product ``Dict({"obs": Box, "automata": MultiDiscrete})`` of
-:class:`~rl.wrapper.TemporalGoalWrapper` (a plain ``Box`` space is accepted too, as a
+:class:`~ldlf.rl.wrapper.TemporalGoalWrapper` (a plain ``Box`` space is accepted too, as a
 product with one single-state automaton).  Both autoreset modes of gymnasium >= 1.0 that
 step on are handled:
 
@@ -26,7 +26,7 @@ Progress is not printed here: :meth:`RolloutAgent.learn` calls ``callback(agent,
 after each update, with the episodes that ended during the rollout.  Every random draw is
 seeded: the environments by ``reset(seed=seed)``, the action sampling (and PPO's minibatch
 order) by a private ``torch.Generator`` (the weights are seeded by
-:func:`~rl.agents.networks.make_network`).
+:func:`~ldlf.rl.agents.networks.make_network`).
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ __all__ = [
 
 
 class Potential(Protocol):
-    """Shaping from automaton states (e.g. :class:`~rl.agents.shaping.AutomatonPotential`)."""
+    """Shaping from automaton states (e.g. :class:`~ldlf.rl.agents.shaping.AutomatonPotential`)."""
 
     def shaping(
         self, q: torch.Tensor, q_next: torch.Tensor, terminated: torch.Tensor, gamma: float
@@ -332,11 +332,11 @@ class RolloutAgent:
 
     Args:
         envs: the vector environment (product observations, discrete actions).
-        network: an :class:`~rl.agents.networks.ActorCritic` sized for ``envs``.
+        network: an :class:`~ldlf.rl.agents.networks.ActorCritic` sized for ``envs``.
         config: hyper-parameters (the subclass's config class).
         seed: seeds the environments' first reset and the agent's random draws.
         potential: optional shaping from the automaton states (a :class:`Potential`, e.g.
-            :class:`~rl.agents.shaping.AutomatonPotential`); the agent learns from the
+            :class:`~ldlf.rl.agents.shaping.AutomatonPotential`); the agent learns from the
             environment's reward plus ``potential.shaping(q, q', terminated, γ)``.  The
             episode returns it records are the environment's.
     """
@@ -423,7 +423,14 @@ class RolloutAgent:
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`get_state` of an agent built with the same settings."""
+        """Continue from a :meth:`get_state` of an agent built with the same settings.
+
+        Raises:
+            ConfigError: a value of the state that does not fit this agent and its
+                environments (a shape, an automaton state out of range, a non-finite
+                observation, a negative counter), before anything is changed.
+        """
+        self._check_state(state)
         self.network.load_state_dict(state["network"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.generator.set_state(state["generator"])
@@ -435,11 +442,45 @@ class RolloutAgent:
         self._ep_length = state["ep_length"].numpy().astype(np.int64)
         self.episodes = [EpisodeRecord(*e) for e in state["episodes"]]
 
+    def _check_state(self, state: dict[str, Any]) -> None:
+        """Raise :class:`ConfigError` unless ``state``'s arrays and counters fit this agent."""
+        n = self.num_envs
+        for name, like in (
+            ("obs", self._obs),
+            ("automata", self._auto),
+            ("reset_next", torch.from_numpy(self._reset_next)),
+            ("ep_return", torch.from_numpy(self._ep_return)),
+            ("ep_length", torch.from_numpy(self._ep_length)),
+        ):
+            value = state[name]
+            if not isinstance(value, torch.Tensor) or tuple(value.shape) != tuple(like.shape):
+                shown = tuple(value.shape) if isinstance(value, torch.Tensor) else type(value)
+                raise ConfigError(
+                    f"expected {name} of shape {tuple(like.shape)} for {n} environments in the "
+                    f"saved state, actually: {shown}"
+                )
+        if not bool(torch.isfinite(state["obs"].double()).all()):
+            raise ConfigError("expected finite observations in the saved state")
+        nvec = torch.as_tensor(list(self.network.indexer.nvec)).reshape(1, -1)
+        auto = state["automata"].long()
+        if bool(((auto < 0) | (auto >= nvec)).any()):
+            raise ConfigError(
+                f"expected automaton states below {nvec.flatten().tolist()} in the saved state, "
+                f"actually: {auto.flatten().tolist()[:8]}"
+            )
+        for name in ("global_step", "num_updates"):
+            if not isinstance(state[name], int) or state[name] < 0:
+                raise ConfigError(
+                    f"expected {name} a count >= 0 in the saved state, actually: {state[name]!r}"
+                )
+        if bool((state["ep_length"] < 0).any()):
+            raise ConfigError("expected episode lengths >= 0 in the saved state")
+
     # -- acting ----------------------------------------------------------------------------
     def policy(self, greedy: bool = True, seed: int = 0) -> ActorCriticPolicy:
         """The policy of the live network: its most probable action, or sampled (``greedy=False``).
 
-        See :mod:`rl.agents.policy`; its sampling has its own generator (seeded by ``seed``).
+        See :mod:`ldlf.rl.agents.policy`; its sampling has its own generator (seeded by ``seed``).
         """
         return ActorCriticPolicy(self.network, self._tensors, greedy=greedy, seed=seed)
 
