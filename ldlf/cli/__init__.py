@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ldlf.cli.automata_commands import register as register_automata_commands
+from ldlf.cli.outputs import Interrupted
 from ldlf.cli.reporting import (
     EXIT_BAD_INPUT,
     EXIT_BUG,
@@ -29,11 +30,13 @@ from ldlf.cli.reporting import (
     EXIT_USAGE,
     error_message,
     format_error,
+    printable,
     report_bug,
 )
-from ldlf.errors import LdlfError, SourceError
+from ldlf.errors import LdlfError, SourceError, SpecError
 from ldlf.past import reading
 from ldlf.reader import parse
+from ldlf.source import check_unicode, decode_source
 from ldlf.spec import read_spec_text, scan_spec
 
 __all__ = [
@@ -118,7 +121,7 @@ def cmd_check(
     for path in args.files:
         shown = "<stdin>" if path == "-" else path
         try:
-            text = sys.stdin.read() if path == "-" else read_spec_text(path)
+            text = _read_stdin() if path == "-" else read_spec_text(path)
             specs, errors = scan_spec(text, filename=shown)
         except SourceError as e:  # unreadable file
             specs, errors = [], [e]
@@ -131,6 +134,16 @@ def cmd_check(
             count = len(specs)
             print(f"{shown}: {count} formula{'' if count == 1 else 's'} OK", file=out)
     return status
+
+
+def _read_stdin() -> str:
+    """The standard input as a spec file's text: UTF-8, its errors located like a file's."""
+    raw = getattr(sys.stdin, "buffer", None)
+    if raw is not None:
+        return decode_source(raw.read(), "<stdin>", SpecError)
+    text = sys.stdin.read()  # a text stream without bytes (a test's StringIO)
+    check_unicode(text, "<stdin>", SpecError)
+    return text
 
 
 # --- the parser and the entry point --------------------------------------------------------
@@ -203,17 +216,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
-    except MemoryError:
+    except MemoryError as e:
         # the frames that held the memory are gone by now, so printing works again
         done = "" if args.command == "train" else "; nothing written"
+        detail = f": {e}" if str(e) else ""
         print(
             f"ldlf {args.command}: out of memory (the input needs more memory than this "
-            f"process may use){done}",
+            f"process may use{detail}){done}",
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    except Interrupted as e:  # SIGINT/SIGTERM while compile wrote its folder: all or nothing
+        print(printable(f"ldlf {args.command}: {e}"), file=sys.stderr)
+        return 128 + e.signum
     except KeyboardInterrupt:
-        # compile undoes its moves before the interrupt gets here; train writes as it goes
+        # compile has written nothing yet (write_all reports its own); train writes as it goes
         done = "interrupted, nothing written"
         if args.command == "train":
             out = getattr(args, "resume", None) or getattr(args, "out", None)
@@ -222,7 +239,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if out and (Path(out) / "checkpoint.pt").is_file()
                 else ""
             )
-        print(f"ldlf {args.command}: {done}", file=sys.stderr)
+        print(printable(f"ldlf {args.command}: {done}"), file=sys.stderr)
         return 130
     except Exception:  # not the user's input: a bug, shown as one
         return report_bug(args.command, sys.stderr)

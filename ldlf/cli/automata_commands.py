@@ -33,6 +33,7 @@ from ldlf.cli.reporting import (
     EXIT_USAGE,
     error_message,
     format_error,
+    printable,
 )
 from ldlf.errors import AutomatonError, ParseError, SourceError
 from ldlf.formula import Formula
@@ -132,9 +133,10 @@ def _add_compile(sub: SubParsers) -> None:
         "nothing: if any entry fails, no file is written), or one formula (-e) "
         "to standard output.",
         epilog="The files are staged in DIR/.ldlf-staging-<pid>-*/ and moved in once all are "
-        "ready; a failed move undoes the others.  Killed with SIGKILL while moving, DIR "
-        "holds some new and some old files (each complete) and the staging folder, which "
-        "the next compile into DIR removes.",
+        "ready; a failed move undoes the others.  SIGINT or SIGTERM while staging writes "
+        "nothing; while moving, they wait for the last move (all files new).  Killed with "
+        "SIGKILL while moving, DIR holds some new and some old files (each complete) and "
+        "the staging folder, which the next compile into DIR removes.",
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("file", nargs="?", metavar="FILE", help="a spec file")
@@ -208,7 +210,7 @@ def _graphviz_missing(args: argparse.Namespace, err: TextIO) -> bool:
     try:
         graphviz_dot(args.format)
     except AutomatonError as e:
-        print(f"ldlf compile: --format {args.format}: {e}", file=err)
+        print(printable(f"ldlf compile: --format {args.format}: {e}"), file=err)
         return True
     return False
 
@@ -275,10 +277,13 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             _report(error, err)
         return EXIT_BAD_INPUT
     if _graphviz_missing(args, err):
-        print(f"ldlf compile: nothing written to {args.output}", file=err)
+        print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
         return EXIT_BAD_INPUT
     if not specs:
-        print(f"ldlf compile: warning: {path} has no formulas; no automata written", file=err)
+        print(
+            printable(f"ldlf compile: warning: {path} has no formulas; no automata written"),
+            file=err,
+        )
     ext = EXTENSIONS.get(args.format, args.format)
     progress = _Progress(err, len(specs), enabled=not args.quiet)
     results: list[_Compiled] = []
@@ -291,8 +296,10 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             data = _export(dfa, args.format, args.hide_sink, spec.name, spec.reward)
         except AutomatonError as e:
             progress.done()
-            print(f"{path}:{spec.line}: entry '{spec.name}': {error_message(e)}", file=err)
-            print(f"ldlf compile: nothing written to {args.output}", file=err)
+            print(
+                printable(f"{path}:{spec.line}: entry '{spec.name}': {error_message(e)}"), file=err
+            )
+            print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
             return EXIT_BAD_INPUT
         results.append(_Compiled(spec, dfa, data, millis))
     progress.done()
@@ -300,8 +307,8 @@ def _compile_file(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         write_all(Path(args.output), [(f"{r.spec.name}.{ext}", r.data) for r in results])
     except OSError as e:
         reason = str(e) if isinstance(e, OutputError) else e.strerror or str(e)
-        print(f"ldlf compile: cannot write to {args.output}: {reason}", file=err)
-        print(f"ldlf compile: nothing written to {args.output}", file=err)
+        print(printable(f"ldlf compile: cannot write to {args.output}: {reason}"), file=err)
+        print(printable(f"ldlf compile: nothing written to {args.output}"), file=err)
         return EXIT_BAD_INPUT
     if not args.quiet:
         _summary(results, out)
