@@ -8,7 +8,7 @@ greedy evaluation success, the final figures of both, and the evaluations' share
 wall time.  Steps to 0.9 greedy success over the seeds: rl.training.results (median, IQR,
 rliable's IQM with a bootstrap interval).
 
-    python benchmarks/greedy_vs_training.py --steps 100000 --seeds 0 --out /tmp/greedy
+    python benchmarks/greedy_vs_training.py --steps 100000 --seeds 0 --out runs/greedy
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def main() -> None:
     p.add_argument("--eval-every", type=int, default=5_000)
     p.add_argument("--eval-episodes", type=int, default=20)
     p.add_argument("--learners", nargs="+", default=DEFAULT, choices=list(LEARNERS))
-    p.add_argument("--out", default="/tmp/greedy_vs_training", help="the run folders")
+    p.add_argument("--out", default="runs/greedy_vs_training", help="the run folders")
     p.add_argument("--name", default="greedy_vs_training", help="results/NAME.{csv,json}")
     a = p.parse_args()
     torch.set_num_threads(1)

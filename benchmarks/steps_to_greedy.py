@@ -4,7 +4,7 @@ A plain script over rl.training.results (no ldlf command): give each learner's r
 (the --out folders of ldlf train, one per seed) as LABEL=RUN[,RUN...] or LABEL=GLOB; it
 writes PREFIX.csv (one row per learner) and PREFIX.json (with every run's figure).
 
-    python benchmarks/steps_to_greedy.py "q + crm=/tmp/runs/q_*" "dqn=/tmp/runs/dqn_*" \
+    python benchmarks/steps_to_greedy.py "q + crm=runs/q_*" "dqn=runs/dqn_*" \
         --out benchmarks/results/steps_to_greedy
 """
 

@@ -139,8 +139,15 @@ class Summary:
             "iqm_high": finite(self.iqm_high),
             "confidence": self.confidence,
             "bootstrap_reps": self.reps,
-            "steps": {k: finite(v) for k, v in self.steps.items()},
+            "steps": {_portable(k): finite(v) for k, v in self.steps.items()},
         }
+
+
+def _portable(run: str) -> str:
+    """A run's name as recorded: relative paths as given, an absolute one by its last two
+    parts (its folder and name), so that result files name no machine's folders."""
+    path = Path(run)
+    return run if not path.is_absolute() else str(Path(*path.parts[-2:]))
 
 
 #: what a run that never reaches the threshold counts as inside the statistics: a finite
