@@ -144,8 +144,10 @@ class Summary:
 
 
 def _portable(run: str) -> str:
-    """A run's name as recorded: relative paths as given, an absolute one by its last two
-    parts (its folder and name), so that result files name no machine's folders."""
+    """A run's name as recorded, naming no machine's folders.
+
+    A relative path is kept as given, an absolute one cut to its last two parts.
+    """
     path = Path(run)
     return run if not path.is_absolute() else str(Path(*path.parts[-2:]))
 
