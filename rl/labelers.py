@@ -10,10 +10,20 @@ callable; the classes here cover the common cases and compose:
 * :class:`IndexLabeler` -- the batched case: ``info[key]`` holds one atom index per
   sub-environment (-1 for none), as ``SapientinoVectorEnv``'s ``"beep_color_index"``; it
   returns a boolean matrix for :class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`.
+
+What a labeler may read: the observation and the ``info`` dict of the reset or step (the
+base environment's, before the product wrapper adds its own keys).  When that is not
+enough (MiniGrid keeps the carried object and the doors' states inside the environment), a
+labeler may take a third positional argument, the environment itself:
+``labeler(obs, info, env)``; it gets the environment the product wrapper wraps, and reads
+the raw environment's attributes through ``env.unwrapped`` (:func:`bind_env`).  A labeler
+may also name the atoms it can return in an ``atoms`` attribute: ``ldlf train`` then
+reports spec atoms it can never produce, and accepts those extra atoms in its output.
 """
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
@@ -21,7 +31,56 @@ import numpy as np
 
 from ldlf.errors import ConfigError
 
-__all__ = ["FunctionLabeler", "InfoKeyLabeler", "UnionLabeler", "IndexLabeler"]
+__all__ = [
+    "FunctionLabeler",
+    "InfoKeyLabeler",
+    "UnionLabeler",
+    "IndexLabeler",
+    "takes_env",
+    "bind_env",
+]
+
+
+def takes_env(labeler: Callable[..., Any]) -> bool:
+    """Whether ``labeler`` takes the environment as a third positional argument.
+
+    True when it has at least three required positional parameters (``obs, info, env``),
+    or ``*args`` after two.
+
+    Example:
+        >>> takes_env(lambda obs, info: set()), takes_env(lambda obs, info, env: set())
+        (False, True)
+    """
+    try:
+        sig = inspect.signature(labeler)
+    except (TypeError, ValueError):  # a builtin without a signature: the plain convention
+        return False
+    positional = 0
+    for p in sig.parameters.values():
+        if p.kind is p.VAR_POSITIONAL:
+            return positional >= 2
+        if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is p.empty:
+            positional += 1
+    return positional >= 3
+
+
+def bind_env(
+    labeler: Callable[..., Iterable[str]], env: Any
+) -> Callable[[Any, Mapping[str, Any]], Iterable[str]]:
+    """``labeler`` as ``(obs, info) -> atoms``: a three-argument labeler gets ``env`` bound.
+
+    Example:
+        >>> lab = bind_env(lambda obs, info, env: {env}, "the env")
+        >>> lab(None, {})
+        {'the env'}
+    """
+    if not takes_env(labeler):
+        return labeler
+
+    def bound(obs: Any, info: Mapping[str, Any]) -> Iterable[str]:
+        return labeler(obs, info, env)
+
+    return bound
 
 
 class FunctionLabeler:

@@ -35,9 +35,17 @@ from gymnasium.error import ResetNeeded
 
 from ldlf.errors import LdlfError
 from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goals, GoalViews, resolve_goals
+from ldlf.rl.labelers import bind_env
 from ldlf.rl.product import GoalProduct, check_rules
 
-__all__ = ["TemporalGoalWrapper", "Labeler", "LabelError", "one_hot_automata", "joint_index"]
+__all__ = [
+    "TemporalGoalWrapper",
+    "Labeler",
+    "LabelError",
+    "labels_set",
+    "one_hot_automata",
+    "joint_index",
+]
 
 
 class LabelError(LdlfError, TypeError, ValueError):
@@ -55,8 +63,12 @@ class Labeler(Protocol):
         ...
 
 
-def _labels_set(labels: object) -> frozenset[str]:
-    """Validate a labeler output that is not a set (the fast path handles sets)."""
+def labels_set(labels: object) -> frozenset[str]:
+    """A labeler output as a frozenset of atom names, validated.
+
+    Raises:
+        LabelError: not an iterable of ``str`` (a single ``str`` is refused too).
+    """
     if isinstance(labels, str | bytes) or not isinstance(labels, Iterable):
         raise LabelError(
             f"expected the labeler to return a set of atom names (str), "
@@ -71,15 +83,21 @@ def _labels_set(labels: object) -> frozenset[str]:
     return out
 
 
-class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any]):
+class TemporalGoalWrapper(
+    GoalViews,
+    gym.Wrapper[dict[str, Any], Any, Any, Any],
+    gym.utils.RecordConstructorArgs,
+):
     """The product MDP of ``env`` with temporal goals (see the module docstring).
 
     Args:
         env: the base environment.
         goals: a reward-spec file path, or a list of :class:`~ldlf.spec.RewardSpec` or
             ``(formula, reward)`` pairs (formula text or Formula; named ``goal<i>``).
-        labeler: ``labeler(obs, info) -> set[str]``; if it has a ``reset()`` method, that
-            is called at every ``reset`` before the base environment is reset.
+        labeler: ``labeler(obs, info) -> set[str]``, or ``labeler(obs, info, env)`` to
+            read the environment too (it gets ``env``; see :mod:`ldlf.rl.labelers` for
+            what a labeler may read); if it has a ``reset()`` method, that is called at
+            every ``reset`` before the base environment is reset.
         reward_on: ``"accepting"`` (pay ``r_i`` at every step whose trace satisfies
             ``φ_i``) or ``"enter"`` (only on entering acceptance).
         terminate_on: ``"sink_or_accept"`` (every goal accepting or lost), ``"trap"``
@@ -114,7 +132,20 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         goal_info: bool = True,
     ) -> None:
         """Compile the goals and build the product spaces (see the class docstring)."""
-        super().__init__(env)
+        # recorded (not deep-copied: compiled goals and caches are shared) so that gymnasium
+        # can re-create the wrapper, as check_env and gymnasium.make's specs require
+        gym.utils.RecordConstructorArgs.__init__(
+            self,
+            _disable_deepcopy=True,
+            goals=goals,
+            labeler=labeler,
+            reward_on=reward_on,
+            terminate_on=terminate_on,
+            dfa_cache=dfa_cache,
+            strict_labels=strict_labels,
+            goal_info=goal_info,
+        )
+        gym.Wrapper.__init__(self, env)
         check_rules(reward_on, terminate_on)  # before any goal is compiled
         if not callable(labeler):
             raise TypeError(
@@ -135,6 +166,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         self.strict_labels = bool(strict_labels)
         self.goal_info = bool(goal_info)
         self.labeler = labeler
+        self._label = bind_env(labeler, env)
         reset = getattr(labeler, "reset", None)
         self._labeler_reset: Callable[[], object] | None = reset if callable(reset) else None
         self.observation_space = spaces.Dict(
@@ -191,7 +223,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
             (2, 3)
         """
         if labels.__class__ is not set and labels.__class__ is not frozenset:
-            labels = _labels_set(labels)
+            labels = labels_set(labels)
         bits = self._bits
         mask = 0
         for a in labels:
@@ -215,7 +247,7 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         if self._labeler_reset is not None:
             self._labeler_reset()
         obs, info = self.env.reset(seed=seed, options=options)
-        t = self.product.transition(0, self.label_mask(self.labeler(obs, info)))
+        t = self.product.transition(0, self.label_mask(self._label(obs, info)))
         self._joint, self._row = t.next, t.successors
         self._needs_reset = False
         states = t.automata.copy()
@@ -235,10 +267,10 @@ class TemporalGoalWrapper(GoalViews, gym.Wrapper[dict[str, Any], Any, Any, Any])
         if self._needs_reset:
             raise ResetNeeded("Cannot call env.step() before calling env.reset()")
         obs, reward, terminated, truncated, info = self._env_step(action)
-        labels = self.labeler(obs, info)
+        labels = self._label(obs, info)
         # label_mask inlined: a set of known atoms costs no call
         if labels.__class__ is not set and labels.__class__ is not frozenset:
-            labels = _labels_set(labels)
+            labels = labels_set(labels)
         mask = 0
         if labels:
             bits = self._bits

@@ -1,4 +1,4 @@
-"""``ldlf train``: train an agent on a SapientinoCase map with a temporal goal.
+"""``ldlf train``: train an agent on an environment with a temporal goal.
 
 Plugged into the ``ldlf`` command line by one line in :mod:`ldlf.cli`'s parser builder::
 
@@ -14,8 +14,12 @@ trainer than the chosen one is a usage error.  Two flags are the command's own:
 
 Progress goes to standard error every ``--log-every`` updates; the final summary (success
 rate and mean return over the last ``--window`` episodes, files written) goes to standard
-output.  Exit status: 0 on success, 1 on bad input (unreadable map or spec, unknown colours,
-bad values) with a one-line message and no traceback, 2 on bad usage (argparse).
+output.  With ``--algo auto`` (the default) the first line of standard output says which
+trainer the spaces chose (:mod:`ldlf.rl.training.auto`).  The environment is ``--env``
+(a named one, a gymnasium id or ``module:attribute``, :mod:`ldlf.rl.training.environments`).
+Exit status: 0 on success, 1 on bad input (unreadable map or spec, unknown colours or
+environment entries, a bad labeler, bad values) with a one-line message and no traceback, 2
+on bad usage (argparse).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TextIO
 
 from ldlf.errors import ConfigError, LdlfError
-from ldlf.rl.training.config import ALGORITHMS, Args, algorithm
+from ldlf.rl.training.config import ALGORITHMS, AUTO, Args, algorithm
 
 if TYPE_CHECKING:  # torch is imported when the command runs, not when the parser is built
     from ldlf.rl.agents import UpdateStats
@@ -122,13 +126,32 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     names = tuple(dict.fromkeys(a.name for a in ALGORITHMS.values()))
     p = subparsers.add_parser(
         "train",
-        help="train an agent on a SapientinoCase map with a temporal goal",
-        description="Train a multi-head agent on the product of a SapientinoCase map and its "
-        f"temporal goal (the colour order, or the formulas of a spec file). Trainers: {algos}.",
+        help="train an agent on an environment with a temporal goal",
+        description="Train an agent on the product of an environment and its temporal goal "
+        "(the formulas of a spec file over the labeler's atoms; on a SapientinoCase map, the "
+        "colour order by default). The environment: --env ENTRY, a registered gymnasium id, "
+        "module:attribute or a named one (sapientino, office, four-rooms), with --labeler "
+        "ENTRY, a function labeler(obs, info) -> set of atom names for one environment; it "
+        "may read the observation and info of the step, or take a third argument, the "
+        "environment (labeler(obs, info, env); env.unwrapped is the raw one). "
+        f"Trainers: {algos}.",
+        epilog="Examples: ldlf train --map examples/maps/three_colors.txt; "
+        "ldlf train --env examples.point.point:PointRegions --labeler "
+        "examples.point.point:labeler --spec examples/point/abc.ltlf; "
+        "ldlf train --env MiniGrid-DoorKey-5x5-v0 --env-wrapper "
+        "minigrid.wrappers:ImgObsWrapper --labeler examples/minigrid/labelers.py:labeler "
+        "--spec examples/minigrid/doorkey.ltlf",
     )
     hints = typing.get_type_hints(Args)
     run = p.add_argument_group("run")
-    run.add_argument("--algo", choices=names, default=None, help="the trainer (default: a2c)")
+    run.add_argument(
+        "--algo",
+        choices=(AUTO, *names),
+        default=None,
+        help="the trainer (default: auto: from the spaces, said on the first output line: "
+        "HRM (q --options automaton) where the observation is a small discrete grid, DQN + "
+        "CRM for other observations with discrete actions, sac for Box actions if registered)",
+    )
     # defaults None: a flag not given is told apart from one given (--resume keeps the run's)
     for f in run_fields():
         d = _default_of(f)
@@ -171,7 +194,18 @@ def args_from_namespace(ns: argparse.Namespace) -> Args:
         ldlf.errors.ConfigError: a value out of range.
         argparse.ArgumentError: a flag of another trainer than ``--algo``'s (a usage error).
     """
-    name = ns.algo or "a2c"
+    name = ns.algo or AUTO
+    if name == AUTO:
+        given = [flag_of(k) for k in agent_fields() if getattr(ns, k, None) is not None]
+        if given or (getattr(ns, "options", None) or "none") != "none":
+            shown = ", ".join(given) or f"--options {ns.options}"
+            raise argparse.ArgumentError(
+                None,
+                f"{shown}: a trainer setting needs --algo NAME (--algo auto chooses the trainer "
+                "from the environment's spaces)",
+            )
+        run = {f.name: getattr(ns, f.name, None) for f in run_fields()}
+        return Args(**{k: v for k, v in run.items() if v is not None})
     try:
         algo = algorithm(name, getattr(ns, "options", None) or "none")
     except ConfigError as e:  # e.g. --options automaton with a trainer that has none
@@ -261,6 +295,11 @@ def cmd_train(ns: argparse.Namespace, out: TextIO | None = None, err: TextIO | N
     try:
         if args.init_from is not None:  # fail early, before building environments
             load_state(args.init_from)  # one sentence for a bad file, never torch's advice
+        if args.agent is None:  # --algo auto: say first which trainer the spaces chose
+            from ldlf.rl.training.auto import choose_learner
+
+            args, why = choose_learner(args)
+            print(f"--algo auto: {args.learner} ({why})", file=out, flush=True)
         result = train(args, progress)
     except (LdlfError, OSError) as e:
         msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)

@@ -20,6 +20,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import VectorEnv
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.rollout import EpisodeRecord
@@ -59,6 +60,13 @@ class ProductTasks:
         start_letters: Sequence[int] | None = (0,),
     ) -> None:
         """Build the tables (see the class docstring)."""
+        if isinstance(tasks, VectorEnv) and not isinstance(tasks, VectorTemporalGoalWrapper):
+            raise ConfigError(
+                "expected the batched product, a VectorTemporalGoalWrapper over a vector env "
+                "(e.g. VectorTemporalGoalWrapper(SyncVectorEnv(...), goals, batch_labeler)), "
+                f"actually: {type(tasks).__name__} (a vector of single-env wrappers has no "
+                "batched letters to learn from)"
+            )
         ts = [tasks] if isinstance(tasks, VectorTemporalGoalWrapper) else list(tasks)
         if not ts or not all(isinstance(t, VectorTemporalGoalWrapper) for t in ts):
             raise ConfigError(

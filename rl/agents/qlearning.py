@@ -26,6 +26,7 @@ headings as cos/sin of multiples of 90 degrees), e.g. ``RoundedIndex.for_space(s
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -41,7 +42,10 @@ from ldlf.rl.agents.rollout import EpisodeRecord
 from ldlf.rl.agents.tables import TableModule
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-__all__ = ["QConfig", "TabularQ", "RoundedIndex", "QProgress"]
+__all__ = ["QConfig", "TabularQ", "RoundedIndex", "QProgress", "MAX_TABLE_CELLS"]
+
+#: the most grid cells a :class:`RoundedIndex` numbers (its tables have this many rows)
+MAX_TABLE_CELLS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -69,6 +73,17 @@ class QProgress:
         return f"table_updates {self.updates}"
 
 
+def _count(n: int) -> str:
+    """``n`` for a message: digits up to a trillion, then about ``1.03e+354``."""
+    return (
+        f"{n:,}"
+        if n < 10**12
+        else f"about {float(n):.3g}"
+        if n < 10**300
+        else f"10^{len(str(n)) - 1}"
+    )
+
+
 class RoundedIndex:
     """Discrete observations: every coordinate rounded to an integer in ``[low, high]``.
 
@@ -92,18 +107,47 @@ class RoundedIndex:
             raise ConfigError(f"expected bounds low <= high, actually: {lo}, {hi}")
         if (np.round(lo) != lo).any() or (np.round(hi) != hi).any():
             raise ConfigError(f"expected integer bounds, actually: {lo}, {hi}")
+        # the size in Python integers: a large space must be refused, not overflow int64
+        size = math.prod(int(b) - int(a) + 1 for a, b in zip(lo, hi, strict=True))
+        if size > MAX_TABLE_CELLS:
+            shown = ", ".join(f"{a:g}..{b:g}" for a, b in list(zip(lo, hi, strict=True))[:4])
+            raise ConfigError(
+                f"the observation space is too large for a table: expected at most "
+                f"{MAX_TABLE_CELLS:,} grid cells, actually: {_count(size)} ({lo.size} coordinates "
+                f"in [{shown}{', ...' if lo.size > 4 else ''}]); use --algo dqn"
+            )
         self.low = lo.astype(np.int64)
         self.dims = (hi - lo).astype(np.int64) + 1
-        self.size = int(np.prod(self.dims))
+        self.size = size
+        #: the same as :attr:`size` (a :class:`~ldlf.rl.options.product_states.StateIndex`)
+        self.num_states = size
         self._strides = np.array(
             [int(np.prod(self.dims[i + 1 :])) for i in range(len(self.dims))], dtype=np.int64
         )
 
     @classmethod
-    def for_space(cls, space: spaces.Box) -> RoundedIndex:
-        """The grid of a ``Box`` with finite bounds, rounded outwards."""
+    def for_space(cls, space: spaces.Space[Any]) -> RoundedIndex:
+        """The grid of a bounded ``Box`` (rounded outwards), ``Discrete`` or ``MultiDiscrete``.
+
+        Raises:
+            ConfigError: another space, an unbounded ``Box``, or a space of more than
+                :data:`MAX_TABLE_CELLS` cells ("the observation space is too large for a
+                table").
+
+        Example:
+            >>> RoundedIndex.for_space(spaces.Discrete(5, start=1)).size
+            5
+        """
+        if isinstance(space, spaces.Discrete):
+            return cls([int(space.start)], [int(space.start) + int(space.n) - 1])
+        if isinstance(space, spaces.MultiDiscrete):
+            n = np.asarray(space.nvec, dtype=np.int64).ravel()
+            return cls(np.zeros_like(n), n - 1)
         if not isinstance(space, spaces.Box) or not space.is_bounded():
-            raise ConfigError(f"expected a bounded Box observation space, actually: {space}")
+            raise ConfigError(
+                f"expected a bounded Box, Discrete or MultiDiscrete observation space for a "
+                f"table, actually: {space}"
+            )
         return cls(np.floor(space.low + 0.5), np.ceil(space.high - 0.5))
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
@@ -174,6 +218,14 @@ class TabularQ(ProductLearner[QProgress]):
             raise ConfigError("expected an observation index with a .size (number of indices)")
         self.num_obs = int(size)
         A = self.product.num_actions
+        entries = self.num_obs * self.product.num_states * A
+        if entries > MAX_TABLE_CELLS * 4:
+            raise ConfigError(
+                f"the observation space is too large for a table: expected at most "
+                f"{MAX_TABLE_CELLS * 4:,} table entries, actually: {entries:,} ({self.num_obs:,} "
+                f"observations x {self.product.num_states} automaton states x {A} actions); "
+                "use --algo dqn"
+            )
         self.q = np.full((self.num_obs, self.product.num_states, A), self.config.q_init)
         #: the table as a module (shares memory with :attr:`q`; saved as ``model.pt``)
         self.network = TableModule("q-table", q=self.q)

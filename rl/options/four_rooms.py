@@ -29,6 +29,9 @@ __all__ = [
     "Slip",
     "grid_transition_model",
     "register_four_rooms",
+    "FOUR_ROOMS_ATOMS",
+    "four_rooms_atoms",
+    "four_rooms_labeler",
 ]
 
 #: where a failed move goes: one of the other three directions (Sutton et al. 1999), or a
@@ -212,3 +215,38 @@ def register_four_rooms() -> str:
     if ENV_ID not in gym.registry:
         gym.register(id=ENV_ID, entry_point="ldlf.rl.options.four_rooms:FourRoomsEnv")
     return ENV_ID
+
+
+#: the atoms of :func:`four_rooms_labeler`: the four rooms by compass corner, and the hallways
+FOUR_ROOMS_ATOMS: tuple[str, ...] = ("nw", "ne", "sw", "se", "hallway")
+_HALLWAYS = frozenset({(6, 3), (2, 6), (9, 7), (6, 10)})
+
+
+def four_rooms_atoms(cell: Cell) -> set[str]:
+    """The atoms true on a cell ``(x, y)`` of :data:`FOUR_ROOMS_MAP` (``y`` the row from the top).
+
+    Example:
+        >>> four_rooms_atoms((1, 1)), four_rooms_atoms((6, 3)), four_rooms_atoms((9, 9))
+        ({'nw'}, {'hallway'}, {'se'})
+    """
+    x, y = cell
+    if (x, y) in _HALLWAYS:
+        return {"hallway"}
+    if x < 6:
+        return {"nw"} if y < 6 else {"sw"}
+    return {"ne"} if y < 7 else {"se"}
+
+
+def four_rooms_labeler(obs: int, info: object, env: gym.Env) -> set[str]:
+    """The room (or hallway) of the agent: reads the cell of state ``obs`` from the env.
+
+    A three-argument labeler (``ldlf.rl.labelers``): the observation is a state number,
+    and only the environment knows its cell.
+    """
+    base = env.unwrapped
+    if not isinstance(base, FourRoomsEnv):
+        raise TypeError(f"expected a FourRoomsEnv, actually: {type(base).__name__}")
+    return four_rooms_atoms(base.cell_of(int(obs)))
+
+
+four_rooms_labeler.atoms = FOUR_ROOMS_ATOMS  # type: ignore[attr-defined]

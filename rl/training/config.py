@@ -25,13 +25,14 @@ Example:
     >>> a = Args(agent=PPOConfig(clip_coef=0.1), steps=1000)
     >>> a.algo, a.agent.clip_coef, a.agent.learning_rate == PPOConfig().learning_rate
     ('ppo', 0.1, True)
-    >>> Args().agent == A2CConfig()
-    True
+    >>> Args().algo, Args(agent=A2CConfig()).algo   # the trainer: chosen from the spaces
+    ('auto', 'a2c')
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -74,8 +75,12 @@ __all__ = [
     "algorithm",
     "algorithm_of",
     "RESUMABLE_FIELDS",
+    "AUTO",
+    "parse_env_kwargs",
 ]
 
+#: the ``--algo`` value (and :attr:`Args.algo`) that chooses the trainer from the spaces
+AUTO = "auto"
 #: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
 #: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
 VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
@@ -164,6 +169,32 @@ def algorithm_of(config: object) -> Algorithm:
     )
 
 
+def parse_env_kwargs(text: str | None) -> dict[str, Any]:
+    """``--env-kwargs``: a JSON object (None: no keyword arguments).
+
+    Raises:
+        ConfigError: not JSON, or JSON that is not an object.
+
+    Example:
+        >>> parse_env_kwargs('{"size": 5}')
+        {'size': 5}
+    """
+    if text is None:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ConfigError(
+            f"expected --env-kwargs as a JSON object such as '{{\"speed\": 0.1}}', actually: "
+            f"{text!r} ({e.msg} at column {e.colno})"
+        ) from None
+    if not isinstance(value, dict):
+        raise ConfigError(
+            f"expected --env-kwargs as a JSON object, actually: {type(value).__name__} {text!r}"
+        )
+    return value
+
+
 #: the fields of :class:`Args` that a resumed run may set differently from the run it continues
 RESUMABLE_FIELDS: tuple[str, ...] = ("steps", "out", "resume", "checkpoint_every", "window")
 
@@ -176,17 +207,48 @@ class Args:
     other fields are the run's: see the ``help`` of each field (``ldlf train --help``).
     """
 
+    env: str | None = setting(
+        None,
+        "the environment: a registered gymnasium id (e.g. CartPole-v1, "
+        "MiniGrid-DoorKey-5x5-v0), module:attribute or path/file.py:attribute naming a class "
+        "or function that makes a gymnasium env (imported from the working directory or "
+        "PYTHONPATH), or a named one: sapientino (the default; --map FILE), office (the "
+        "reward-machine papers' office world, atoms a b c d mail coffee office decoration), "
+        "four-rooms (atoms nw ne sw se hallway); with --labeler and --spec",
+        metavar="ENTRY",
+    )
+    env_kwargs: str | None = setting(
+        None, "keyword arguments of --env, as a JSON object", metavar="JSON"
+    )
+    env_wrapper: tuple[str, ...] | None = setting(
+        None,
+        "gymnasium wrappers applied to each environment, module:attribute, comma-separated, "
+        "innermost first (e.g. minigrid.wrappers:ImgObsWrapper)",
+        metavar="ENTRY",
+    )
+    labeler: str | None = setting(
+        None,
+        "the labeler, module:attribute or path/file.py:attribute: labeler(obs, info) -> set "
+        "of atom names for one environment (ldlf runs it in every sub-environment), or "
+        "labeler(obs, info, env) to read the environment too (env.unwrapped: the raw env), or "
+        "a batch labeler (batch = True); an atoms attribute says which atoms it can return "
+        "(default: the named environment's)",
+        metavar="ENTRY",
+    )
     map: str | None = setting(
         None,
-        "SapientinoCase map file (default: the built-in two-colour map, the same as "
-        "examples/maps/two_colors.txt)",
+        "SapientinoCase map file, the shortcut of --env sapientino (default: the built-in "
+        "two-colour map, the same as examples/maps/two_colors.txt)",
         metavar="FILE",
     )
     colors: tuple[str, ...] | None = setting(
         None, "goal colour order, comma-separated (default: the map legend's order)"
     )
     spec: str | None = setting(
-        None, "reward-spec file over the map's colour atoms (replaces --colors)", metavar="FILE"
+        None,
+        "reward-spec file over the labeler's atoms (the map's colours with sapientino; "
+        "replaces --colors)",
+        metavar="FILE",
     )
     network: str = setting(
         "shared", "network: heads per automaton state or flat", choices=NETWORK_KINDS
@@ -239,7 +301,9 @@ class Args:
         "K updates and at the end, for --resume; 0: never",
         metavar="K",
     )
-    agent: Any = field(default_factory=A2CConfig, metadata={"agent": True})
+    #: the trainer's config; None: chosen from the environment's spaces when the run starts
+    #: (``--algo auto``, :func:`ldlf.rl.training.auto.choose_learner`)
+    agent: Any = field(default=None, metadata={"agent": True})
 
     def __post_init__(self) -> None:
         """Validate what the library below would report less clearly."""
@@ -253,6 +317,17 @@ class Args:
             object.__setattr__(self, "resume", self.out)
         if self.resume is not None and self.out is None:
             object.__setattr__(self, "out", self.resume)
+        if self.env_wrapper is not None:
+            object.__setattr__(self, "env_wrapper", tuple(self.env_wrapper))
+        if self.env_kwargs is not None:
+            parse_env_kwargs(self.env_kwargs)  # bad JSON: one sentence before anything runs
+        if self.agent is None:  # --algo auto: the trainer is chosen when the env is built
+            if self.options != "none":
+                raise ConfigError(
+                    f"expected --algo q with --options {self.options}, actually: --algo auto"
+                )
+            self._check_hidden()
+            return
         trainer = algorithm_of(self.agent)
         if trainer.options != self.options:
             raise ConfigError(
@@ -271,6 +346,9 @@ class Args:
                     f"expected --shaping 0 with --algo {trainer.name} (shaping is for the "
                     f"actor-critic trainers), actually: --shaping {self.shaping}"
                 )
+        self._check_hidden()
+
+    def _check_hidden(self) -> None:
         if self.colors is not None:
             object.__setattr__(self, "colors", tuple(self.colors))
         hidden = tuple(int(h) for h in self.hidden)
@@ -280,12 +358,14 @@ class Args:
 
     @property
     def algo(self) -> str:
-        """The ``--algo`` name of :attr:`agent`."""
-        return algorithm_of(self.agent).name
+        """The ``--algo`` name of :attr:`agent` (``"auto"`` while it is not chosen)."""
+        return AUTO if self.agent is None else algorithm_of(self.agent).name
 
     @property
     def learner(self) -> str:
         """A short name of the learner: ``"a2c shared"``, ``"q + crm"``, ``"q + hrm"``..."""
+        if self.agent is None:
+            return AUTO
         if self.options == "automaton":
             return "q + hrm"
         text = self.algo if self.algo == "q" else f"{self.algo} {self.network}"
@@ -299,10 +379,15 @@ class Args:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Args:
         """The inverse of :meth:`to_dict` (extra keys, e.g. results, are ignored)."""
-        algo = algorithm(str(d.get("algo", "a2c")), str(d.get("options", "none")))
-        names = {f.name for f in dataclasses.fields(algo.config)}
-        agent = algo.config(**{k: v for k, v in dict(d.get("agent", {})).items() if k in names})
+        # args.json files written before --algo auto existed lack "algo" and were A2C runs
+        name = str(d.get("algo", "a2c"))
         run = {f.name for f in dataclasses.fields(cls)} - {"agent"}
+        if name == AUTO:
+            kw0 = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run}
+            return cls(**kw0)
+        algo = algorithm(name, str(d.get("options", "none")))
+        names = {f.name for f in dataclasses.fields(algo.config)}
+        agent = algo.config(**{k: v for k, v in dict(d.get("agent") or {}).items() if k in names})
         kw: dict[str, Any] = {
             k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run
         }

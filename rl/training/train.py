@@ -1,4 +1,4 @@
-"""Train an agent on SapientinoCase with a temporal goal: run, curves, files.
+"""Train an agent on an environment with a temporal goal: run, curves, files.
 
 A thin, typed layer over :mod:`rl.agents` in cleanrl's style: the settings are one
 :class:`~rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
@@ -38,7 +38,7 @@ from typing import Any, Protocol, TypeVar
 import gymnasium as gym
 import numpy as np
 import torch
-from gymnasium.vector import SyncVectorEnv, VectorEnv
+from gymnasium.vector import VectorEnv
 from torch import nn
 
 from ldlf.automata import DFA
@@ -54,11 +54,10 @@ from ldlf.rl.agents.checkpoint import load_into
 from ldlf.rl.agents.offpolicy import moving_mean
 from ldlf.rl.agents.shaping import AutomatonPotential
 from ldlf.rl.agents.transfer import load_weights
-from ldlf.rl.envs import ENV_ID, SapientinoLabeler, SapientinoVectorEnv, order_formula
-from ldlf.rl.envs.sapientino import resolve_map
-from ldlf.rl.goals import Goals, resolve_goals
-from ldlf.rl.labelers import IndexLabeler
+from ldlf.rl.goals import Goals
+from ldlf.rl.training.auto import choose_learner
 from ldlf.rl.training.config import VECTOR_KINDS, Args, algorithm_of
+from ldlf.rl.training.environments import resolve_environment
 from ldlf.rl.training.resume import (
     CHECKPOINT_NAME,
     check_resumable,
@@ -68,7 +67,6 @@ from ldlf.rl.training.resume import (
     unsupported,
 )
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
-from ldlf.rl.wrapper import TemporalGoalWrapper
 
 __all__ = [
     "Args",
@@ -176,47 +174,14 @@ class TrainResult:
 
 
 def make_goals(args: Args) -> tuple[Goals, tuple[str, ...]]:
-    """The goals of a run and the environment's colour order.
+    """The goals of a run and the environment's atoms (a Sapientino map's colour order).
 
     Raises:
-        ldlf.LdlfError: unknown colours, a bad spec file, or spec atoms that
-            are not colours of the map (nothing could ever make them true).
+        ldlf.LdlfError: unknown colours, a bad spec file, or spec atoms that the labeler
+            can never produce (nothing could ever make them true).
     """
-    grid = resolve_map(args.map)
-    if args.spec is None:
-        colors = tuple(args.colors) if args.colors else grid.colors
-        for c in colors:
-            if c not in grid.colors:
-                raise ConfigError(
-                    f"expected one of the map's colours {list(grid.colors)}, actually: {c!r}"
-                )
-        return [(order_formula(colors), 1.0)], colors
-    goals = resolve_goals(args.spec)
-    atoms = sorted({a for g in goals for a in g.dfa.atoms})
-    unknown = [a for a in atoms if a not in grid.colors]
-    if unknown:
-        raise ConfigError(
-            f"expected the spec's atoms among the map's colours "
-            f"{list(grid.colors)}, actually: {unknown}"
-        )
-    return str(args.spec), grid.colors
-
-
-def _single_env(
-    args: Args, goals: Goals, colors: Sequence[str], render_mode: str | None = None
-) -> Callable[[], gym.Env]:
-    def make() -> gym.Env:
-        base = gym.make(
-            ENV_ID,
-            map_file=args.map,
-            colors=list(colors),
-            max_episode_steps=args.max_episode_steps,
-            disable_env_checker=True,
-            render_mode=render_mode,
-        )
-        return TemporalGoalWrapper(base, goals, SapientinoLabeler())
-
-    return make
+    env = resolve_environment(args)
+    return env.goals, tuple(env.labeler_atoms or ())
 
 
 def env_factory(args: Args, render_mode: str | None = None) -> Callable[[], gym.Env]:
@@ -225,19 +190,18 @@ def env_factory(args: Args, render_mode: str | None = None) -> Callable[[], gym.
     Raises:
         ldlf.LdlfError: as :func:`make_goals`.
     """
-    goals, colors = make_goals(args)
-    return _single_env(args, goals, colors, render_mode)
+    return resolve_environment(args).single(render_mode)
 
 
 def make_vector_env(args: Args) -> VectorEnv:
-    """The product-MDP vector environment of ``args`` (not reset yet)."""
-    goals, colors = make_goals(args)
-    if args.vector == "sync":
-        return SyncVectorEnv([_single_env(args, goals, colors)] * args.num_envs)
-    base = SapientinoVectorEnv(
-        args.num_envs, args.map, list(colors), max_episode_steps=args.max_episode_steps
-    )
-    return VectorTemporalGoalWrapper(base, goals, IndexLabeler("beep_color_index", base.map_colors))
+    """The product-MDP vector environment of ``args`` (not reset yet).
+
+    ``--vector batched``: one batched product (the numpy batch of a named environment, or a
+    :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper` over gymnasium's
+    ``SyncVectorEnv`` of a user's environment); ``sync``: a ``SyncVectorEnv`` of
+    single-env products.  See :mod:`ldlf.rl.training.environments`.
+    """
+    return resolve_environment(args).vector(args.num_envs, args.vector)
 
 
 def goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[float, ...]]:
@@ -264,7 +228,12 @@ def build_dqn(envs: VectorEnv, args: Args) -> Agent:
     from ldlf.rl.agents.dqn import DQN
 
     agent = DQN(
-        _batched(envs), args.agent, network=args.network, hidden=args.hidden, seed=args.seed
+        _batched(envs),
+        args.agent,
+        network=args.network,
+        hidden=args.hidden,
+        seed=args.seed,
+        start_letters=resolve_environment(args).start_letters,
     )
     return _initialised(agent, args)
 
@@ -273,18 +242,26 @@ def build_q(envs: VectorEnv, args: Args) -> Agent:
     """The :class:`~rl.agents.qlearning.TabularQ` of ``args`` (``--algo q``)."""
     from ldlf.rl.agents.qlearning import TabularQ
 
-    return _initialised(TabularQ(_batched(envs), args.agent, seed=args.seed), args)
+    start = resolve_environment(args).start_letters
+    return _initialised(
+        TabularQ(_batched(envs), args.agent, seed=args.seed, start_letters=start), args
+    )
 
 
 def build_hrm(envs: VectorEnv, args: Args) -> Agent:
     """The :class:`~rl.options.hrm.HRM` of ``args`` (``--algo q --options automaton``)."""
+    from ldlf.rl.agents.qlearning import RoundedIndex
     from ldlf.rl.options.hrm import HRM
-    from ldlf.rl.options.product_states import GridHeadingStates
+    from ldlf.rl.options.product_states import GridHeadingStates, StateIndex
 
     wrapper = _batched(envs)
-    states = GridHeadingStates.from_env(wrapper)
-    # Sapientino episodes start on an unlabelled state: no beep at reset
-    agent = HRM(wrapper, states, args.agent, seed=args.seed, start_letters=[0])
+    env = resolve_environment(args)
+    states: StateIndex
+    if env.batched is not None and env.name == "sapientino":
+        states = GridHeadingStates.from_env(wrapper)  # cells and headings
+    else:  # any small discrete grid: its cells numbered
+        states = RoundedIndex.for_space(wrapper.single_observation_space["obs"])  # type: ignore[index]
+    agent = HRM(wrapper, states, args.agent, seed=args.seed, start_letters=env.start_letters)
     return _initialised(agent, args)
 
 
@@ -355,6 +332,7 @@ def train(args: Args, callback: Callable[[Any, Any], bool | None] | None = None)
         The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
     """
     start = time.perf_counter()
+    args = choose_learner(args)[0]  # --algo auto: the trainer of the spaces
     saved = None
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
@@ -535,7 +513,7 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
     grid = np.linspace(0, result.steps, 101)
     curve = success_curve(result.episodes, grid, a.window)
     png = out / "learning_curve.png"
-    where = Path(a.map).name if a.map else "two colours"
+    where = Path(a.map).name if a.map else (a.env or "two colours")
     why = plot_curves({a.learner: curve}, grid, png, title=f"{a.learner} on {where}, seed {a.seed}")
     if why is None:
         files["png"] = png

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from ldlf.rl.agents import A2C, UpdateStats
+from ldlf.rl.agents import A2C, A2CConfig, UpdateStats
 from ldlf.rl.training.train import Args, train
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -39,6 +39,7 @@ def test_shared_heads_learn_the_two_colour_order() -> None:
             network="shared",
             steps=STEPS,
             seed=0,
+            agent=A2CConfig(),  # A2C's defaults (the default trainer is chosen from the spaces)
         ),
         stop_when_learned,
     )
@@ -56,7 +57,6 @@ def test_shared_heads_learn_the_two_colour_order() -> None:
     [("two_colors", 400_000), ("three_colors", 1_000_000)],
 )
 def test_counterfactual_critics_with_progress_shaping_learn(map_name: str, budget: int) -> None:
-    from ldlf.rl.agents import A2CConfig
 
     torch.set_num_threads(1)
     hist: list[bool] = []
