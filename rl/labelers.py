@@ -45,7 +45,7 @@ def takes_env(labeler: Callable[..., Any]) -> bool:
     """Whether ``labeler`` takes the environment as a third positional argument.
 
     True when it has at least three required positional parameters (``obs, info, env``),
-    or ``*args`` after two.
+    or ``*args``.
 
     Example:
         >>> takes_env(lambda obs, info: set()), takes_env(lambda obs, info, env: set())
@@ -58,7 +58,7 @@ def takes_env(labeler: Callable[..., Any]) -> bool:
     positional = 0
     for p in sig.parameters.values():
         if p.kind is p.VAR_POSITIONAL:
-            return positional >= 2
+            return True
         if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is p.empty:
             positional += 1
     return positional >= 3

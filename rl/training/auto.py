@@ -59,6 +59,12 @@ def choose_learner(args: Args, env: RunEnvironment | None = None) -> tuple[Args,
         raise ConfigError(
             f"expected Discrete or Box actions for --algo auto, actually: {act} (give --algo)"
         )
+    if not isinstance(obs, spaces.Box | spaces.Discrete | spaces.MultiDiscrete):
+        raise ConfigError(
+            f"expected a Box, Discrete or MultiDiscrete observation for --algo auto, "
+            f"actually: {obs} (wrap the environment, e.g. --env-wrapper "
+            "minigrid.wrappers:ImgObsWrapper)"
+        )
     if env.grid:
         why = f"the observation {obs} is a small discrete grid"
         return replace(args, agent=HRMConfig(), options="automaton"), why

@@ -227,8 +227,15 @@ def build_dqn(envs: VectorEnv, args: Args) -> Agent:
     """The :class:`~rl.agents.dqn.DQN` of ``args`` on the batched product (``--algo dqn``)."""
     from ldlf.rl.agents.dqn import DQN
 
+    wrapper = _batched(envs)
+    space = wrapper.single_observation_space["obs"]  # type: ignore[index]
+    if not isinstance(space, gym.spaces.Box):
+        raise ConfigError(
+            f"expected a Box observation for --algo dqn, actually: {space} (a small discrete "
+            "grid: --algo q, or --algo auto)"
+        )
     agent = DQN(
-        _batched(envs),
+        wrapper,
         args.agent,
         network=args.network,
         hidden=args.hidden,

@@ -19,7 +19,18 @@ torch.set_num_threads(1)
 ROOT = Path(__file__).resolve().parents[3]
 MAPS = ROOT / "examples/maps"
 # these runs are A2C's (the default trainer is chosen from the spaces: --algo auto)
-TINY = ["--algo", "a2c", "--steps", "64", "--num-envs", "2", "--max-episode-steps", "20", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--steps",
+    "64",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "20",
+    "--log-every",
+    "0",
+]
 
 
 def test_a_shared_model_starts_a_separate_network_as_the_same_function(tmp_path: Path) -> None:

@@ -22,7 +22,18 @@ torch.set_num_threads(1)
 ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples/maps/two_colors.txt")
 # these runs are A2C's (the default trainer is chosen from the spaces: --algo auto)
-TINY = ["--algo", "a2c", "--num-envs", "2", "--max-episode-steps", "30", "--hidden", "8", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "30",
+    "--hidden",
+    "8",
+    "--log-every",
+    "0",
+]
 # two_colors.txt from the start (1, 1) facing east: to red (2, 5), beep, to green (6, 3), beep
 # (actions: 0 turn clockwise on screen, 1 anticlockwise, 2 forward, 3 no-op, 4 beep)
 SOLUTION = [2, 0, 2, 2, 2, 2, 4, 1, 2, 2, 2, 2, 1, 2, 2, 4]

@@ -21,7 +21,18 @@ torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[3]
 # these runs are A2C's (the default trainer is chosen from the spaces: --algo auto)
-TINY = ["--algo", "a2c", "--num-envs", "4", "--max-episode-steps", "40", "--hidden", "16", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "4",
+    "--max-episode-steps",
+    "40",
+    "--hidden",
+    "16",
+    "--log-every",
+    "0",
+]
 
 
 def _train(*argv: str) -> int:

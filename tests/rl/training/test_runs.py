@@ -20,7 +20,18 @@ from ldlf.rl.training.train import success_curve
 torch.set_num_threads(1)
 
 # these runs are A2C's (the default trainer is chosen from the spaces: --algo auto)
-TINY = ["--algo", "a2c", "--num-envs", "2", "--max-episode-steps", "20", "--hidden", "8", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "20",
+    "--hidden",
+    "8",
+    "--log-every",
+    "0",
+]
 
 
 @pytest.fixture(scope="module")
