@@ -99,7 +99,9 @@ class RoundedIndex:
         (630, [1, 68])
     """
 
-    def __init__(self, low: Sequence[float], high: Sequence[float]) -> None:
+    def __init__(
+        self, low: Sequence[float] | np.ndarray, high: Sequence[float] | np.ndarray
+    ) -> None:
         """Set up the grid (see the class docstring)."""
         lo = np.asarray(low, dtype=np.float64).ravel()
         hi = np.asarray(high, dtype=np.float64).ravel()

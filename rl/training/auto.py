@@ -16,10 +16,13 @@ DQN + CRM at 58-60k):
 A2C and PPO stay one flag away (``--algo a2c``, ``--algo ppo``).
 
 Example:
+    >>> import pathlib, tempfile
     >>> from ldlf.rl.training.config import Args
-    >>> args, why = choose_learner(Args(env="office", spec="examples/office/coffee.ltlf"))
-    >>> args.learner, why.split(";")[0]
-    ('q + hrm', 'the observation Box(0.0, [11. 8.], (2,), float32) is a small discrete grid')
+    >>> spec = pathlib.Path(tempfile.mkdtemp()) / "coffee.ltlf"
+    >>> _ = spec.write_text("F(coffee & F office)")
+    >>> args, why = choose_learner(Args(env="office", spec=str(spec)))
+    >>> args.learner, why.endswith("is a small discrete grid (the cells of the grid world office)")
+    ('q + hrm', True)
 """
 
 from __future__ import annotations
@@ -67,6 +70,8 @@ def choose_learner(args: Args, env: RunEnvironment | None = None) -> tuple[Args,
         )
     if env.grid:
         why = f"the observation {obs} is a small discrete grid"
+        if env.batched is not None:
+            why += f" (the cells of the grid world {env.name})"
         return replace(args, agent=HRMConfig(), options="automaton"), why
     why = f"the observation {obs} is not a small discrete grid and the actions are discrete"
     return replace(args, agent=DQNConfig(encoding="scale")), why

@@ -383,7 +383,9 @@ class Args:
         name = str(d.get("algo", "a2c"))
         run = {f.name for f in dataclasses.fields(cls)} - {"agent"}
         if name == AUTO:
-            kw0 = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run}
+            kw0: dict[str, Any] = {
+                k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in run
+            }
             return cls(**kw0)
         algo = algorithm(name, str(d.get("options", "none")))
         names = {f.name for f in dataclasses.fields(algo.config)}

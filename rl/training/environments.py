@@ -36,23 +36,19 @@ the labeler can never produce; a labeler that returns unknown atoms or not a set
 fails on the first reset (:class:`~ldlf.rl.wrapper.LabelError`).
 
 Example:
+    >>> import pathlib, tempfile
     >>> from ldlf.rl.training.config import Args
-    >>> env = resolve_environment(Args(env="office", spec="examples/office/coffee.ltlf"))
-    >>> env.name, env.grid, env.start_letters
-    ('office', True, (0,))
+    >>> spec = pathlib.Path(tempfile.mkdtemp()) / "coffee.ltlf"
+    >>> _ = spec.write_text("F(coffee & F office) & G !decoration")
+    >>> env = resolve_environment(Args(env="office", spec=str(spec)))
+    >>> env.name, env.grid, env.start_letters, env.action_space
+    ('office', True, (0,), Discrete(4))
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import os
-import re
-import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import gymnasium as gym
@@ -65,6 +61,14 @@ from ldlf.rl.goals import Goals, resolve_goals
 from ldlf.rl.labeler_adapter import InfoLetterLabeler, LetterInfo
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.training.config import parse_env_kwargs
+from ldlf.rl.training.entries import (
+    declared_atoms,
+    env_maker,
+    is_batch,
+    load_entry,
+    load_labeler,
+    wrapped,
+)
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 from ldlf.rl.wrapper import TemporalGoalWrapper
 
@@ -86,202 +90,6 @@ NAMED_ENVS: dict[str, str] = {
 #: an observation space with at most this many cells (Discrete, MultiDiscrete or an integer
 #: Box) is a small discrete grid: tabular learners can number it
 GRID_CELLS = 100_000
-
-_ENTRY = re.compile(r"^(?P<module>[^:]+):(?P<attr>[A-Za-z_][A-Za-z0-9_.]*)$")
-
-
-def _import_module(name: str, what: str) -> ModuleType:
-    """The module ``name`` (dotted, or a ``.py`` file path), the working directory on the path."""
-    if name.endswith(".py") or os.sep in name or "/" in name:
-        path = Path(name)
-        if not path.is_file():
-            raise ConfigError(f"expected {what} in an existing file, actually: no file {name!r}")
-        mod_name = "_ldlf_user_" + re.sub(r"\W", "_", str(path.resolve()))
-        if mod_name in sys.modules:
-            return sys.modules[mod_name]
-        spec = importlib.util.spec_from_file_location(mod_name, path)
-        if spec is None or spec.loader is None:
-            raise ConfigError(f"expected {what} in a Python file, actually: {name!r}")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[mod_name] = module
-        try:
-            spec.loader.exec_module(module)
-        except Exception as e:
-            del sys.modules[mod_name]
-            raise ConfigError(
-                f"expected {what}'s file {name} to import, actually it raised "
-                f"{type(e).__name__}: {e}"
-            ) from e
-        return module
-    cwd = os.getcwd()
-    if cwd not in sys.path and "" not in sys.path:
-        sys.path.insert(0, cwd)  # module:attribute from the working directory, as documented
-    try:
-        return importlib.import_module(name)
-    except ModuleNotFoundError as e:
-        missing = e.name or name
-        raise ConfigError(
-            f"expected {what} in an importable module (from the working directory or "
-            f"PYTHONPATH), actually: no module named {missing!r}"
-        ) from None
-    except Exception as e:
-        raise ConfigError(
-            f"expected {what}'s module {name} to import, actually it raised {type(e).__name__}: {e}"
-        ) from e
-
-
-def load_entry(entry: str, what: str) -> Any:
-    """The object of a ``module:attribute`` (or ``file.py:attribute``) entry.
-
-    Args:
-        entry: the text given.
-        what: how messages name it (``"--labeler"``).
-
-    Raises:
-        ConfigError: not of that form, no such module or file, no such attribute.
-
-    Example:
-        >>> load_entry("ldlf.rl.envs:OfficeWorld", "--env").__name__
-        'OfficeWorld'
-    """
-    m = _ENTRY.match(entry)
-    if m is None:
-        raise ConfigError(
-            f"expected {what} as module:attribute or path/to/file.py:attribute, actually: {entry!r}"
-        )
-    module = _import_module(m["module"], f"{what} {entry}")
-    obj: Any = module
-    for part in m["attr"].split("."):
-        if not hasattr(obj, part):
-            raise ConfigError(
-                f"expected {what} {entry} to name an attribute of {m['module']}, actually: "
-                f"it has no attribute {part!r}"
-            )
-        obj = getattr(obj, part)
-    return obj
-
-
-def _registered(env_id: str) -> bool:
-    """Whether gymnasium knows ``env_id``, importing the package its prefix names if needed."""
-    if env_id in gym.registry:
-        return True
-    ns, _, name = env_id.rpartition("/")
-    prefix = (ns or name.split("-")[0]).lower().replace("-", "_")
-    for candidate in (prefix, f"{prefix}_py"):  # minigrid, ale_py
-        if re.fullmatch(r"[a-z_][a-z0-9_]*", candidate) is None:
-            continue
-        try:
-            found = importlib.util.find_spec(candidate) is not None
-        except (ImportError, ValueError):
-            found = False
-        if found:
-            try:
-                importlib.import_module(candidate)
-            except Exception:  # noqa: BLE001 - a broken plugin: the id is reported unknown
-                continue
-            if env_id in gym.registry:
-                return True
-    return False
-
-
-def _env_maker(entry: str, kwargs: dict[str, Any], max_steps: int) -> Callable[..., gym.Env]:
-    """``make(render_mode=None) -> env`` for a gymnasium id or a ``module:attribute``."""
-    if ":" not in entry:
-        if not _registered(entry):
-            raise ConfigError(
-                f"expected --env as a registered gymnasium id, module:attribute or one of "
-                f"{list(NAMED_ENVS)}, actually: {entry!r} (no such id is registered)"
-            )
-
-        def make_id(render_mode: str | None = None) -> gym.Env:
-            extra = {} if render_mode is None else {"render_mode": render_mode}
-            return gym.make(
-                entry, max_episode_steps=max_steps, disable_env_checker=True, **kwargs, **extra
-            )
-
-        return _checked_maker(make_id, entry)
-    factory = load_entry(entry, "--env")
-    if isinstance(factory, gym.Env) or not callable(factory):
-        raise ConfigError(
-            f"expected --env {entry} to be a class or function that makes a gymnasium env, "
-            f"actually: {type(factory).__name__} (an instance cannot make one per "
-            "sub-environment)"
-        )
-
-    def make_attr(render_mode: str | None = None) -> gym.Env:
-        extra = {} if render_mode is None else {"render_mode": render_mode}
-        env = factory(**kwargs, **extra)
-        if not isinstance(env, gym.Env):
-            raise ConfigError(
-                f"expected --env {entry} to return a gymnasium.Env, actually: {type(env).__name__}"
-            )
-        return gym.wrappers.TimeLimit(env, max_steps)
-
-    return _checked_maker(make_attr, entry)
-
-
-def _checked_maker(make: Callable[..., gym.Env], entry: str) -> Callable[..., gym.Env]:
-    def checked(render_mode: str | None = None) -> gym.Env:
-        try:
-            return make(render_mode)
-        except ConfigError:
-            raise
-        except Exception as e:  # the user's constructor and its keyword arguments
-            raise ConfigError(
-                f"expected --env {entry} (with --env-kwargs) to make an environment, "
-                f"actually it raised {type(e).__name__}: {e}"
-            ) from e
-
-    return checked
-
-
-def _wrapped(make: Callable[..., gym.Env], wrappers: Sequence[str]) -> Callable[..., gym.Env]:
-    """``make`` followed by the ``--env-wrapper`` entries, innermost first."""
-    if not wrappers:
-        return make
-    classes = [(w, load_entry(w, "--env-wrapper")) for w in wrappers]
-    for w, cls in classes:
-        if not callable(cls):
-            raise ConfigError(
-                f"expected --env-wrapper {w} to be a wrapper class or function, actually: "
-                f"{type(cls).__name__}"
-            )
-
-    def make_wrapped(render_mode: str | None = None) -> gym.Env:
-        env = make(render_mode)
-        for w, cls in classes:
-            try:
-                env = cls(env)
-            except Exception as e:
-                raise ConfigError(
-                    f"expected --env-wrapper {w} to wrap the environment, actually it raised "
-                    f"{type(e).__name__}: {e}"
-                ) from e
-        return env
-
-    return make_wrapped
-
-
-def _is_batch(labeler: Any) -> bool:
-    return isinstance(labeler, IndexLabeler) or bool(getattr(labeler, "batch", False))
-
-
-def _load_labeler(entry: str) -> tuple[Any, str]:
-    obj = load_entry(entry, "--labeler")
-    if isinstance(obj, type):  # a labeler class: one instance
-        try:
-            obj = obj()
-        except Exception as e:
-            raise ConfigError(
-                f"expected --labeler {entry} to be a labeler or a class made without "
-                f"arguments, actually it raised {type(e).__name__}: {e}"
-            ) from e
-    if not callable(obj):
-        raise ConfigError(
-            f"expected --labeler {entry} to be a function labeler(obs, info) -> set of atom "
-            f"names, actually: {type(obj).__name__}"
-        )
-    return obj, entry
 
 
 def is_grid(space: spaces.Space[Any]) -> bool:
@@ -381,18 +189,6 @@ class RunEnvironment:
 
         base = SyncVectorEnv([make] * num_envs, autoreset_mode=AutoresetMode.NEXT_STEP)
         return VectorTemporalGoalWrapper(base, self.goals, InfoLetterLabeler(atoms))
-
-
-def _declared_atoms(labeler: Any) -> tuple[str, ...] | None:
-    atoms = getattr(labeler, "atoms", None)
-    if atoms is None:
-        return None
-    if isinstance(atoms, str) or not isinstance(atoms, Iterable):
-        raise ConfigError(
-            f"expected the labeler's atoms attribute as a collection of atom names, "
-            f"actually: {type(atoms).__name__} {atoms!r}"
-        )
-    return tuple(str(a) for a in atoms)
 
 
 def _check_producible(goals: Goals, atoms: tuple[str, ...] | None, who: str) -> None:
@@ -533,20 +329,20 @@ def resolve_environment(args: Any) -> RunEnvironment:
                 f"--env {name} (a named environment)"
             )
         env = named(args)
-        make = _wrapped(env.make_base, wrappers)
+        make = wrapped(env.make_base, wrappers)
         grid, start = env.grid and not wrappers, env.start_letters
         goals: Goals = env.goals
         labeler, who, atoms = env.labeler, env.labeler_name, env.labeler_atoms
     else:
-        make = _wrapped(_env_maker(name, kwargs, args.max_episode_steps), wrappers)
+        make = wrapped(env_maker(name, kwargs, args.max_episode_steps), wrappers)
         grid, start = False, None
         goals = _require_spec(args, name)
-        labeler = who = atoms = None
+        labeler, who, atoms = None, name, None
     if args.labeler is not None:
-        labeler, who = _load_labeler(args.labeler)
-        atoms = _declared_atoms(labeler)
+        labeler, who = load_labeler(args.labeler)
+        atoms = declared_atoms(labeler)
         who = f"--labeler {who}"
-    elif labeler is None:
+    elif labeler is None:  # a gymnasium id or module:attribute has no labeler of its own
         raise ConfigError(f"expected --labeler ENTRY with --env {name}, actually: no --labeler")
     resolve_goals(goals)  # a bad spec file fails here, before any environment is made
     _check_producible(goals, atoms, who)
@@ -557,5 +353,5 @@ def resolve_environment(args: Any) -> RunEnvironment:
         probe.close()
     return RunEnvironment(
         name, goals, make, labeler, who, atoms, grid or is_grid(obs_space), start, None,
-        _is_batch(labeler), obs_space, act_space,
+        is_batch(labeler), obs_space, act_space,
     )  # fmt: skip

@@ -22,7 +22,8 @@ Example:
     >>> import tempfile, torch; torch.set_num_threads(1)
     >>> from ldlf.rl.training.train import Args, train
     >>> out = tempfile.mkdtemp()
-    >>> _ = train(Args(steps=64, num_envs=2, max_episode_steps=20, out=out))
+    >>> from ldlf.rl.training.config import A2CConfig
+    >>> _ = train(Args(steps=64, num_envs=2, max_episode_steps=20, out=out, agent=A2CConfig()))
     >>> args, net = load_run(out)
     >>> ev = evaluate(args, net, episodes=3)
     >>> len(ev.episodes), ev.mean_length <= 20

@@ -20,9 +20,10 @@ EXAMPLE = ROOT / "examples/minigrid"
 LABELER = f"{EXAMPLE / 'labelers.py'}:labeler"
 
 
-def test_the_labeler_reads_key_door_and_goal_from_the_env() -> None:
+@pytest.mark.parametrize("env_id", ["MiniGrid-DoorKey-5x5-v0", "MiniGrid-DoorKey-8x8-v0"])
+def test_the_labeler_reads_key_door_and_goal_from_the_env(env_id: str) -> None:
     labeler = load_entry(LABELER, "--labeler")
-    env = gym.make("MiniGrid-DoorKey-5x5-v0")
+    env = gym.make(env_id)
     obs, info = env.reset(seed=0)
     u = env.unwrapped
     assert labeler(obs, info, env) == set()
