@@ -12,9 +12,8 @@ same dynamics are exposed as an exact :class:`~rl.options.mdp.TabularMDP` for pl
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal, TypeAlias
+from typing import Any, Literal, TypeAlias
 
-import gymnasium as gym
 import numpy as np
 
 from ldlf.rl.envs.maps import SapientinoMap
@@ -28,7 +27,6 @@ __all__ = [
     "FourRoomsEnv",
     "Slip",
     "grid_transition_model",
-    "register_four_rooms",
     "FOUR_ROOMS_ATOMS",
     "four_rooms_atoms",
     "four_rooms_labeler",
@@ -58,8 +56,6 @@ FOUR_ROOMS_MAP = """\
 #.....#.....#
 #############
 """
-
-ENV_ID = "ldlf/FourRooms-v0"
 
 
 def grid_transition_model(
@@ -206,17 +202,6 @@ class FourRoomsEnv(TabularEnv):
         return self.layout.cells[int(state)]
 
 
-def register_four_rooms() -> str:
-    """Registers ``ldlf/FourRooms-v0`` with gymnasium (idempotent; not done at import).
-
-    Returns:
-        The environment id.
-    """
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="ldlf.rl.options.four_rooms:FourRoomsEnv")
-    return ENV_ID
-
-
 #: the atoms of :func:`four_rooms_labeler`: the four rooms by compass corner, and the hallways
 FOUR_ROOMS_ATOMS: tuple[str, ...] = ("nw", "ne", "sw", "se", "hallway")
 _HALLWAYS = frozenset({(6, 3), (2, 6), (9, 7), (6, 10)})
@@ -237,7 +222,7 @@ def four_rooms_atoms(cell: Cell) -> set[str]:
     return {"ne"} if y < 7 else {"se"}
 
 
-def four_rooms_labeler(obs: int, info: object, env: gym.Env) -> set[str]:
+def four_rooms_labeler(obs: int, info: object, env: Any) -> set[str]:
     """The room (or hallway) of the agent: reads the cell of state ``obs`` from the env.
 
     A three-argument labeler (``ldlf.rl.labelers``): the observation is a state number,
