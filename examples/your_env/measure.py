@@ -10,10 +10,11 @@ What a new user gets with nothing but an environment, a labeler and a spec: ``--
   examples.point.point:labeler --spec examples/point/abc.ltlf``,
 
 each with the run's defaults (128 sub-environments, 400-step episodes) and a budget, over
-seeds.  The figure is **training success**: the moving success rate over the last 100
-finished (exploring) training episodes, and the first step at which it reaches 0.9 -- not
-greedy evaluation on separate environments (which the ``eval`` work adds to ``ldlf train``);
-each row says so in its ``metric`` column.  A run stops once it reaches 0.9.
+seeds.  The figure is **greedy evaluation**: every ``EVAL_EVERY`` steps, ``EVAL_EPISODES``
+greedy episodes on evaluation environments of their own (``ldlf train --eval-every``), and
+the first evaluation step whose success rate reaches 0.9; a run stops there (or at its
+budget).  Beside it, the training figure it replaces: the first step at which the moving
+success rate over the last 100 finished (exploring) training episodes reached 0.9.
 
 Run (small budgets, one process at a time)::
 
@@ -30,6 +31,8 @@ from __future__ import annotations
 
 import argparse
 import csv
+import shutil
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -40,12 +43,13 @@ import torch
 from ldlf.rl.agents.offpolicy import steps_to_threshold
 from ldlf.rl.training.auto import choose_learner
 from ldlf.rl.training.config import ALGORITHMS, Args
+from ldlf.rl.training.evaluation import EVAL_NAME, read_eval_csv
 from ldlf.rl.training.train import train
 
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = Path(__file__).resolve().parent / "results"
 LEVEL, WINDOW = 0.9, 100
-METRIC = "training success (moving, last 100 exploring episodes); not greedy evaluation"
+EVAL_EVERY, EVAL_EPISODES = 10_000, 20
 
 #: task -> (the run's settings besides the defaults, step budget)
 TASKS: dict[str, tuple[dict[str, Any], int]] = {
@@ -67,17 +71,35 @@ def run(task: str, seed: int, budget: int | None, algo: str = "auto") -> dict[st
     settings, default_budget = TASKS[task]
     steps = default_budget if budget is None else budget
     agent = None if algo == "auto" else ALGORITHMS[algo].config()
-    args, why = choose_learner(Args(**settings, steps=steps, seed=seed, agent=agent))
+    out = Path(tempfile.mkdtemp(prefix="ldlf_measure_"))
+    args, why = choose_learner(
+        Args(
+            **settings,
+            steps=steps,
+            seed=seed,
+            agent=agent,
+            out=str(out),
+            eval_every=EVAL_EVERY,
+            eval_episodes=EVAL_EPISODES,
+            checkpoint_every=0,
+        )
+    )
     why = why or f"--algo {algo}"
 
-    def stop_at_level(agent: Any, stats: Any) -> bool:
-        eps = agent.episodes[-WINDOW:]
-        return not (len(eps) == WINDOW and np.mean([bool(e.success) for e in eps]) >= LEVEL)
+    def greedy_reached(agent: Any, stats: Any) -> bool:
+        path = out / EVAL_NAME
+        rows = read_eval_csv(path) if path.is_file() else []
+        return not (rows and rows[-1].success_rate >= LEVEL)
 
     start = time.process_time()
-    res = train(args, stop_at_level)
+    try:
+        res = train(args, greedy_reached)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
     ok = np.array([bool(e.success) for e in res.episodes], dtype=np.float64)
-    reached = steps_to_threshold(res.episodes, ok, LEVEL, WINDOW)
+    trained = steps_to_threshold(res.episodes, ok, LEVEL, WINDOW)
+    greedy = next((r.step for r in res.evaluations if r.success_rate >= LEVEL), None)
+    last = res.evaluations[-1] if res.evaluations else None
     return {
         "task": task,
         "learner": args.learner,
@@ -85,11 +107,13 @@ def run(task: str, seed: int, budget: int | None, algo: str = "auto") -> dict[st
         "seed": seed,
         "budget": steps,
         "steps": res.steps,
-        "steps_to_0.9": "" if reached is None else reached,
-        "final_success": f"{res.success_rate(WINDOW):.3f}",
-        "episodes": len(res.episodes),
+        "greedy_steps_to_0.9": "" if greedy is None else greedy,
+        "final_greedy_success": "" if last is None else f"{last.success_rate:.3f}",
+        "training_steps_to_0.9": "" if trained is None else trained,
+        "final_training_success": f"{res.success_rate(WINDOW):.3f}",
+        "eval_every": EVAL_EVERY,
+        "eval_episodes": EVAL_EPISODES,
         "cpu_s": round(time.process_time() - start, 1),
-        "metric": METRIC,
     }
 
 
@@ -109,9 +133,10 @@ def main() -> None:
         for seed in a.seeds:
             row = run(task, seed, a.steps, a.algo)
             print(
-                f"{task:<20} seed {seed}  {row['learner']:<18} "
-                f"0.9 at {row['steps_to_0.9'] or '-':>7}"
-                f"  final {row['final_success']}  ({row['steps']} steps, {row['cpu_s']} cpu-s)",
+                f"{task:<20} seed {seed}  {row['learner']:<18} greedy 0.9 at "
+                f"{row['greedy_steps_to_0.9'] or '-':>7} (final {row['final_greedy_success']}); "
+                f"training 0.9 at {row['training_steps_to_0.9'] or '-':>7}  "
+                f"({row['steps']} steps, {row['cpu_s']} cpu-s)",
                 flush=True,
             )
             rows.append(row)
