@@ -284,7 +284,7 @@ def _office(args: Any) -> RunEnvironment:
 
 
 def _four_rooms(args: Any) -> RunEnvironment:
-    from ldlf.rl.options.four_rooms import FOUR_ROOMS_ATOMS, FourRoomsEnv, four_rooms_labeler
+    from ldlf.rl.envs.four_rooms import FOUR_ROOMS_ATOMS, FourRoomsEnv, four_rooms_labeler
 
     goals = _require_spec(args, "four-rooms")
 

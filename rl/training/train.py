@@ -1,16 +1,16 @@
 """Train an agent on an environment with a temporal goal: run, curves, files.
 
-A thin, typed layer over :mod:`rl.agents` in cleanrl's style: the settings are one
-:class:`~rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
+A thin, typed layer over :mod:`ldlf.rl.agents` in cleanrl's style: the settings are one
+:class:`~ldlf.rl.training.config.Args` (the run's fields, ``agent`` the trainer's config; the
 command line
 is generated from them), :func:`train` builds the product-MDP vector environment and the
-agent of ``args.algo`` (the :class:`~rl.training.config.Algorithm`'s ``build`` factory, e.g.
+agent of ``args.algo`` (the :class:`~ldlf.rl.training.config.Algorithm`'s ``build`` factory, e.g.
 :func:`build_a2c`, :func:`build_ppo`), runs its ``learn``, and returns a
 :class:`TrainResult` with the learning curve (one row per finished episode).  With
 ``args.out`` set, it writes ``episodes.csv`` (the curve), ``model.pt`` (the network's
 ``state_dict``), ``args.json``, ``learning_curve.png`` (when matplotlib is installed) and,
 every ``args.checkpoint_every`` updates and at the end, ``checkpoint.pt``: the whole training
-state, from which ``args.resume`` continues the run exactly (:mod:`rl.training.resume`).
+state, from which ``args.resume`` continues the run exactly (:mod:`ldlf.rl.training.resume`).
 
 Nothing is printed here: pass ``callback(agent, stats)`` to report progress (the command
 line and the example scripts do).
@@ -25,9 +25,9 @@ Example:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib
-import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -74,6 +74,7 @@ from ldlf.rl.training.resume import (
     save_checkpoint,
     unsupported,
 )
+from ldlf.rl.training.runfiles import FinalWrites, RunLock, check_reuse, check_same_run
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 __all__ = [
@@ -104,17 +105,17 @@ class Agent(Protocol):
 
     ``callback(agent, stats)``: ``stats`` has ``.update`` (the updates so far), ``.step`` and
     ``.progress()`` (the learner's part of a progress line), e.g.
-    :class:`~rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
-    as a :class:`~rl.agents.tables.TableModule`.
+    :class:`~ldlf.rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
+    as a :class:`~ldlf.rl.agents.tables.TableModule`.
 
     To be checkpointed and resumed (``--resume``) an agent also offers ``get_state() ->
     dict`` (tensors, numbers, strings, lists and dicts of them: what a weights-only
-    ``torch.load`` reads) and ``set_state(dict)``, as :class:`~rl.agents.rollout.RolloutAgent`
-    does, on environments that offer the same pair (:func:`rl.training.resume.unsupported` says
+    ``torch.load`` reads) and ``set_state(dict)``, as :class:`~ldlf.rl.agents.rollout.RolloutAgent`
+    does, on environments that offer the same pair (:func:`ldlf.rl.training.resume.unsupported` says
     which lack them).
 
     Every registered trainer's agent offers ``policy(greedy=True, seed=0) ->``
-    :class:`~rl.agents.policy.Policy`: how it acts on a batch of product observations
+    :class:`~ldlf.rl.agents.policy.Policy`: how it acts on a batch of product observations
     without learning, on its live weights, with a generator of its own (acting must not move
     the training's draws).  ``ldlf evaluate``, the evaluations during training
     (``--eval-every``) and every learning figure use it; a saved run's ``model.pt`` (the
@@ -146,7 +147,8 @@ class Agent(Protocol):
 
 AC = TypeVar("AC", bound=RolloutAgent)
 
-#: ``build(envs, args) -> Agent``: what an :class:`~rl.training.config.Algorithm`'s ``build`` names
+#: ``build(envs, args) -> Agent``: what the ``build`` of an
+#: :class:`~ldlf.rl.training.config.Algorithm` names
 AgentFactory = Callable[[VectorEnv, Args], Agent]
 
 
@@ -240,17 +242,17 @@ def goals_of(envs: VectorEnv) -> tuple[tuple[str, ...], tuple[DFA, ...], tuple[f
 
 
 def build_a2c(envs: VectorEnv, args: Args) -> A2C:
-    """The :class:`~rl.agents.A2C` agent of ``args`` on ``envs`` (``--algo a2c``)."""
+    """The :class:`~ldlf.rl.agents.A2C` agent of ``args`` on ``envs`` (``--algo a2c``)."""
     return _actor_critic(A2C, envs, args)
 
 
 def build_ppo(envs: VectorEnv, args: Args) -> PPO:
-    """The :class:`~rl.agents.PPO` agent of ``args`` on ``envs`` (``--algo ppo``)."""
+    """The :class:`~ldlf.rl.agents.PPO` agent of ``args`` on ``envs`` (``--algo ppo``)."""
     return _actor_critic(PPO, envs, args)
 
 
 def build_dqn(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.agents.dqn.DQN` of ``args`` on the batched product (``--algo dqn``)."""
+    """The :class:`~ldlf.rl.agents.dqn.DQN` of ``args`` on the batched product (``--algo dqn``)."""
     from ldlf.rl.agents.dqn import DQN
 
     wrapper = _batched(envs)
@@ -272,7 +274,7 @@ def build_dqn(envs: VectorEnv, args: Args) -> Agent:
 
 
 def build_q(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.agents.qlearning.TabularQ` of ``args`` (``--algo q``)."""
+    """The :class:`~ldlf.rl.agents.qlearning.TabularQ` of ``args`` (``--algo q``)."""
     from ldlf.rl.agents.qlearning import TabularQ
 
     start = resolve_environment(args).start_letters
@@ -282,10 +284,10 @@ def build_q(envs: VectorEnv, args: Args) -> Agent:
 
 
 def build_hrm(envs: VectorEnv, args: Args) -> Agent:
-    """The :class:`~rl.options.hrm.HRM` of ``args`` (``--algo q --options automaton``)."""
+    """The :class:`~ldlf.rl.agents.hrm.HRM` of ``args`` (``--algo q --options automaton``)."""
+    from ldlf.rl.agents.hrm import HRM
+    from ldlf.rl.agents.product_states import GridHeadingStates, StateIndex
     from ldlf.rl.agents.qlearning import RoundedIndex
-    from ldlf.rl.options.hrm import HRM
-    from ldlf.rl.options.product_states import GridHeadingStates, StateIndex
 
     wrapper = _batched(envs)
     env = resolve_environment(args)
@@ -318,7 +320,7 @@ def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
     """An actor-critic agent of class ``cls``.
 
     The network of ``args.network`` (seeded by ``args.seed``, weights from
-    ``args.init_from`` if set, see :func:`~rl.agents.transfer.load_weights`) and the
+    ``args.init_from`` if set, see :func:`~ldlf.rl.agents.transfer.load_weights`) and the
     shaping of ``args.shaping`` / ``args.shaping_kind``.
     """
     net = network_for_spaces(
@@ -402,13 +404,19 @@ def train(
     callback: Callable[[Any, Any], bool | None] | None = None,
     *,
     on_eval: Callable[[EvalRow], None] | None = None,
+    overwrite: bool = False,
 ) -> TrainResult:
     """Run one training (see the module docstring).
+
+    With ``args.out`` the run owns the folder while it runs (:mod:`ldlf.rl.training.runfiles`: a
+    lock, atomic files, ``args.json`` written last as the completion mark).
 
     Args:
         args: the settings.
         callback: ``callback(agent, stats)`` after every update (progress, early stop).
         on_eval: ``on_eval(row)`` after every greedy evaluation (before ``callback``).
+        overwrite: replace the run already in ``args.out`` (else such a folder is refused,
+            unless the run is resumed).
 
     Returns:
         The :class:`TrainResult`; its ``files`` lists what was written to ``args.out``.
@@ -416,13 +424,29 @@ def train(
     Raises:
         ldlf.LdlfError: bad settings or files; ``--tensorboard`` without the tensorboard
             package.
+        rl.training.runfiles.RunError: ``args.out`` is in use by another run, holds
+            another run (without ``overwrite``), or is not the run of ``args.resume``'s
+            checkpoint.
     """
+    if args.out is None:
+        return _train(args, callback, on_eval)
+    with RunLock(args.out):
+        check_reuse(args.out, args, overwrite=overwrite)
+        return _train(args, callback, on_eval)
+
+
+def _train(
+    args: Args,
+    callback: Callable[[Any, Any], bool | None] | None,
+    on_eval: Callable[[EvalRow], None] | None,
+) -> TrainResult:
     start = time.perf_counter()
     args = choose_learner(args)[0]  # --algo auto: the trainer of the spaces
     saved = None
     if args.resume is not None:
         saved = read_checkpoint(args.resume)
         check_resumable(saved.args, args)
+        check_same_run(saved.path.parent, saved.args)  # a checkpoint copied from another run
     board = None
     if args.tensorboard is not None:
         from ldlf.rl.training.tensorboard import TensorBoardLog
@@ -617,14 +641,41 @@ def plot_curves(
 
 
 def _write_outputs(result: TrainResult, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+    # each file atomically, args.json last: the run is complete once it is there
+    final = FinalWrites(out)
     a = result.args
     files = result.files
-    files["csv"] = out / "episodes.csv"
-    write_csv(result.episodes, files["csv"], a.window)
-    files["model"] = out / "model.pt"
-    torch.save(result.network.state_dict(), files["model"])
-    files["args"] = out / "args.json"
+    files["csv"] = final.put("episodes.csv", lambda p: write_csv(result.episodes, p, a.window))
+    files["model"] = final.put("model.pt", lambda p: torch.save(result.network.state_dict(), p))
+    if result.evaluations:
+        files["eval"] = out / EVAL_NAME
+    grid = np.linspace(0, result.steps, 101)
+    curve = success_curve(result.episodes, grid, a.window)
+    where = Path(a.map).name if a.map else (a.env or "two colours")
+    greedy = {
+        f"{a.learner}, greedy evaluation": (
+            np.array([r.step for r in result.evaluations], dtype=np.float64),
+            np.array([r.success_rate for r in result.evaluations]),
+        )
+    }
+    why: list[str | None] = [None]
+
+    def draw(p: Path) -> None:
+        why[0] = plot_curves(
+            {f"{a.learner}, training episodes (moving {a.window})": curve},
+            grid,
+            p,
+            title=f"{a.learner} on {where}, seed {a.seed}",
+            points=greedy if result.evaluations else None,
+        )
+        if why[0] is not None:  # no matplotlib: nothing to rename
+            raise _NoPlot
+
+    with contextlib.suppress(_NoPlot):
+        files["png"] = final.put("learning_curve.png", draw)
+    result.plot_skipped = why[0]
+    if not a.checkpoint_every:  # a resumed run's old checkpoint would lie beside newer files
+        (out / CHECKPOINT_NAME).unlink(missing_ok=True)
     meta = {
         **a.to_dict(),
         "steps": result.steps,
@@ -635,26 +686,8 @@ def _write_outputs(result: TrainResult, out: Path) -> None:
         "final_success_rate": result.success_rate(),
         "final_eval": None if result.final_eval is None else result.final_eval.to_dict(),
     }
-    if result.evaluations:
-        files["eval"] = out / EVAL_NAME
-    files["args"].write_text(json.dumps(meta, indent=2, default=str) + "\n")
-    grid = np.linspace(0, result.steps, 101)
-    curve = success_curve(result.episodes, grid, a.window)
-    png = out / "learning_curve.png"
-    where = Path(a.map).name if a.map else (a.env or "two colours")
-    greedy = {
-        f"{a.learner}, greedy evaluation": (
-            np.array([r.step for r in result.evaluations], dtype=np.float64),
-            np.array([r.success_rate for r in result.evaluations]),
-        )
-    }
-    why = plot_curves(
-        {f"{a.learner}, training episodes (moving {a.window})": curve},
-        grid,
-        png,
-        title=f"{a.learner} on {where}, seed {a.seed}",
-        points=greedy if result.evaluations else None,
-    )
-    if why is None:
-        files["png"] = png
-    result.plot_skipped = why
+    files["args"] = final.finish(meta)
+
+
+class _NoPlot(Exception):
+    """No PNG was drawn (matplotlib missing)."""
