@@ -188,7 +188,7 @@ def test_cli_train_smoke(tmp_path: Path) -> None:
         (["--map", "no/such/map.txt"], "no/such/map.txt: No such file"),
         (["--colors", "red,blue"], "actually: 'blue'"),
         (["--steps", "0"], "steps >= 1"),
-        (["--algo", "a2c", "--n-steps", "0"], "n_steps >= 1"),
+        (["--algo", "a2c", "--n-steps", "0"], "--n-steps >= 1"),
         (["--spec", "no/such.ltlf"], "no/such.ltlf"),
         (["--init-from", "no/such/model.pt"], "no/such/model.pt"),
         (["--threads", "0"], "--threads >= 1"),
