@@ -29,7 +29,7 @@ import numpy as np
 
 from ldlf.rl.agents.offpolicy import moving_mean, steps_to_threshold
 from ldlf.rl.agents.qlearning import QConfig, TabularQ
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.envs import OFFICE_ATOMS, OfficeVectorEnv
 from ldlf.rl.envs.office import OFFICE_OBJECTS, OFFICE_START, office_moves

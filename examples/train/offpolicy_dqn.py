@@ -107,7 +107,7 @@ def _k(n: float) -> str:
 
 def table(out: Path) -> str:
     """The summary table over every run file under ``out/runs``; writes the PNG curves."""
-    from ldlf.rl.agents.rollout import EpisodeRecord
+    from ldlf.rl.agents.records import EpisodeRecord
     from ldlf.rl.training.train import plot_curves, success_curve
 
     records = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("*.json"))]

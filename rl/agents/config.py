@@ -30,6 +30,7 @@ __all__ = [
     "QConfig",
     "HRMConfig",
     "NETWORK_KINDS",
+    "ENCODINGS",
     "OPTIMIZERS",
     "SHAPING_KINDS",
     "setting",
@@ -40,6 +41,13 @@ __all__ = [
 
 #: the network kinds of ``rl.agents.networks.make_network``
 NETWORK_KINDS: tuple[str, ...] = ("separate", "shared", "flat")
+#: the observation encodings of ``rl.agents.encoders.make_encoder`` ("auto": from the space)
+ENCODINGS: tuple[str, ...] = ("auto", "scale", "onehot", "cnn")
+_ENCODING_HELP = (
+    "observation encoding: auto (from the space: one-hot for Discrete/MultiDiscrete and "
+    "integer grids, a CNN for images, scaled vectors otherwise), scale, onehot or cnn"
+)
+_NORMALIZE_HELP = "running mean/variance normalisation of the scaled observation vectors"
 #: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
 #: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
 VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
@@ -125,6 +133,8 @@ class ActorCriticConfig:
         "CRM: replay every transition in every acting automaton state (actor-critic: every "
         "critic head also learns from those counterfactual transitions)",
     )
+    encoding: str = setting("auto", _ENCODING_HELP, choices=ENCODINGS)
+    normalize_obs: bool = setting(False, _NORMALIZE_HELP)
 
     def __post_init__(self) -> None:
         """Validate the values."""
@@ -181,7 +191,7 @@ class DQNConfig:
 
     The network kind and sizes are the run's (``Args.network``, ``Args.hidden``).  The
     defaults are tuned by measurement on the Sapientino maps (``examples/train/offpolicy_dqn.py``;
-    why γ 0.9, the one-hot input and a fixed exploration span: ``rl.agents.dqn``).
+    why γ 0.9, the one-hot input of the grid maps and a fixed exploration span: ``rl.agents.dqn``).
 
     Attributes: see the ``help`` of each field (``ldlf train --help``).
     """
@@ -202,11 +212,8 @@ class DQNConfig:
     exploration_steps: int = setting(
         20_000, "DQN: environment steps over which the exploration rate decays"
     )
-    encoding: str = setting(
-        "onehot",
-        "DQN: Q-network input, one-hot per observation coordinate or scaled to [-1, 1]",
-        choices=("onehot", "scale"),
-    )
+    encoding: str = setting("auto", _ENCODING_HELP, choices=ENCODINGS)
+    normalize_obs: bool = setting(False, _NORMALIZE_HELP)
     max_grad_norm: float = setting(10.0, "clip the gradient norm to this (<= 0: no clipping)")
     double: bool = setting(True, "DQN: double-DQN targets (the online network picks the action)")
     counterfactual: bool = setting(

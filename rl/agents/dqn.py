@@ -16,8 +16,9 @@ that with ``counterfactual=True`` each sampled transition is replayed in *every*
 automaton state at training time (:class:`~rl.counterfactual.Counterfactual`): a minibatch
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
-:class:`~rl.agents.offpolicy.ProductTasks`; the networks are those of
-:mod:`rl.agents.qnetworks` (shared, separate, flat).
+:class:`~rl.agents.offpolicy.ProductTasks`; the networks are the :class:`~rl.agents.networks.QNetwork`
+of :mod:`rl.agents.networks` (shared, separate, flat), their input encoder chosen from the
+observation space (``encoding="auto"``, :mod:`rl.agents.encoders`).
 
 The defaults are tuned by measurement on the Sapientino maps
 (``examples/train/dqn_crm.py``, README "Learning from the automaton: off-policy").  Three
@@ -27,12 +28,13 @@ settings decide whether DQN learns there at all:
   of "turn" and "move" differ by 1 % and approximation error flips the greedy choice into
   loops -- measured: two colours reached 0.9 at 37k steps with 0.99 and collapsed to 0.01
   (99 % of the episodes truncated after 400 steps); with 0.9 it stays at 0.97--1.0;
-* ``encoding = "onehot"``: the raw scaled ``(x, y)`` never reached 0.9 on two colours;
+* the one-hot input of the grid (``encoding="auto"`` on Sapientino's ``GridBox``, or
+  ``"onehot"``): the raw scaled ``(x, y)`` never reached 0.9 on two colours;
 * ε over a fixed ``exploration_steps`` (a fraction of the budget made a bigger budget learn
   later: 200k steps of near-random play for a 1M budget).
 
 Seeded: the environments' first reset, the buffer sampling and ε draws (one numpy
-generator), the weights (``make_q_network(seed=...)``).
+generator), the weights (:func:`q_network_for` with ``seed``).
 """
 
 from __future__ import annotations
@@ -46,13 +48,61 @@ import numpy as np
 import torch
 from torch import nn
 
+from gymnasium import spaces
+
 from ldlf.rl.agents.config import DQNConfig
+from ldlf.rl.agents.encoders import flatten
+from ldlf.rl.agents.networks import QNetwork, build_network
 from ldlf.rl.agents.offpolicy import ProductLearner
-from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-__all__ = ["DQNConfig", "DQN", "DQNProgress", "ReplayBuffer", "QBatch", "dqn_loss"]
+__all__ = [
+    "DQNConfig",
+    "DQN",
+    "DQNProgress",
+    "ReplayBuffer",
+    "QBatch",
+    "dqn_loss",
+    "q_network_for",
+]
+
+
+def q_network_for(
+    obs_space: spaces.Space[Any],
+    num_actions: int,
+    num_heads: int,
+    config: DQNConfig,
+    *,
+    kind: str = "shared",
+    hidden: Sequence[int] = (64, 64),
+    seed: int | None = None,
+) -> QNetwork:
+    """The Q-network of a DQN: ``num_heads`` heads over ``obs_space`` (the product's ``"obs"``).
+
+    The encoding and normalisation are ``config``'s; the heads are the global joint ids of
+    :class:`~rl.agents.offpolicy.ProductTasks` (``num_heads = ProductTasks.num_states``).
+    ``seed`` seeds the weights without touching the global torch generator.
+
+    Example:
+        >>> net = q_network_for(spaces.Box(0, 1, (2,)), 5, 3, DQNConfig(), seed=0)
+        >>> net.kind, net.num_heads, net.encoder.describe()
+        ('shared', 3, 'scale(2)')
+    """
+    net = build_network(
+        obs_space,
+        spaces.Discrete(int(num_actions)),
+        [int(num_heads)],
+        kind=kind,
+        heads=("q",),
+        hidden=hidden,
+        encoding=config.encoding,
+        normalize=config.normalize_obs,
+        activation="relu",
+        seed=seed,
+    )
+    assert isinstance(net, QNetwork)
+    return net
 
 
 class QBatch(NamedTuple):
@@ -81,8 +131,7 @@ def dqn_loss(
     """The Huber loss of a batch and the online values ``Q(s, q_k, a)`` ``[B, K]``.
 
     Example:
-        >>> from ldlf.rl.agents.qnetworks import make_q_network
-        >>> net = make_q_network("shared", 2, 3, 2, hidden=(4,), seed=0)
+        >>> net = q_network_for(spaces.Box(-1, 1, (2,)), 3, 2, DQNConfig(), hidden=(4,), seed=0)
         >>> z = torch.zeros(1, 2)
         >>> b = QBatch(z, z, torch.tensor([1]), torch.tensor([[0]]), torch.tensor([[1]]),
         ...            torch.tensor([[1.0]]), torch.tensor([[True]]))
@@ -206,33 +255,29 @@ class DQN(ProductLearner[DQNProgress]):
         """Build the networks, the buffer and reset the tasks."""
         self.config = c = DQNConfig() if config is None else config
         super().__init__(tasks, seed=seed, start_letters=start_letters)
-        space = self.product.tasks[0].single_observation_space["obs"]  # type: ignore[index]
-        obs_dim = int(np.prod(space.shape))
-        self.network = make_q_network(
-            network,
-            obs_dim,
+        self._obs_space = self.product.tasks[0].single_observation_space["obs"]  # type: ignore[index]
+        self.network = q_network_for(
+            self._obs_space,
             self.product.num_actions,
             self.product.num_states,
-            hidden=tuple(hidden),
-            obs_low=np.asarray(space.low, float).ravel(),
-            obs_high=np.asarray(space.high, float).ravel(),
-            encoding=c.encoding,
+            c,
+            kind=network,
+            hidden=hidden,
             seed=self.seed,
         )
         self.target = copy.deepcopy(self.network)
         for p in self.target.parameters():
             p.requires_grad_(False)
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=c.learning_rate)
-        self.buffer = ReplayBuffer(c.buffer_size, obs_dim)
+        self.buffer = ReplayBuffer(c.buffer_size, self.network.obs_dim)
         self._since_target = 0
         self._owed = 0  # environment steps not yet paid with gradient steps
         self._losses: list[float] = []
         self.reset_tasks()
 
-    def observe(self, obs: np.ndarray) -> np.ndarray:
-        """Observations as float32 rows ``[N, d]``."""
-        obs = np.asarray(obs, np.float32)
-        return obs.reshape(len(obs), -1)
+    def observe(self, obs: Any) -> np.ndarray:
+        """Observations as raw flat float32 rows ``[N, d]`` (:func:`~ldlf.rl.agents.encoders.flatten`)."""
+        return flatten(self._obs_space, obs)
 
     @property
     def epsilon(self) -> float:
@@ -243,8 +288,10 @@ class DQN(ProductLearner[DQNProgress]):
 
     def act(self, obs: np.ndarray, heads: np.ndarray, epsilon: float) -> np.ndarray:
         """ε-greedy actions for observations ``[N, d]`` in joint states ``[N]``."""
+        x = torch.from_numpy(obs)
+        self.network.observe(x)  # running statistics, if the encoder keeps any
         with torch.no_grad():
-            q = self.network(torch.from_numpy(obs), torch.from_numpy(heads))
+            q = self.network(x, torch.from_numpy(heads))
         best = q.argmax(dim=1).numpy()
         explore = self.rng.random(len(best)) < epsilon
         return np.where(explore, self.rng.integers(0, q.shape[1], size=len(best)), best)

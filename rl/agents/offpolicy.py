@@ -7,7 +7,7 @@ learns from every transition with counterfactual experience).  :class:`ProductTa
 tasks with their :class:`~rl.counterfactual.Counterfactual` tables concatenated: a joint
 state of task ``t`` has the global id ``offsets[t] + j``.
 
-Episodes are recorded as :class:`~rl.agents.rollout.EpisodeRecord` (with their task) by an
+Episodes are recorded as :class:`~rl.agents.records.EpisodeRecord` (with their task) by an
 :class:`EpisodeTracker`; :func:`moving_mean` and :func:`steps_to_threshold` turn them into
 the curves and figures the experiments report (``rl.training.train`` writes the files).
 """
@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ldlf.errors import ConfigError
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 

@@ -37,7 +37,7 @@ from gymnasium import spaces
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import QConfig
 from ldlf.rl.agents.offpolicy import ProductLearner
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.agents.tables import TableModule
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 

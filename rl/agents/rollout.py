@@ -26,13 +26,13 @@ Progress is not printed here: :meth:`RolloutAgent.learn` calls ``callback(agent,
 after each update, with the episodes that ended during the rollout.  Every random draw is
 seeded: the environments by ``reset(seed=seed)``, the action sampling (and PPO's minibatch
 order) by a private ``torch.Generator`` (the weights are seeded by
-:func:`~rl.agents.networks.make_network`).
+:func:`~rl.agents.networks.build_network`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, NamedTuple, Protocol
 
@@ -45,18 +45,11 @@ from torch import nn
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import ActorCriticConfig
 from ldlf.rl.agents.counterfactual_critic import CounterfactualCritic
-from ldlf.rl.agents.networks import ActorCritic, make_network
+from ldlf.rl.agents.encoders import flatten, stack
+from ldlf.rl.agents.networks import ActorCritic, product_spaces, split_product
+from ldlf.rl.agents.records import EpisodeRecord, UpdateStats
 
-__all__ = [
-    "RolloutAgent",
-    "Rollout",
-    "EpisodeRecord",
-    "UpdateStats",
-    "compute_gae",
-    "product_spaces",
-    "Callback",
-    "Potential",
-]
+__all__ = ["RolloutAgent", "Rollout", "compute_gae", "Callback", "Potential"]
 
 
 class Potential(Protocol):
@@ -67,30 +60,6 @@ class Potential(Protocol):
     ) -> torch.Tensor:
         """The extra reward of the steps ``q [B, m] -> q_next [B, m]``, ``[B]``."""
         ...
-
-
-@dataclass(frozen=True)
-class EpisodeRecord:
-    """One finished episode.
-
-    Attributes:
-        step: the agent's environment-step count when the episode ended.
-        env: the sub-environment index.
-        ret: the undiscounted return.
-        length: the number of transitions.
-        success: whether every goal was satisfied at the end (``info["satisfied"]``), or
-            None when the environment does not report it.
-        terminated: ended by termination (False: truncated).
-        task: the task index, for learners trained on several tasks at once (else 0).
-    """
-
-    step: int
-    env: int
-    ret: float
-    length: int
-    success: bool | None
-    terminated: bool
-    task: int = 0
 
 
 class Rollout(NamedTuple):
@@ -129,46 +98,6 @@ class Rollout(NamedTuple):
     next_automata: torch.Tensor
     base_rewards: torch.Tensor
     letters: torch.Tensor | None
-
-
-@dataclass(frozen=True)
-class UpdateStats:
-    """What one update did.
-
-    Attributes:
-        update: the update number (1-based).
-        step: environment steps (valid transitions over all sub-environments) so far.
-        policy_loss, value_loss, entropy, loss: the loss terms of the update (PPO: means
-            over its minibatches).
-        grad_norm: the gradient norm before clipping (PPO: of the last minibatch).
-        learning_rate: the step size used.
-        episodes: the episodes that ended during this update's rollout.
-        cf_value_loss: the counterfactual critics' loss (0 when they are off).
-        approx_kl: PPO's approximate KL of the new policy from the rollout's (A2C: 0).
-        clip_fraction: PPO's fraction of clipped ratios (A2C: 0).
-    """
-
-    update: int
-    step: int
-    policy_loss: float
-    value_loss: float
-    entropy: float
-    loss: float
-    grad_norm: float
-    learning_rate: float
-    episodes: tuple[EpisodeRecord, ...]
-    cf_value_loss: float = 0.0
-    approx_kl: float = 0.0
-    clip_fraction: float = 0.0
-
-    def progress(self) -> str:
-        """The algorithm's part of a progress line."""
-        text = f"entropy {self.entropy:.3f}  value_loss {self.value_loss:.4f}"
-        if self.cf_value_loss:
-            text += f"  cf_value_loss {self.cf_value_loss:.4f}"
-        if self.approx_kl:
-            text += f"  kl {self.approx_kl:.4f}"
-        return text
 
 
 #: ``callback(agent, stats)`` after every update; returning ``False`` stops ``learn``
@@ -222,87 +151,6 @@ def compute_gae(
         last = torch.where(valid[t], last, torch.zeros_like(last))
         adv[t] = last
     return adv, adv + values
-
-
-def product_spaces(space: spaces.Space[Any]) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-    """``(obs_dim, nvec, obs_low, obs_high)`` of a single product observation space.
-
-    Args:
-        space: ``Dict({"obs": Box, "automata": MultiDiscrete})`` or a plain ``Box``.
-
-    Raises:
-        ConfigError: another kind of space.
-
-    Example:
-        >>> from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
-        >>> from ldlf import rl
-        >>> base = SapientinoCase()
-        >>> env = rl.TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler())
-        >>> product_spaces(env.observation_space)[:2]
-        (4, array([4]))
-    """
-    if isinstance(space, spaces.Dict) and set(space.spaces) >= {"obs", "automata"}:
-        box, auto = space["obs"], space["automata"]
-        if not isinstance(auto, spaces.MultiDiscrete):
-            raise ConfigError(
-                f"expected the 'automata' space to be MultiDiscrete, actually: {auto}"
-            )
-        nvec = np.asarray(auto.nvec, dtype=np.int64).ravel()
-    elif isinstance(space, spaces.Box):
-        box, nvec = space, np.array([1], dtype=np.int64)
-    else:
-        raise ConfigError(
-            f"expected a product space Dict(obs=Box, automata=MultiDiscrete) or "
-            f"a Box, actually: {space}"
-        )
-    if not isinstance(box, spaces.Box):
-        raise ConfigError(f"expected the 'obs' space to be a Box, actually: {box}")
-    low = np.asarray(box.low, dtype=np.float64).ravel()
-    high = np.asarray(box.high, dtype=np.float64).ravel()
-    return int(low.size), nvec, low, high
-
-
-def network_for_spaces(
-    kind: str,
-    observation_space: spaces.Space[Any],
-    action_space: spaces.Space[Any],
-    *,
-    hidden: Sequence[int] = (64, 64),
-    seed: int | None = None,
-) -> ActorCritic:
-    """The :func:`~ldlf.rl.agents.networks.make_network` network for a product env's spaces.
-
-    Args:
-        kind: ``"separate"``, ``"shared"`` or ``"flat"``.
-        observation_space: one env's product observation space (see :func:`product_spaces`).
-        action_space: one env's ``Discrete`` action space.
-        hidden: hidden layer sizes.
-        seed: seeds the weight initialisation; None uses the global torch generator.
-
-    Raises:
-        ConfigError: not a product observation space, or not a ``Discrete`` action space.
-
-    Example:
-        >>> from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
-        >>> from ldlf import rl
-        >>> base = SapientinoCase()
-        >>> env = rl.TemporalGoalWrapper(base, [(base.goal_formula, 1.0)], SapientinoLabeler())
-        >>> network_for_spaces("shared", env.observation_space, env.action_space, seed=0).num_heads
-        4
-    """
-    if not isinstance(action_space, spaces.Discrete):
-        raise ConfigError(f"expected a Discrete action space, actually: {action_space}")
-    obs_dim, nvec, low, high = product_spaces(observation_space)
-    return make_network(
-        kind,
-        obs_dim,
-        int(action_space.n),
-        nvec,
-        hidden=hidden,
-        obs_low=low,
-        obs_high=high,
-        seed=seed,
-    )
 
 
 def _autoreset_mode(envs: VectorEnv) -> AutoresetMode:
@@ -374,7 +222,9 @@ class RolloutAgent:
                 f"and nvec {nvec.tolist()}, actually: obs_dim {network.obs_dim}, "
                 f"{network.num_actions} actions, nvec {list(network.indexer.nvec)}"
             )
-        self._product = isinstance(envs.single_observation_space, spaces.Dict)
+        space = envs.single_observation_space
+        self._product = isinstance(space, spaces.Dict) and set(space.spaces) >= {"obs", "automata"}
+        self._obs_space = split_product(space)[0]
         self.num_envs = int(envs.num_envs)
         c = self.config
         #: the counterfactual critics' transitions (None unless ``config.counterfactual``)
@@ -436,26 +286,29 @@ class RolloutAgent:
 
     # -- observations ----------------------------------------------------------------------
     def _tensors(self, obs: Any) -> tuple[torch.Tensor, torch.Tensor]:
+        """Raw flat observations ``[N, obs_dim]`` and automaton states ``[N, m]`` (copies)."""
         if self._product:
             x, q = obs["obs"], obs["automata"]
         else:
-            x = obs
-            q = np.zeros((np.asarray(obs).shape[0], 1), dtype=np.int64)
+            x, q = obs, None
         # copies: vector envs may reuse their observation buffers
-        x = torch.tensor(np.asarray(x, dtype=np.float32)).reshape(len(x), -1)
-        return x, torch.tensor(np.asarray(q, dtype=np.int64))
+        flat = flatten(self._obs_space, x)
+        if q is None:
+            q = np.zeros((len(flat), 1), dtype=np.int64)
+        return torch.tensor(flat), torch.tensor(np.asarray(q, dtype=np.int64))
 
     def _finals(self, info: dict[str, Any], done: np.ndarray) -> tuple[list[int], Any]:
         """SAME_STEP mode: the finished envs and their final observations, batched."""
         finals = info["final_obs"]
         idx = [int(i) for i in np.flatnonzero(done)]
+        batch: Any
         if self._product:
-            batch: Any = {
-                "obs": np.stack([finals[i]["obs"] for i in idx]),
+            batch = {
+                "obs": stack(self._obs_space, [finals[i]["obs"] for i in idx]),
                 "automata": np.stack([finals[i]["automata"] for i in idx]),
             }
         else:
-            batch = np.stack([finals[i] for i in idx])
+            batch = stack(self._obs_space, [finals[i] for i in idx])
         return idx, batch
 
     def _shaping(self, nxt: torch.Tensor, term: np.ndarray) -> torch.Tensor:
@@ -487,6 +340,7 @@ class RolloutAgent:
         finals: list[tuple[list[int], torch.Tensor]] = []
         for t in range(T):
             obs_b[t], auto_b[t] = self._obs, self._auto
+            self.network.observe(self._obs)  # running statistics, if the encoder keeps any
             with torch.no_grad():
                 action, logp, _, value = self.network.get_action_and_value(
                     self._obs, self._auto, generator=self.generator

@@ -31,6 +31,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
+from ldlf.rl.spaces import GridBox
 
 __all__ = [
     "OfficeWorld",
@@ -115,7 +116,7 @@ for (_x, _y), _atom in OFFICE_OBJECTS.items():
     _OBJECT_INDEX[_y * WIDTH + _x] = OFFICE_ATOMS.index(_atom)
 _OBJECT_INDEX.flags.writeable = False
 _START = OFFICE_START[1] * WIDTH + OFFICE_START[0]
-_OBS_SPACE = spaces.Box(
+_OBS_SPACE = GridBox(  # integer cells
     np.zeros(2, dtype=np.float32), np.array([WIDTH - 1, HEIGHT - 1], dtype=np.float32)
 )
 

@@ -39,6 +39,7 @@ from ldlf.rl.envs.dynamics import (
     make_dynamics,
 )
 from ldlf.rl.envs.maps import DEFAULT_MAP_TEXT, EMPTY, WALL, SapientinoMap, load_map, parse_map
+from ldlf.rl.spaces import GridBox
 
 __all__ = [
     "SapientinoCase",
@@ -297,7 +298,11 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
         else:
             low = [-0.5, -0.5, -1.0, -1.0]
             high = [self._w - 0.5, self._h - 0.5, 1.0, 1.0]
-        self.observation_space = spaces.Box(
+        # four headings and whole-cell steps keep every coordinate an integer: a grid
+        # (one-hot encoded by the networks); other dynamics are continuous
+        integer = not self._continuous and t.num_headings == 4 and float(d.step).is_integer()
+        box = GridBox if integer else spaces.Box
+        self.observation_space = box(
             np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
         )
         self.action_space = spaces.Discrete(d.num_actions)

@@ -97,7 +97,7 @@ class Agent(Protocol):
 
     ``callback(agent, stats)``: ``stats`` has ``.update`` (the updates so far), ``.step`` and
     ``.progress()`` (the learner's part of a progress line), e.g.
-    :class:`~rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
+    :class:`~rl.agents.records.UpdateStats`.  Tabular learners' ``network`` is their tables
     as a :class:`~rl.agents.tables.TableModule`.
 
     To be checkpointed and resumed (``--resume``) an agent also offers ``get_state() ->
