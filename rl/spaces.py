@@ -11,7 +11,7 @@ ordinary ``Box``.
 
 Example:
     >>> import numpy as np
-    >>> space = GridBox(np.array([-0.5, -1.0]), np.array([9.5, 1.0]))
+    >>> space = GridBox(np.array([-0.5, -1.0], np.float32), np.array([9.5, 1.0], np.float32))
     >>> isinstance(space, spaces.Box), grid_values(space).tolist()
     (True, [10, 3])
 """

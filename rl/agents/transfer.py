@@ -16,8 +16,8 @@ heads, input and action sizes, all read from the tensor shapes), and then
   :class:`~rl.agents.checkpoint.CheckpointError` sentence saying what differs, never torch's
   list of keys.
 
-The observation scaling buffers (``obs_center``, ``obs_scale``) come from the model too: the
-weights were learned on inputs scaled that way.
+The observation encoder (its scaling or one-hot buffers, a CNN's weights) comes from the model
+too: the weights were learned on inputs encoded that way.
 
 Example:
     >>> import tempfile, torch
@@ -42,7 +42,7 @@ from ldlf.rl.agents.checkpoint import CheckpointError, load_state
 
 __all__ = ["NetworkShape", "describe", "load_weights"]
 
-_BUFFERS = ("obs_center", "obs_scale")
+_POLICY = "towers.policy"
 
 
 @dataclass(frozen=True)
@@ -83,60 +83,51 @@ def _layers(state: dict[str, torch.Tensor], pattern: str) -> list[str]:
 def describe(state: dict[str, torch.Tensor]) -> NetworkShape | None:
     """The :class:`NetworkShape` of a state dict, or None when it is no ActorCritic's.
 
+    The kind is read from which layers of the policy tower are per head (three-dimensional
+    weights ``[heads, out, in]``): all of them (separate), the output only (shared), none
+    (flat).
+
     Example:
         >>> from ldlf.rl.agents import make_network
         >>> describe(make_network("flat", 4, 5, [3], hidden=(8,)).state_dict())
         NetworkShape(kind='flat', inputs=7, hidden=(8,), actions=5, heads=1)
     """
-    try:
-        if "actor_head.weight" in state:
-            trunk = _layers(state, r"actor_trunk\.(\d+)\.weight")
-            head = state["actor_head.weight"]  # [heads, actions, features]
-            return NetworkShape(
-                "shared",
-                int(state[trunk[0]].shape[1]),
-                tuple(int(state[k].shape[0]) for k in trunk),
-                int(head.shape[1]),
-                int(head.shape[0]),
-            )
-        layers = _layers(state, r"actor\.layers\.(\d+)\.weight")
-        if layers:
-            w = [state[k] for k in layers]  # each [heads, out, in]
-            return NetworkShape(
-                "separate",
-                int(w[0].shape[2]),
-                tuple(int(x.shape[1]) for x in w[:-1]),
-                int(w[-1].shape[1]),
-                int(w[0].shape[0]),
-            )
-        trunk = _layers(state, r"actor\.0\.(\d+)\.weight")
-        if trunk and "actor.1.weight" in state:
-            return NetworkShape(
-                "flat",
-                int(state[trunk[0]].shape[1]),
-                tuple(int(state[k].shape[0]) for k in trunk),
-                int(state["actor.1.weight"].shape[0]),
-                1,
-            )
-    except (IndexError, AttributeError):
+    out = state.get(f"{_POLICY}.out.weight")
+    if not isinstance(out, torch.Tensor) or out.dim() not in (2, 3):
         return None
-    return None
+    hidden = [state[k] for k in _layers(state, rf"{_POLICY}\.hidden\.(\d+)\.weight")]
+    per_head = out.dim() == 3
+    if per_head and (not hidden or hidden[0].dim() == 3):
+        kind = "separate"
+    else:
+        kind = "shared" if per_head else "flat"
+    first = hidden[0] if hidden else out
+    return NetworkShape(
+        kind,
+        int(first.shape[-1]),
+        tuple(int(w.shape[-2]) for w in hidden),
+        int(out.shape[-2]),
+        int(out.shape[0]) if per_head else 1,
+    )
 
 
 def _trunk_into_experts(
     state: dict[str, torch.Tensor], shape: NetworkShape
 ) -> dict[str, torch.Tensor]:
-    """A ``separate`` state dict computing what the ``shared`` ``state`` computes."""
-    out = {k: state[k] for k in _BUFFERS if k in state}
+    """A ``separate`` state dict computing what the ``shared`` ``state`` computes.
+
+    The encoder (buffers and any weights) is copied as it is; every tower's shared hidden
+    layers are repeated into each expert.
+    """
+    out = {k: v for k, v in state.items() if not k.startswith("towers.")}
     k = shape.heads
-    for part in ("actor", "critic"):
-        trunk = _layers(state, rf"{part}_trunk\.(\d+)\.weight")
-        for i, key in enumerate(trunk):
-            w, b = state[key], state[key[: -len("weight")] + "bias"]
-            out[f"{part}.layers.{i}.weight"] = w.unsqueeze(0).repeat(k, 1, 1)
-            out[f"{part}.layers.{i}.bias"] = b.unsqueeze(0).repeat(k, 1)
-        out[f"{part}.layers.{len(trunk)}.weight"] = state[f"{part}_head.weight"].clone()
-        out[f"{part}.layers.{len(trunk)}.bias"] = state[f"{part}_head.bias"].clone()
+    for key, value in state.items():
+        if not key.startswith("towers."):
+            continue
+        if ".hidden." in key:
+            out[key] = value.unsqueeze(0).repeat(k, *([1] * value.dim()))
+        else:
+            out[key] = value.clone()
     return out
 
 
@@ -155,8 +146,8 @@ def load_weights(network: nn.Module, path: str | os.PathLike[str]) -> str:
     have, want = describe(state), describe(network.state_dict())
     if have is None or want is None:
         raise CheckpointError(
-            f"{name} holds no actor-critic network of ldlf train (no actor trunk, experts or "
-            "flat layers); expected the model.pt of an a2c or ppo run"
+            f"{name} holds no actor-critic network of ldlf train (no policy tower); expected "
+            "the model.pt of an a2c or ppo run"
         )
     if have.kind == "shared" and want.kind == "separate":
         new = _trunk_into_experts(state, have) if _fits(have, want) else None

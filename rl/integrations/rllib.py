@@ -9,7 +9,7 @@ env runners wherever ``ray.init(address=...)`` connects (see ``examples/rllib/``
 
 * :func:`make_product_env` builds ``TemporalGoalWrapper(SapientinoCase(...))`` from an RLlib
   ``env_config``; :func:`register_product_env` registers it under :data:`ENV_NAME`.
-* :class:`MultiHeadRLModule` wraps :func:`ldlf.rl.agents.networks.make_network`: the
+* :class:`MultiHeadRLModule` wraps :func:`ldlf.rl.agents.networks.network_for_spaces`: the
   automaton state in the observation selects the actor and critic heads inside the module,
   exactly as in ``ldlf train`` (``model_config``: ``network``, ``hidden``, ``seed``).
 * :func:`ppo_config` puts them together.
@@ -30,7 +30,7 @@ from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 from ray.rllib.core.rl_module.torch import TorchRLModule
 from ray.tune.registry import register_env
 
-from ldlf.rl.agents.networks import NETWORK_KINDS, ActorCritic, make_network
+from ldlf.rl.agents.networks import NETWORK_KINDS, ActorCritic, network_for_spaces
 from ldlf.rl.envs import SapientinoCase, SapientinoLabeler
 from ldlf.rl.wrapper import TemporalGoalWrapper
 
@@ -102,14 +102,12 @@ class MultiHeadRLModule(TorchRLModule, ValueFunctionAPI):
         kind = config.get("network", "shared")
         if kind not in NETWORK_KINDS:
             raise ValueError(f"expected network in {NETWORK_KINDS}, actually: {kind!r}")
-        self.net: ActorCritic = make_network(
+        self.net: ActorCritic = network_for_spaces(
             kind,
-            int(np.prod(box.shape)),
-            int(self.action_space.n),
-            states.nvec,
+            space,
+            self.action_space,
             hidden=tuple(config.get("hidden", (64, 64))),
-            obs_low=box.low.reshape(-1),
-            obs_high=box.high.reshape(-1),
+            encoding=config.get("encoding", "auto"),
             seed=config.get("seed"),
         )
 

@@ -120,7 +120,12 @@ def load_run(path: str | Path) -> tuple[Args, ActorCritic]:
         )
     env = env_factory(args)()
     net = network_for_spaces(
-        args.network, env.observation_space, env.action_space, hidden=args.hidden
+        args.network,
+        env.observation_space,
+        env.action_space,
+        hidden=args.hidden,
+        encoding=args.agent.encoding,
+        normalize=args.agent.normalize_obs,
     )
     env.close()
     load_into(net, model)

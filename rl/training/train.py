@@ -316,6 +316,8 @@ def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
         envs.single_observation_space,
         envs.single_action_space,
         hidden=args.hidden,
+        encoding=args.agent.encoding,
+        normalize=args.agent.normalize_obs,
         seed=args.seed,
     )
     if args.init_from is not None:

@@ -212,5 +212,5 @@ def test_rejects_mismatched_networks_and_spaces() -> None:
         A2CConfig(n_steps=0)
     with pytest.raises(ValueError, match="optimizer"):
         A2CConfig(optimizer="sgd")
-    with pytest.raises(ValueError, match="product space"):
-        product_spaces(spaces.Discrete(3))
+    with pytest.raises(ValueError, match="expected an observation space of Box, Discrete"):
+        product_spaces(spaces.Tuple((spaces.Discrete(3),)))

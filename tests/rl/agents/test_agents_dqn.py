@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from gymnasium import spaces
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.dqn import DQN, DQNConfig, QBatch, dqn_loss
 from ldlf.rl.agents.offpolicy import steps_to_threshold
-from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
+from ldlf.rl.agents.networks import QNetwork, build_network
 from ldlf.rl.envs import OFFICE_ATOMS, OfficeVectorEnv, SapientinoVectorEnv, order_formula
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -25,11 +26,35 @@ class TableQ(QNetwork):
 
     def __init__(self, table: list[list[float]]) -> None:
         t = torch.tensor(table)
-        super().__init__(1, t.shape[1], t.shape[0])
+        box = spaces.Box(-np.inf, np.inf, (1,))
+        super().__init__(box, spaces.Discrete(t.shape[1]), t.shape[0], kind="flat", hidden=(1,))
         self.table = torch.nn.Parameter(t)
 
     def forward(self, obs: torch.Tensor, head: torch.Tensor) -> torch.Tensor:
         return self.table[head.long()]
+
+
+def make_q_network(
+    kind: str,
+    obs_dim: int,
+    num_actions: int,
+    num_heads: int,
+    *,
+    obs_low: np.ndarray | None = None,
+    obs_high: np.ndarray | None = None,
+    encoding: str = "scale",
+    hidden: tuple[int, ...] = (64, 64),
+    seed: int | None = None,
+) -> QNetwork:
+    low = np.full(obs_dim, -np.inf) if obs_low is None else obs_low
+    high = np.full(obs_dim, np.inf) if obs_high is None else obs_high
+    box = spaces.Box(low.astype(np.float32), high.astype(np.float32))
+    net = build_network(
+        box, spaces.Discrete(num_actions), [num_heads], kind=kind, heads=("q",),
+        hidden=hidden, encoding=encoding, seed=seed,
+    )
+    assert isinstance(net, QNetwork)
+    return net
 
 
 def hand_batch() -> QBatch:
@@ -98,7 +123,7 @@ def test_onehot_encoding_codes_each_coordinate_on_its_grid() -> None:
     low, high = np.array([-0.5, -0.5, -1.0, -1.0]), np.array([9.5, 6.5, 1.0, 1.0])
     net = make_q_network("shared", 4, 5, 3, obs_low=low, obs_high=high, encoding="onehot")
     assert net.in_features == 23
-    x = net.scale(torch.tensor([[3.0, 2.0, 6e-17, 1.0], [0.0, 6.0, -1.0, 0.0]]))
+    x = net.encoder(torch.tensor([[3.0, 2.0, 6e-17, 1.0], [0.0, 6.0, -1.0, 0.0]]))
     hot = [torch.nonzero(row).flatten().tolist() for row in x]
     assert hot == [[3, 10 + 2, 17 + 1, 20 + 2], [0, 10 + 6, 17 + 0, 20 + 1]]
     assert net(torch.zeros(2, 4), torch.tensor([0, 2])).shape == (2, 5)
@@ -239,8 +264,8 @@ def test_docstring_examples() -> None:
     import doctest
 
     import ldlf.rl.agents.dqn as dqn
-    import ldlf.rl.agents.qnetworks as qnetworks
+    import ldlf.rl.agents.networks as networks
 
-    for module in (dqn, qnetworks):
+    for module in (dqn, networks):
         result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
         assert result.attempted > 0 and result.failed == 0

@@ -7,15 +7,7 @@ import pytest
 import torch
 
 from ldlf.rl import joint_index, one_hot_automata
-from ldlf.rl.agents import (
-    FlatActorCritic,
-    HeadIndexer,
-    HeadLinear,
-    SeparateExperts,
-    SharedTrunk,
-    layer_init,
-    make_network,
-)
+from ldlf.rl.agents import HeadIndexer, HeadLinear, layer_init, make_network
 
 torch.set_num_threads(1)
 
@@ -82,21 +74,23 @@ def test_each_sample_uses_the_head_of_its_automaton_state(kind: str) -> None:
 
 def test_separate_experts_equal_independent_networks() -> None:
     """Expert k alone, as a plain MLP, gives the outputs of the samples in state k."""
-    net = SeparateExperts(4, 5, NVEC, hidden=(16, 8))
+    net = make_network("separate", 4, 5, NVEC, hidden=(16, 8))
     obs, auto = _batch(20)
     logits, value = net(obs, auto)
-    x = net.scale(obs)
+    x = net.encoder(obs)
     for k in range(4):
         h = x
-        for i, layer in enumerate(net.actor.layers):
+        tower = net.towers["policy"]
+        layers = [*tower.hidden, tower.out]
+        for i, layer in enumerate(layers):
             h = h @ layer.weight[k].T + layer.bias[k]
-            h = torch.tanh(h) if i < len(net.actor.layers) - 1 else h
+            h = torch.tanh(h) if i < len(layers) - 1 else h
         mine = auto[:, 0] == k
         torch.testing.assert_close(h[mine], logits[mine])
 
 
 def test_gradient_flows_only_into_the_selected_experts() -> None:
-    net = SeparateExperts(4, 5, NVEC, hidden=(16, 8))
+    net = make_network("separate", 4, 5, NVEC, hidden=(16, 8))
     obs, auto = _batch(30)
     auto[:, 0] = torch.where(auto[:, 0] == 3, torch.zeros_like(auto[:, 0]), auto[:, 0])
     auto[:3, 0] = torch.tensor([0, 1, 2])  # heads 0, 1, 2 used; head 3 never
@@ -118,11 +112,11 @@ def test_gradient_flows_only_into_the_selected_experts() -> None:
 
 
 def test_shared_trunk_gets_gradient_heads_only_selected() -> None:
-    net = SharedTrunk(4, 5, NVEC, hidden=(16, 8))
+    net = make_network("shared", 4, 5, NVEC, hidden=(16, 8))
     obs, _ = _batch(8)
     lo, va = net(obs, torch.full((8, 1), 2))
     (lo.sum() + va.sum()).backward()
-    for p in (*net.actor_trunk.parameters(), *net.critic_trunk.parameters()):
+    for p in (*net.towers["policy"].hidden.parameters(), *net.towers["value"].hidden.parameters()):
         assert torch.count_nonzero(p.grad) > 0
     for p in _head_params(net):
         assert torch.count_nonzero(p.grad[2]) > 0
@@ -138,7 +132,7 @@ def test_parameter_counts_shared_is_lighter() -> None:
 
 
 def test_flat_network_sees_the_automaton_state() -> None:
-    net = FlatActorCritic(4, 5, NVEC, hidden=(16,))
+    net = make_network("flat", 4, 5, NVEC, hidden=(16,))
     obs, _ = _batch(6)
     a = net(obs, torch.zeros(6, 1, dtype=torch.long))[1]
     b = net(obs, torch.full((6, 1), 3))[1]
@@ -161,7 +155,7 @@ def test_head_indexer_matches_the_wrapper_helpers() -> None:
     np.testing.assert_array_equal(
         part.extra(torch.from_numpy(q)).numpy(), one_hot_automata(q[:, [1]], [2])
     )
-    net = SeparateExperts(4, 5, nvec, hidden=(8,), head_goals=[0])
+    net = make_network("separate", 4, 5, nvec, hidden=(8,), head_goals=[0])
     assert net.num_heads == 3
     assert net(torch.zeros(50, 4), torch.from_numpy(q))[0].shape == (50, 5)
 
@@ -184,7 +178,7 @@ def test_observation_scaling_uses_finite_bounds() -> None:
         obs_high=np.array([10.0, 2.0, np.inf]),
         seed=0,
     )
-    x = net.scale(torch.tensor([[0.0, 2.0, 7.0], [10.0, 0.0, -3.0]]))
+    x = net.encoder(torch.tensor([[0.0, 2.0, 7.0], [10.0, 0.0, -3.0]]))
     assert x.tolist() == [[-1.0, 1.0, 7.0], [1.0, 0.0, -3.0]]
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from gymnasium import spaces
 
 from ldlf import automata
 from ldlf.rl.agents import (
@@ -54,7 +55,7 @@ class Linear(ActorCritic):
         return torch.zeros(obs.shape[0], 2) + 0.0 * self.w, value
 
     def __init__(self) -> None:
-        super().__init__(1, 2, [3])
+        super().__init__(spaces.Box(-np.inf, np.inf, (1,)), spaces.Discrete(2), [3], kind="flat")
         self.w = torch.nn.Parameter(torch.zeros(()))
 
 

@@ -24,7 +24,7 @@ TINY = ["--steps", "64", "--num-envs", "2", "--max-episode-steps", "20", "--log-
 def test_a_shared_model_starts_a_separate_network_as_the_same_function(tmp_path: Path) -> None:
     shared = make_network("shared", 4, 5, [2, 3], hidden=(8, 6), seed=0)
     with torch.no_grad():  # heads that differ per state, so the copy is visible
-        shared.actor_head.weight.normal_(generator=torch.Generator().manual_seed(1))
+        shared.towers["policy"].out.weight.normal_(generator=torch.Generator().manual_seed(1))
     path = tmp_path / "model.pt"
     torch.save(shared.state_dict(), path)
     separate = make_network("separate", 4, 5, [2, 3], hidden=(8, 6), seed=7)

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from gymnasium import spaces
 from PIL import Image
 
 from ldlf.cli import main
-from ldlf.rl.agents.networks import FlatActorCritic
+from ldlf.rl.agents.networks import ActorCritic
 from ldlf.rl.training.config import Args
 from ldlf.rl.training.evaluate import draw_trajectory, evaluate, load_run
 
@@ -27,11 +28,12 @@ TINY = ["--num-envs", "2", "--max-episode-steps", "30", "--hidden", "8", "--log-
 SOLUTION = [2, 0, 2, 2, 2, 2, 4, 1, 2, 2, 2, 2, 1, 2, 2, 4]
 
 
-class Scripted(FlatActorCritic):
+class Scripted(ActorCritic):
     """Plays ``SOLUTION`` (one action per call, from the start of each episode)."""
 
     def __init__(self) -> None:
-        super().__init__(4, 5, [4], hidden=(2,))
+        box = spaces.Box(-np.inf, np.inf, (4,))
+        super().__init__(box, spaces.Discrete(5), [4], kind="flat", hidden=(2,))
         self.t = 0
 
     def forward(self, obs: torch.Tensor, automata: torch.Tensor) -> tuple[torch.Tensor, ...]:
