@@ -16,9 +16,10 @@ that with ``counterfactual=True`` each sampled transition is replayed in *every*
 automaton state at training time (:class:`~rl.counterfactual.Counterfactual`): a minibatch
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
-:class:`~rl.agents.offpolicy.ProductTasks`; the networks are the :class:`~rl.agents.networks.QNetwork`
-of :mod:`rl.agents.networks` (shared, separate, flat), their input encoder chosen from the
-observation space (``encoding="auto"``, :mod:`rl.agents.encoders`).
+:class:`~rl.agents.offpolicy.ProductTasks`; the networks are the
+:class:`~rl.agents.networks.QNetwork` of :mod:`rl.agents.networks` (shared, separate, flat),
+their input encoder chosen from the observation space (``encoding="auto"``,
+:mod:`rl.agents.encoders`).
 
 The defaults are tuned by measurement on the Sapientino maps
 (``examples/train/dqn_crm.py``, README "Learning from the automaton: off-policy").  Three
@@ -46,9 +47,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import torch
-from torch import nn
-
 from gymnasium import spaces
+from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
 from ldlf.rl.agents.encoders import flatten
@@ -276,7 +276,7 @@ class DQN(ProductLearner[DQNProgress]):
         self.reset_tasks()
 
     def observe(self, obs: Any) -> np.ndarray:
-        """Observations as raw flat float32 rows ``[N, d]`` (:func:`~ldlf.rl.agents.encoders.flatten`)."""
+        """Observations as raw flat float32 rows ``[N, d]`` (see ``encoders.flatten``)."""
         return flatten(self._obs_space, obs)
 
     @property

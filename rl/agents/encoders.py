@@ -278,7 +278,9 @@ class OneHotEncoder(Encoder):
     sizes: torch.Tensor
     offsets: torch.Tensor
 
-    def __init__(self, low: Sequence[float] | np.ndarray, sizes: Sequence[int] | np.ndarray) -> None:
+    def __init__(
+        self, low: Sequence[float] | np.ndarray, sizes: Sequence[int] | np.ndarray
+    ) -> None:
         """Precompute the offsets of the codes."""
         super().__init__()
         lo = np.asarray(low, dtype=np.float64).ravel()
@@ -514,8 +516,10 @@ def make_encoder(
     if isinstance(space, spaces.Dict):
         if not space.spaces:
             raise ConfigError(f"expected a Dict observation space with keys, actually: {space}")
-        parts = [(str(k), make_encoder(s, encoding, normalize=normalize, max_inputs=max_inputs))
-                 for k, s in space.spaces.items()]
+        parts = [
+            (str(k), make_encoder(s, encoding, normalize=normalize, max_inputs=max_inputs))
+            for k, s in space.spaces.items()
+        ]
         enc: Encoder = DictEncoder(parts)
     elif isinstance(space, spaces.Discrete):
         if int(space.n) > max_inputs:

@@ -32,7 +32,7 @@ from ldlf.errors import ConfigError
 
 __all__ = ["layer_init", "HeadLinear", "HeadIndexer", "Tower", "ACTIVATIONS"]
 
-L = TypeVar("L", bound=nn.Module)
+L = TypeVar("L", nn.Linear, nn.Conv2d)
 
 #: the hidden-layer activations of a tower
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU}
@@ -41,7 +41,7 @@ ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU}
 def layer_init(layer: L, std: float = math.sqrt(2.0), bias: float = 0.0) -> L:
     """Orthogonal weights with gain ``std`` and constant bias (cleanrl's ``layer_init``).
 
-    For ``nn.Linear`` and ``nn.Conv2d`` (any layer with ``weight`` and ``bias``).
+    For ``nn.Linear`` and ``nn.Conv2d``.
 
     Example:
         >>> lin = layer_init(nn.Linear(3, 2), std=1.0)
@@ -236,8 +236,9 @@ class Tower(nn.Module):
         return nn.ModuleList(layer_init(nn.Linear(a, b)) for a, b in pairs)
 
     @staticmethod
-    def output_layer(kind: str, in_features: int, out_features: int, num_heads: int,
-                     std: float) -> nn.Module:
+    def output_layer(
+        kind: str, in_features: int, out_features: int, num_heads: int, std: float
+    ) -> nn.Module:
         """The output layer of a tower of ``kind`` (orthogonal gain ``std``)."""
         if kind == "flat":
             return layer_init(nn.Linear(in_features, out_features), std=std)

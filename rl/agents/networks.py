@@ -167,8 +167,11 @@ class ProductNetwork(nn.Module):
             return [self.in_features + act, *hidden]
 
         def out(name: str) -> nn.Module:
-            n = {"policy": self.num_actions if self.discrete else 2 * self.num_actions,
-                 "value": 1, "q": self.num_actions if self.discrete else 1}[name]
+            n = {
+                "policy": self.num_actions if self.discrete else 2 * self.num_actions,
+                "value": 1,
+                "q": self.num_actions if self.discrete else 1,
+            }[name]
             width = sizes(name)[-1]
             return Tower.output_layer(kind, width, n, heads_n, std=_OUT_STD[name])
 
@@ -265,7 +268,7 @@ class ActorCritic(ProductNetwork):
                 f"{self.head_names}, actions {action_space}"
             )
 
-    def forward(  # type: ignore[override]
+    def forward(
         self, obs: torch.Tensor, automata: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """Policy logits ``[B, num_actions]`` and state values ``[B]``."""
@@ -342,7 +345,7 @@ class QNetwork(ProductNetwork):
         """The number of heads (joint ids), also for the flat kind."""
         return self.indexer.nvec[0]
 
-    def forward(self, obs: torch.Tensor, head: torch.Tensor) -> torch.Tensor:  # type: ignore[override]
+    def forward(self, obs: torch.Tensor, head: torch.Tensor) -> torch.Tensor:
         """Action values ``[B, A]`` of each sample's head."""
         x, idx = self.inputs(obs, head.long().reshape(-1, 1))
         return self.head("q", x, idx)
@@ -352,7 +355,9 @@ class QNetwork(ProductNetwork):
         b, k = heads.shape
         if self.kind == "shared":
             x, _ = self.inputs(obs, heads[:, :1].long())
-            every = self.towers["q"].every_head(x)  # [B, H, A]
+            tower = self.towers["q"]
+            assert isinstance(tower, Tower)
+            every = tower.every_head(x)  # [B, H, A]
             idx = heads.long().unsqueeze(-1).expand(-1, -1, self.num_actions)
             return every.gather(1, idx)
         rep = obs.reshape(b, -1).repeat_interleave(k, dim=0)
@@ -583,4 +588,3 @@ def network_for_spaces(
     )
     assert isinstance(net, ActorCritic)
     return net
-

@@ -35,6 +35,7 @@ from ldlf.rl.envs.dynamics import (
     ContinuousAction,
     ContinuousDynamics,
     DiscreteAction,
+    DiscreteDynamics,
     Dynamics,
     make_dynamics,
 )
@@ -300,7 +301,9 @@ class SapientinoCase(gym.Env[np.ndarray, np.int64]):
             high = [self._w - 0.5, self._h - 0.5, 1.0, 1.0]
         # four headings and whole-cell steps keep every coordinate an integer: a grid
         # (one-hot encoded by the networks); other dynamics are continuous
-        integer = not self._continuous and t.num_headings == 4 and float(d.step).is_integer()
+        integer = (
+            isinstance(d, DiscreteDynamics) and t.num_headings == 4 and float(d.step).is_integer()
+        )
         box = GridBox if integer else spaces.Box
         self.observation_space = box(
             np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ldlf.rl.agents.networks import layer_init
+from ldlf.rl.agents.heads import layer_init
 from ldlf.rl.options.records import Episode
 from ldlf.rl.options.sampling import sample_index
 
@@ -74,7 +74,7 @@ class OptionCriticNetwork(nn.Module):
                 raise ValueError(f"expected a positive {name}, actually: {value}")
         if temperature <= 0:
             raise ValueError(f"expected a positive temperature, actually: {temperature}")
-        # the project's torch convention (rl.agents.networks): tanh hidden layers,
+        # the project's torch convention (rl.agents.heads): tanh hidden layers,
         # orthogonal weights, gain sqrt(2) inside, 1 for values, 0.01 for policy logits
         layers: list[nn.Module] = []
         width = num_inputs

@@ -10,8 +10,8 @@ from gymnasium import spaces
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.dqn import DQN, DQNConfig, QBatch, dqn_loss
-from ldlf.rl.agents.offpolicy import steps_to_threshold
 from ldlf.rl.agents.networks import QNetwork, build_network
+from ldlf.rl.agents.offpolicy import steps_to_threshold
 from ldlf.rl.envs import OFFICE_ATOMS, OfficeVectorEnv, SapientinoVectorEnv, order_formula
 from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -50,8 +50,14 @@ def make_q_network(
     high = np.full(obs_dim, np.inf) if obs_high is None else obs_high
     box = spaces.Box(low.astype(np.float32), high.astype(np.float32))
     net = build_network(
-        box, spaces.Discrete(num_actions), [num_heads], kind=kind, heads=("q",),
-        hidden=hidden, encoding=encoding, seed=seed,
+        box,
+        spaces.Discrete(num_actions),
+        [num_heads],
+        kind=kind,
+        heads=("q",),
+        hidden=hidden,
+        encoding=encoding,
+        seed=seed,
     )
     assert isinstance(net, QNetwork)
     return net

@@ -45,7 +45,9 @@ def test_multidiscrete_one_hot_per_coordinate() -> None:
 
 
 def test_box_vectors_are_scaled_where_bounded_and_normalised_on_request() -> None:
-    space = spaces.Box(np.array([0, -2, -np.inf], np.float32), np.array([10, 2, np.inf], np.float32))
+    space = spaces.Box(
+        np.array([0, -2, -np.inf], np.float32), np.array([10, 2, np.inf], np.float32)
+    )
     enc = make_encoder(space)
     assert isinstance(enc, ScaleEncoder) and enc.describe() == "scale(3)"
     assert enc(torch.tensor([[0.0, 2.0, 7.0], [10.0, 0.0, -3.0]])).tolist() == [
@@ -90,8 +92,12 @@ def test_sapientino_grid_keeps_its_per_coordinate_one_hot() -> None:
 
 @pytest.mark.parametrize(
     ("shape", "kind", "features"),
-    [((7, 7, 3), "minigrid", 64), ((5, 5, 3), "minigrid", 256), ((84, 84), "nature", 512),
-     ((4, 84, 84), "nature", 512)],
+    [
+        ((7, 7, 3), "minigrid", 64),
+        ((5, 5, 3), "minigrid", 256),
+        ((84, 84), "nature", 512),
+        ((4, 84, 84), "nature", 512),
+    ],
 )
 def test_images_get_a_cnn(shape: tuple[int, ...], kind: str, features: int) -> None:
     space = spaces.Box(0, 255, shape, np.uint8)
@@ -114,7 +120,9 @@ def test_channels_last_images_are_read_as_images() -> None:
     img[0, 2, 5, 1] = 1.0
     seen: dict[str, torch.Tensor] = {}
 
-    def keep(module: torch.nn.Module, inputs: tuple[torch.Tensor, ...], output: torch.Tensor) -> None:
+    def keep(
+        module: torch.nn.Module, inputs: tuple[torch.Tensor, ...], output: torch.Tensor
+    ) -> None:
         seen["in"] = inputs[0]
 
     enc.conv[0].register_forward_hook(keep)
@@ -139,11 +147,17 @@ def test_dict_concatenates_each_key_in_a_stable_order() -> None:
 
 def test_nested_dict_and_image_key() -> None:
     space = spaces.Dict(
-        {"image": spaces.Box(0, 255, (7, 7, 3), np.uint8), "dir": spaces.Discrete(4),
-         "extra": spaces.Dict({"bits": spaces.MultiBinary(3)})}
+        {
+            "image": spaces.Box(0, 255, (7, 7, 3), np.uint8),
+            "dir": spaces.Discrete(4),
+            "extra": spaces.Dict({"bits": spaces.MultiBinary(3)}),
+        }
     )
     enc = make_encoder(space)
-    assert enc.describe() == "dict(dir: onehot(4), extra: dict(bits: scale(3)), image: cnn-minigrid(7x7x3))"
+    assert (
+        enc.describe()
+        == "dict(dir: onehot(4), extra: dict(bits: scale(3)), image: cnn-minigrid(7x7x3))"
+    )
     assert enc.out_features == 4 + 3 + 64
     x = torch.from_numpy(flatten(space, stack(space, [space.sample() for _ in range(2)])))
     assert enc(x).shape == (2, 71)

@@ -39,12 +39,18 @@ def _batch(n: int = 6) -> tuple[torch.Tensor, torch.Tensor]:
         (spaces.Discrete(5), ("q",), {"q": (6, 5)}),
         (spaces.Box(-1, 1, (2,)), ("policy",), {"policy": (6, 4)}),
         (spaces.Box(-1, 1, (2,)), ("q",), {"q": (6, 1)}),
-        (spaces.Box(-1, 1, (2,)), ("policy", "value", "q"),
-         {"policy": (6, 4), "value": (6, 1), "q": (6, 1)}),
+        (
+            spaces.Box(-1, 1, (2,)),
+            ("policy", "value", "q"),
+            {"policy": (6, 4), "value": (6, 1), "q": (6, 1)},
+        ),
     ],
 )
 def test_every_trunk_and_head_combination(
-    kind: str, actions: spaces.Space[Any], heads: tuple[str, ...], shapes: dict[str, tuple[int, int]]
+    kind: str,
+    actions: spaces.Space[Any],
+    heads: tuple[str, ...],
+    shapes: dict[str, tuple[int, int]],
 ) -> None:
     nvec = [6] if heads == ("q",) and isinstance(actions, spaces.Discrete) else NVEC
     net = build_network(OBS, actions, nvec, kind=kind, heads=heads, hidden=(8, 8), seed=0)
@@ -161,7 +167,11 @@ def _task(kind: str) -> VectorTemporalGoalWrapper:
     return VectorTemporalGoalWrapper(base, [("F a", 1.0)], _AtomLabeler())
 
 
-ENCODED = {"point": "scale(2)", "image": "cnn-minigrid(7x7x3)", "dict": "dict(pos: onehot(5), v: scale(2))"}
+ENCODED = {
+    "point": "scale(2)",
+    "image": "cnn-minigrid(7x7x3)",
+    "dict": "dict(pos: onehot(5), v: scale(2))",
+}
 
 
 @pytest.mark.parametrize("obs", sorted(ENCODED))
@@ -171,14 +181,18 @@ def test_dqn_runs_updates_on_box_image_and_dict_observations(obs: str) -> None:
     before = [p.detach().clone() for p in agent.network.parameters()]
     agent.learn(80, log_every=40)
     assert agent.num_updates >= 20 and agent.buffer.size == agent.global_step >= 80
-    assert any(not torch.equal(b, p) for b, p in zip(before, agent.network.parameters(), strict=True))
+    assert any(
+        not torch.equal(b, p) for b, p in zip(before, agent.network.parameters(), strict=True)
+    )
 
 
 @pytest.mark.parametrize("obs", sorted(ENCODED))
 @pytest.mark.parametrize("algo", ["a2c", "ppo"])
 def test_actor_critics_run_updates_on_box_image_and_dict_observations(obs: str, algo: str) -> None:
     envs = _task(obs)
-    net = network_for_spaces("shared", envs.single_observation_space, envs.single_action_space, seed=0)
+    net = network_for_spaces(
+        "shared", envs.single_observation_space, envs.single_action_space, seed=0
+    )
     assert net.encoder.describe() == ENCODED[obs]
     cls, cfg = (A2C, A2CConfig(n_steps=4)) if algo == "a2c" else (PPO, PPOConfig(n_steps=4))
     before = [p.detach().clone() for p in net.parameters()]
