@@ -213,3 +213,23 @@ def test_running_normalisation_follows_the_observations_acted_on() -> None:
     agent = DQN(_task("point"), DQNConfig(learning_starts=8, normalize_obs=True), seed=0)
     agent.learn(20, log_every=20)
     assert agent.network.encoder.norm.count.item() == 20
+
+
+def test_ldlf_train_takes_the_encoding_and_evaluates_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from ldlf.cli import main
+
+    tiny = ["--map", str(ROOT / "examples/maps/two_colors.txt"), "--num-envs", "2"]
+    tiny += ["--max-episode-steps", "20", "--hidden", "8", "--log-every", "0", "--steps", "32"]
+    for encoding, inputs in (("auto", 23), ("scale", 4)):
+        out = tmp_path / encoding
+        assert main(["train", *tiny, "--encoding", encoding, "--out", str(out)]) == 0
+        state = torch.load(out / "model.pt", weights_only=True)
+        assert state["towers.policy.hidden.0.weight"].shape == (8, inputs)
+        assert main(["evaluate", str(out), "--episodes", "2"]) == 0
+    capsys.readouterr()
+    assert main(["train", *tiny, "--encoding", "cnn", "--out", str(tmp_path / "cnn")]) == 1
+    err = capsys.readouterr().err
+    assert "expected an image shape" in err and "Traceback" not in err
+    assert not (tmp_path / "cnn" / "model.pt").exists()
