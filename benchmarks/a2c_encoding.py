@@ -48,11 +48,11 @@ def run(encoding: str, seed: int, steps: int) -> dict[str, object]:
     cpu = time.process_time() - cpu
     eps = result.episodes
     reached = steps_to_threshold(eps, np.array([bool(e.success) for e in eps], float), 0.9)
-    loaded, net = load_run(out)
-    ev = evaluate(loaded, net, episodes=20)
+    loaded, agent = load_run(out)
+    ev = evaluate(loaded, agent, episodes=20)
     return {
         "encoding": encoding,
-        "encoder": net.encoder.describe(),
+        "encoder": agent.network.encoder.describe(),
         "seed": seed,
         "steps": steps,
         "train_steps_to_0.9": reached,
@@ -69,10 +69,11 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=300_000)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--encodings", nargs="+", default=["auto", "scale"])
+    ap.add_argument("--output", type=Path, default=ROOT / "benchmarks/results/a2c_encoding.json")
     a = ap.parse_args()
     torch.set_num_threads(1)
     rows = [run(e, s, a.steps) for s in a.seeds for e in a.encodings]
-    path = ROOT / "benchmarks" / "results" / "a2c_encoding.json"
+    path = a.output
     path.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
     for r in rows:
         print(r)
