@@ -43,7 +43,7 @@ def _set_head_bias(net: torch.nn.Module, suffix: str, best: dict[int, int]) -> N
 @pytest.mark.parametrize("config", [A2CConfig(), PPOConfig()], ids=["a2c", "ppo"])
 def test_actor_critic_acts_on_the_head_of_the_automaton_state(config: object) -> None:
     agent = _agent(config)
-    _set_head_bias(agent.network, "actor_head.bias", {0: 3, 1: 4, 2: 1, 3: 2})
+    _set_head_bias(agent.network, "towers.policy.out.bias", {0: 3, 1: 4, 2: 1, 3: 2})
     pi = agent.policy(greedy=True, seed=0)
     assert isinstance(pi, Policy)
     for state, action in {0: 3, 1: 4, 2: 1, 3: 2}.items():
@@ -56,7 +56,7 @@ def test_actor_critic_acts_on_the_head_of_the_automaton_state(config: object) ->
 
 def test_dqn_acts_on_the_largest_q_of_the_acting_head() -> None:
     agent = _agent(DQNConfig(), network="shared")
-    _set_head_bias(agent.network, "head.bias", {0: 2, 1: 0, 2: 4, 3: 1})
+    _set_head_bias(agent.network, "towers.q.out.bias", {0: 2, 1: 0, 2: 4, 3: 1})
     pi = agent.policy()
     for state, action in {0: 2, 1: 0}.items():  # the acting states of the two colours
         assert pi.act(_obs(state, 2), np.ones(2, bool)).tolist() == [action] * 2
