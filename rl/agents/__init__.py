@@ -4,7 +4,7 @@ The seed paper's two architectures (one expert network per automaton state, or s
 layers with one output head per automaton state) and a flat baseline
 (:mod:`~ldlf.rl.agents.networks`, over an observation encoder chosen from the space,
 :mod:`~ldlf.rl.agents.encoders`), trained by A2C or PPO on a vector of
-:class:`~rl.wrapper.TemporalGoalWrapper` environments, or by DQN.
+:class:`~ldlf.rl.wrapper.TemporalGoalWrapper` environments, or by DQN.
 
 Example:
     >>> from ldlf.rl.agents import make_network

@@ -13,13 +13,13 @@ picks ``b``, Van Hasselt et al. 2016); truncated steps are bootstrapped.
 
 The buffer stores environment transitions with their letter column and base reward, so
 that with ``counterfactual=True`` each sampled transition is replayed in *every* acting
-automaton state at training time (:class:`~rl.counterfactual.Counterfactual`): a minibatch
+automaton state at training time (:class:`~ldlf.rl.counterfactual.Counterfactual`): a minibatch
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
-:class:`~rl.agents.offpolicy.ProductTasks`; the networks are the
-:class:`~rl.agents.networks.QNetwork` of :mod:`rl.agents.networks` (shared, separate, flat),
+:class:`~ldlf.rl.agents.offpolicy.ProductTasks`; the networks are the
+:class:`~ldlf.rl.agents.networks.QNetwork` of :mod:`ldlf.rl.agents.networks` (shared, separate, flat),
 their input encoder chosen from the observation space (``encoding="auto"``,
-:mod:`rl.agents.encoders`).
+:mod:`ldlf.rl.agents.encoders`).
 
 The defaults are tuned by measurement on the Sapientino maps
 (``examples/train/dqn_crm.py``, README "Learning from the automaton: off-policy").  Three
@@ -82,7 +82,7 @@ def q_network_for(
     """The Q-network of a DQN: ``num_heads`` heads over ``obs_space`` (the product's ``"obs"``).
 
     The encoding and normalisation are ``config``'s; the heads are the global joint ids of
-    :class:`~rl.agents.offpolicy.ProductTasks` (``num_heads = ProductTasks.num_states``).
+    :class:`~ldlf.rl.agents.offpolicy.ProductTasks` (``num_heads = ProductTasks.num_states``).
     ``seed`` seeds the weights without touching the global torch generator.
 
     Example:
@@ -224,12 +224,12 @@ class DQN(ProductLearner[DQNProgress]):
 
     Args:
         tasks: one batched product task or several (see
-            :class:`~rl.agents.offpolicy.ProductTasks`).
+            :class:`~ldlf.rl.agents.offpolicy.ProductTasks`).
         config: the settings.
         network: the Q-network kind, ``"shared"``, ``"separate"`` or ``"flat"``.
         hidden: its hidden layer sizes.
         seed: seeds the first resets, the weights, the buffer sampling and the ε draws.
-        start_letters: passed to :class:`~rl.agents.offpolicy.ProductTasks`.
+        start_letters: passed to :class:`~ldlf.rl.agents.offpolicy.ProductTasks`.
 
     Example:
         >>> import torch; torch.set_num_threads(1)
@@ -301,7 +301,7 @@ class DQN(ProductLearner[DQNProgress]):
         """The policy of the live network on task ``task``: argmax Q of the acting head.
 
         ``greedy=False``: ε-greedy with the schedule's final ``epsilon_end``.  See
-        :mod:`rl.agents.policy`.
+        :mod:`ldlf.rl.agents.policy`.
         """
         return QNetworkPolicy(
             self.network,

@@ -1,6 +1,6 @@
 """SapientinoVectorEnv: many SapientinoCase robots on one map, stepped with array operations.
 
-Every sub-environment follows exactly the arithmetic of :class:`~rl.envs.sapientino.
+Every sub-environment follows exactly the arithmetic of :class:`~ldlf.rl.envs.sapientino.
 SapientinoCase` (same tables, same float64 operations), so on the same actions the batch
 reproduces the single environment observation for observation.
 
@@ -25,6 +25,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ldlf.errors import ConfigError
+from ldlf.rl.actions import discrete_actions
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_ansi, render_rgb
 from ldlf.rl.envs.dynamics import ContinuousAction, ContinuousDynamics, DiscreteAction, Dynamics
 from ldlf.rl.envs.maps import WALL, SapientinoMap
@@ -50,9 +51,9 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
 
     Args:
         num_envs: number of sub-environments (>= 1).
-        map_file: as for :class:`~rl.envs.sapientino.SapientinoCase`.
-        colors: as for :class:`~rl.envs.sapientino.SapientinoCase`.
-        dynamics: as for :class:`~rl.envs.sapientino.SapientinoCase`.
+        map_file: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
+        colors: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
+        dynamics: as for :class:`~ldlf.rl.envs.sapientino.SapientinoCase`.
         max_episode_steps: truncate episodes after this many steps; None for no limit.
         render_mode: None, ``"rgb_array"`` or ``"ansi"`` (``render`` returns one frame per
             sub-environment).
@@ -200,14 +201,7 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-environment; see the module docstring for autoreset."""
-        a = np.asarray(actions)
-        if a.shape != (self.num_envs,):
-            raise ValueError(f"expected actions of shape ({self.num_envs},), actually: {a.shape}")
-        if a.size and (a.min() < 0 or a.max() >= self.dynamics.num_actions):
-            raise ValueError(
-                f"expected actions in 0..{self.dynamics.num_actions - 1}, "
-                f"actually: min {a.min()}, max {a.max()}"
-            )
+        a = discrete_actions(actions, self.num_envs, self.dynamics.num_actions)
         k = self._k
         if self._continuous:
             k += a == _C_LEFT
@@ -267,7 +261,14 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Continue from a :meth:`get_state` of a batch on the same map and size."""
+        """Continue from a :meth:`get_state` of a batch on the same map and size.
+
+        Raises:
+            ConfigError: a value that does not fit the batch (a shape, a position off the
+                map or not finite, a cell, heading or speed index out of range, a negative
+                step count), before anything is changed.
+        """
+        values = {}
         for name in _STATE:
             value = np.asarray(state[name])
             old = getattr(self, "_" + name)
@@ -276,7 +277,30 @@ class SapientinoVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                     f"expected {name} of shape {old.shape} in the saved state, actually: "
                     f"{value.shape}"
                 )
-            setattr(self, "_" + name, value.astype(old.dtype, copy=True))
+            if value.dtype.kind not in "biuf":
+                raise ConfigError(f"expected numbers for {name} in the saved state")
+            values[name] = value
+        # in cell units the robot's centre stays within half a cell of the grid
+        limits = {
+            "x": (-0.5, self._w - 0.5),
+            "y": (-0.5, self._h - 0.5),
+            "cell": (0, len(self._blocked) - 1),
+            "k": (0, self._n - 1),
+            "vi": (0, len(self._levels) - 1),
+            "t": (0, np.iinfo(np.int64).max),
+        }
+        for name, (lo, hi) in limits.items():
+            value = values[name]
+            bad = ~np.isfinite(value) | (value < lo) | (value > hi)
+            if name not in ("x", "y"):
+                bad |= value != np.floor(value)
+            if bad.any():
+                raise ConfigError(
+                    f"expected {name} in [{lo}, {hi}] in the saved state, actually: "
+                    f"{value[bad][0]!r} (environment {int(np.flatnonzero(bad)[0])})"
+                )
+        for name, value in values.items():
+            setattr(self, "_" + name, value.astype(getattr(self, "_" + name).dtype, copy=True))
         self._random_start = bool(state["random_start"])
         if state["rng"] is not None:
             self.np_random.bit_generator.state = state["rng"]
