@@ -17,8 +17,8 @@ automaton state at training time (:class:`~ldlf.rl.counterfactual.Counterfactual
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
 :class:`~ldlf.rl.agents.offpolicy.ProductTasks`; the networks are the
-:class:`~ldlf.rl.agents.networks.QNetwork` of :mod:`ldlf.rl.agents.networks` (shared, separate, flat),
-their input encoder chosen from the observation space (``encoding="auto"``,
+:class:`~ldlf.rl.agents.networks.QNetwork` of :mod:`ldlf.rl.agents.networks` (shared,
+separate, flat), their input encoder chosen from the observation space (``encoding="auto"``,
 :mod:`ldlf.rl.agents.encoders`).
 
 The defaults are tuned by measurement on the Sapientino maps
