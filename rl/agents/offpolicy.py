@@ -7,7 +7,7 @@ learns from every transition with counterfactual experience).  :class:`ProductTa
 tasks with their :class:`~ldlf.rl.counterfactual.Counterfactual` tables concatenated: a joint
 state of task ``t`` has the global id ``offsets[t] + j``.
 
-Episodes are recorded as :class:`~ldlf.rl.agents.rollout.EpisodeRecord` (with their task) by an
+Episodes are recorded as :class:`~ldlf.rl.agents.records.EpisodeRecord` (with their task) by an
 :class:`EpisodeTracker`; :func:`moving_mean` and :func:`steps_to_threshold` turn them into
 the curves and figures the experiments report (``rl.training.train`` writes the files).
 """
@@ -23,7 +23,7 @@ from gymnasium import spaces
 from gymnasium.vector import VectorEnv
 
 from ldlf.errors import ConfigError
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.counterfactual import Counterfactual
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 

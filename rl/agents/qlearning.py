@@ -39,7 +39,7 @@ from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import QConfig
 from ldlf.rl.agents.offpolicy import ProductLearner
 from ldlf.rl.agents.policy import QTablePolicy
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.agents.tables import TableModule
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 

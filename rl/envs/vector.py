@@ -1,6 +1,6 @@
 """SapientinoVectorEnv: many SapientinoCase robots on one map, stepped with array operations.
 
-Every sub-environment follows exactly the arithmetic of :class:`~rl.envs.sapientino.
+Every sub-environment follows exactly the arithmetic of :class:`~ldlf.rl.envs.sapientino.
 SapientinoCase` (same tables, same float64 operations), so on the same actions the batch
 reproduces the single environment observation for observation.
 

@@ -42,6 +42,7 @@ from torch import nn
 from ldlf.errors import ConfigError
 from ldlf.rl.agents import ActorCritic
 from ldlf.rl.agents.checkpoint import load_into
+from ldlf.rl.agents.encoders import flatten
 from ldlf.rl.agents.policy import ActorCriticPolicy, Policy
 from ldlf.rl.envs.drawing import frame_cell_pixels, map_image, render_rgb
 from ldlf.rl.envs.sapientino import resolve_map
@@ -110,9 +111,9 @@ def policy_of(acting: Any, *, greedy: bool = True, seed: int = 0) -> Policy:
         def tensors(obs: Any) -> Any:
             import torch
 
-            x = np.asarray(obs["obs"], dtype=np.float32)
+            x = flatten(acting.obs_space, obs["obs"])
             q = np.asarray(obs["automata"], dtype=np.int64)
-            return torch.from_numpy(x.reshape(len(x), -1)), torch.from_numpy(q)
+            return torch.from_numpy(x), torch.from_numpy(q)
 
         return ActorCriticPolicy(acting, tensors, greedy=greedy, seed=seed)
     if isinstance(acting, nn.Module) or not callable(getattr(acting, "policy", None)):

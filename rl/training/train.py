@@ -105,7 +105,7 @@ class Agent(Protocol):
 
     ``callback(agent, stats)``: ``stats`` has ``.update`` (the updates so far), ``.step`` and
     ``.progress()`` (the learner's part of a progress line), e.g.
-    :class:`~ldlf.rl.agents.rollout.UpdateStats`.  Tabular learners' ``network`` is their tables
+    :class:`~ldlf.rl.agents.records.UpdateStats`.  Tabular learners' ``network`` is their tables
     as a :class:`~ldlf.rl.agents.tables.TableModule`.
 
     To be checkpointed and resumed (``--resume``) an agent also offers ``get_state() ->
@@ -330,6 +330,8 @@ def _actor_critic(cls: type[AC], envs: VectorEnv, args: Args) -> AC:
         envs.single_observation_space,
         envs.single_action_space,
         hidden=args.hidden,
+        encoding=args.agent.encoding,
+        normalize=args.agent.normalize_obs,
         seed=args.seed,
     )
     if args.init_from is not None:
