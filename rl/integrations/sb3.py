@@ -19,8 +19,8 @@ samples.
 Observations stay the wrapper's ``Dict(obs=..., automata=MultiDiscrete)``: use SB3's
 ``MultiInputPolicy`` (which one-hot encodes the automaton states), or
 :class:`MultiHeadDQNPolicy` for DQN (ldlf's multi-head Q-networks,
-:func:`~ldlf.rl.agents.qnetworks.make_q_network`: one head per joint automaton state).  No
-flattening wrapper: the buffer needs the automaton part of the observation by its key.
+:func:`~ldlf.rl.agents.networks.build_network` with head kind q: one head per joint automaton
+state).  No flattening wrapper: the buffer needs the automaton part of the observation by its key.
 
 Timeouts are SB3's: a step that ended on truncation alone (``info["TimeLimit.truncated"]``) is
 not terminal; a relabelled step is terminal when the base environment terminated or the
@@ -334,8 +334,8 @@ class MultiHeadDQNPolicy(DQNPolicy):
     """SB3's DQN policy with ldlf's multi-head Q-network (one head per joint automaton state).
 
     SB3's ``QNetwork`` is kept (its ``_predict``, saving, the target copy); its MLP is
-    replaced by :func:`~ldlf.rl.agents.qnetworks.make_q_network` over the base observation,
-    with ``prod(nvec)`` heads indexed by the joint automaton state.
+    replaced by :func:`~ldlf.rl.agents.networks.build_network` (head kind q) over the base
+    observation, with ``prod(nvec)`` heads indexed by the joint automaton state.
 
     Args:
         observation_space: the wrapper's ``Dict(obs=Box, automata=MultiDiscrete)``.
@@ -367,23 +367,22 @@ class MultiHeadDQNPolicy(DQNPolicy):
 
     def make_q_net(self) -> QNetwork:
         """SB3's ``QNetwork`` whose MLP is ldlf's multi-head Q-network."""
-        from ldlf.rl.agents.qnetworks import make_q_network
+        from ldlf.rl.agents.networks import build_network
 
         net_args = self._update_features_extractor(self.net_args, features_extractor=None)
         q = QNetwork(**net_args)
         obs_space = self.observation_space["obs"]  # type: ignore[index]
         nvec = self.observation_space["automata"].nvec  # type: ignore[index]
-        bounded = isinstance(obs_space, spaces.Box)
         q.q_net = _HeadQ(  # type: ignore[assignment]
-            make_q_network(
-                self.network_kind,
-                int(np.prod(obs_space.shape)),
-                int(self.action_space.n),  # type: ignore[attr-defined]
-                int(np.prod(nvec)),
+            build_network(
+                obs_space,
+                self.action_space,
+                [int(np.prod(nvec))],
+                kind=self.network_kind,
+                heads=("q",),
                 hidden=self.hidden,
-                obs_low=obs_space.low.reshape(-1) if bounded else None,
-                obs_high=obs_space.high.reshape(-1) if bounded else None,
                 encoding=self.encoding,
+                activation="relu",
                 seed=self.network_seed,
             )
         )
