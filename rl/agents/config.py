@@ -26,6 +26,7 @@ __all__ = [
     "PPOConfig",
     "ActorCriticConfig",
     "DQNConfig",
+    "SACConfig",
     "TabularConfig",
     "QConfig",
     "HRMConfig",
@@ -50,7 +51,7 @@ OPTIMIZERS: tuple[str, ...] = ("rmsprop", "adam")
 #: ``Args.options`` values: primitive actions, or the options of the goal automaton's edges
 OPTIONS: tuple[str, ...] = ("none", "automaton")
 #: the trainers that learn off-policy from the batched product (no shaping, no sync vector)
-OFF_POLICY: tuple[str, ...] = ("dqn", "q")
+OFF_POLICY: tuple[str, ...] = ("dqn", "sac", "q")
 
 
 def setting(
@@ -232,6 +233,52 @@ class DQNConfig:
                 f"expected learning_starts and exploration_steps >= 0, actually: "
                 f"{self.learning_starts}, {self.exploration_steps}"
             )
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Soft actor-critic over the product for Box actions (``rl.agents.sac.SAC``, ``--algo sac``).
+
+    Multi-head actor and twin critics (one head per automaton state, the run's ``network``
+    and ``hidden``), automatic entropy tuning, counterfactual experience (CRM) on.  Defaults
+    measured on the point task (``examples/point/sac_point.py``).
+
+    Attributes: see the ``help`` of each field (``ldlf train --help``).
+    """
+
+    learning_rate: float = setting(1e-3, "optimiser step size")
+    gamma: float = setting(0.99, "discount factor")
+    buffer_size: int = setting(100_000, "off-policy: replay capacity (transitions)")
+    batch_size: int = setting(
+        64, "off-policy: transitions per minibatch (times the acting automaton states with CRM)"
+    )
+    learning_starts: int = setting(1_000, "off-policy: environment steps before the first update (random actions until then)")
+    train_freq: int = setting(
+        8, "off-policy: environment steps (over all sub-environments) per gradient step"
+    )
+    tau: float = setting(0.005, "SAC: soft target update rate (target += tau (online - target))")
+    init_alpha: float = setting(0.2, "SAC: initial entropy temperature")
+    autotune: bool = setting(True, "SAC: tune the temperature to the target entropy")
+    target_entropy: float | None = setting(
+        None, "SAC: the entropy the temperature aims at (default: -action dimensions)"
+    )
+    counterfactual: bool = setting(
+        True,
+        "CRM: replay every transition in every acting automaton state (actor-critic: every "
+        "critic head also learns from those counterfactual transitions)",
+    )
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        check_positive(self, "buffer_size", "batch_size", "train_freq")
+        check_unit(self, "gamma", "tau")
+        if not self.learning_rate > 0 or not self.init_alpha > 0:
+            raise ConfigError(
+                f"expected learning_rate and init_alpha > 0, actually: "
+                f"{self.learning_rate}, {self.init_alpha}"
+            )
+        if self.learning_starts < 0:
+            raise ConfigError(f"expected learning_starts >= 0, actually: {self.learning_starts}")
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,7 @@ import torch
 from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
-from ldlf.rl.agents.offpolicy import ProductLearner
+from ldlf.rl.agents.offpolicy import ProductLearner, ReplayBuffer, relabel
 from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
 from ldlf.rl.agents.rollout import EpisodeRecord
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -103,43 +103,6 @@ def dqn_loss(
             best = nxt.max(dim=2).values
         y = batch.rewards + gamma * (~batch.terminated).float() * best
     return nn.functional.smooth_l1_loss(q, y), q
-
-
-class ReplayBuffer:
-    """Environment transitions of the product, with what counterfactuals need.
-
-    Stores per transition: observation, action, next observation, the actual joint states
-    before and after, the actual reward and termination, the base reward and base
-    termination, and the letter column.
-    """
-
-    def __init__(self, capacity: int, obs_dim: int) -> None:
-        """An empty buffer of ``capacity`` transitions."""
-        self.capacity, self.size, self._pos = int(capacity), 0, 0
-        c = self.capacity
-        self.obs = np.zeros((c, obs_dim), dtype=np.float32)
-        self.next_obs = np.zeros((c, obs_dim), dtype=np.float32)
-        self.actions = np.zeros(c, dtype=np.int64)
-        self.heads = np.zeros(c, dtype=np.int64)
-        self.next_heads = np.zeros(c, dtype=np.int64)
-        self.rewards = np.zeros(c, dtype=np.float32)
-        self.terminated = np.zeros(c, dtype=bool)
-        self.base_rewards = np.zeros(c, dtype=np.float32)
-        self.base_terminated = np.zeros(c, dtype=bool)
-        self.columns = np.zeros(c, dtype=np.int64)
-
-    def add(self, **arrays: np.ndarray) -> None:
-        """Append a batch of transitions (keyword arrays named as the attributes)."""
-        n = len(arrays["actions"])
-        idx = (self._pos + np.arange(n)) % self.capacity
-        for name, value in arrays.items():
-            getattr(self, name)[idx] = value
-        self._pos = int((self._pos + n) % self.capacity)
-        self.size = min(self.capacity, self.size + n)
-
-    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` uniform indices of stored transitions."""
-        return rng.integers(0, self.size, size=n)
 
 
 @dataclass(frozen=True)
@@ -252,24 +215,15 @@ class DQN(ProductLearner[DQNProgress]):
     def batch(self, idx: np.ndarray) -> QBatch:
         """The Q-learning samples of stored transitions ``idx`` (all acting states with CRM)."""
         b = self.buffer
-        if self.config.counterfactual:
-            table, acting = self.product.table, self.product.acting
-            cols = b.columns[idx][:, None]
-            heads = np.broadcast_to(acting, (len(idx), len(acting)))
-            nxt = table.next[acting[None, :], cols]
-            rew = table.rewards[acting[None, :], cols] + b.base_rewards[idx][:, None]
-            term = table.terminated[acting[None, :], cols] | b.base_terminated[idx][:, None]
-        else:
-            heads, nxt = b.heads[idx][:, None], b.next_heads[idx][:, None]
-            rew, term = b.rewards[idx][:, None], b.terminated[idx][:, None]
+        r = relabel(self.product, b, idx, self.config.counterfactual)
         return QBatch(
             torch.from_numpy(b.obs[idx]),
             torch.from_numpy(b.next_obs[idx]),
             torch.from_numpy(b.actions[idx]),
-            torch.from_numpy(np.ascontiguousarray(heads)),
-            torch.from_numpy(np.ascontiguousarray(nxt)),
-            torch.from_numpy(np.asarray(rew, dtype=np.float32)),
-            torch.from_numpy(np.ascontiguousarray(term)),
+            torch.from_numpy(r.heads),
+            torch.from_numpy(r.next_heads),
+            torch.from_numpy(r.rewards),
+            torch.from_numpy(r.terminated),
         )
 
     def train_step(self) -> float:
@@ -292,21 +246,7 @@ class DQN(ProductLearner[DQNProgress]):
         for t in range(len(self.product.tasks)):
             x, q, _ = self._state[t]
             st = self.advance(t, self.act(x, q, eps), ended)
-            valid, w = st.valid, st.wrapper
-            if valid.any():
-                self.buffer.add(
-                    obs=st.obs[valid],
-                    next_obs=st.next_obs[valid],
-                    actions=st.actions[valid],
-                    heads=st.heads[valid],
-                    next_heads=st.next_heads[valid],
-                    rewards=st.reward[valid],
-                    terminated=st.terminated[valid],
-                    base_rewards=np.asarray(st.info["base_reward"], np.float32)[valid],
-                    base_terminated=w.last_base_terminated[valid],
-                    columns=w.last_columns[valid],
-                )
-            self._since_target += int(valid.sum())
+            self._since_target += self.buffer.add_step(st)
         if self.global_step >= c.learning_starts:
             self._owed += sum(w.num_envs for w in self.product.tasks)
             while self._owed >= c.train_freq:

@@ -30,6 +30,9 @@ __all__ = [
     "ProductTasks",
     "ProductLearner",
     "TaskStep",
+    "ReplayBuffer",
+    "Relabelled",
+    "relabel",
     "EpisodeTracker",
     "moving_mean",
     "steps_to_threshold",
@@ -43,6 +46,8 @@ class ProductTasks:
         tasks: the wrappers; all over the same labeler columns and action space.
         start_letters: the letter masks an episode can start on (``[0]``: an unlabelled
             start, as in Sapientino and the office world); None for any letter.
+        action_kind: the kind of action space the learner acts in (``spaces.Discrete`` for
+            the Q-learners, ``spaces.Box`` for the continuous ones).
 
     Attributes:
         tasks: the wrappers.
@@ -50,13 +55,15 @@ class ProductTasks:
         table: all tasks concatenated (global joint ids).
         offsets: the first global id of each task.
         acting: the global ids an agent can act in.
-        num_actions: the number of discrete actions.
+        action_space: the tasks' (one) action space.
+        num_actions: the number of discrete actions (0 for a ``Box`` action space).
     """
 
     def __init__(
         self,
         tasks: VectorTemporalGoalWrapper | Sequence[VectorTemporalGoalWrapper],
         start_letters: Sequence[int] | None = (0,),
+        action_kind: type[spaces.Space[Any]] = spaces.Discrete,
     ) -> None:
         """Build the tables (see the class docstring)."""
         ts = [tasks] if isinstance(tasks, VectorTemporalGoalWrapper) else list(tasks)
@@ -65,16 +72,11 @@ class ProductTasks:
                 "expected one or more VectorTemporalGoalWrapper tasks, actually: "
                 f"{[type(t).__name__ for t in ts]}"
             )
-        acts = {
-            int(t.single_action_space.n)
-            if isinstance(t.single_action_space, spaces.Discrete)
-            else -1
-            for t in ts
-        }
-        if len(acts) != 1 or -1 in acts:
+        acts = [t.single_action_space for t in ts]
+        if not all(isinstance(a, action_kind) and a == acts[0] for a in acts):
             raise ConfigError(
-                f"expected tasks with the same Discrete action space, actually: "
-                f"{[t.single_action_space for t in ts]}"
+                f"expected tasks with the same {action_kind.__name__} action space, actually: "
+                f"{acts}"
             )
         cols = {len(t.column_masks) for t in ts}
         if len(cols) != 1:
@@ -86,7 +88,8 @@ class ProductTasks:
         self.table = Counterfactual.concatenate(self.tables)
         self.offsets = np.asarray(self.table.offsets, dtype=np.int64)
         self.acting = self.table.acting
-        self.num_actions = acts.pop()
+        self.action_space = acts[0]
+        self.num_actions = int(acts[0].n) if isinstance(acts[0], spaces.Discrete) else 0
         self.num_states = self.table.num_states
 
     def __len__(self) -> int:
@@ -168,6 +171,123 @@ class TaskStep(NamedTuple):
     valid: np.ndarray
 
 
+class ReplayBuffer:
+    """Environment transitions of the product, with what counterfactuals need.
+
+    Stores per transition: observation, action, next observation, the actual joint states
+    before and after, the actual reward and termination, the base reward and base
+    termination, and the letter column.
+
+    Args:
+        capacity: the number of transitions kept (the oldest are overwritten).
+        obs_dim: the size of a flattened observation.
+        action_shape: the shape of one action (``()``: a discrete action index).
+        action_dtype: the actions' dtype.
+    """
+
+    def __init__(
+        self,
+        capacity: int,
+        obs_dim: int,
+        action_shape: tuple[int, ...] = (),
+        action_dtype: type[np.generic] = np.int64,
+    ) -> None:
+        """An empty buffer of ``capacity`` transitions."""
+        self.capacity, self.size, self._pos = int(capacity), 0, 0
+        c = self.capacity
+        self.obs = np.zeros((c, obs_dim), dtype=np.float32)
+        self.next_obs = np.zeros((c, obs_dim), dtype=np.float32)
+        self.actions = np.zeros((c, *action_shape), dtype=action_dtype)
+        self.heads = np.zeros(c, dtype=np.int64)
+        self.next_heads = np.zeros(c, dtype=np.int64)
+        self.rewards = np.zeros(c, dtype=np.float32)
+        self.terminated = np.zeros(c, dtype=bool)
+        self.base_rewards = np.zeros(c, dtype=np.float32)
+        self.base_terminated = np.zeros(c, dtype=bool)
+        self.columns = np.zeros(c, dtype=np.int64)
+
+    def add(self, **arrays: np.ndarray) -> None:
+        """Append a batch of transitions (keyword arrays named as the attributes)."""
+        n = len(arrays["actions"])
+        idx = (self._pos + np.arange(n)) % self.capacity
+        for name, value in arrays.items():
+            getattr(self, name)[idx] = value
+        self._pos = int((self._pos + n) % self.capacity)
+        self.size = min(self.capacity, self.size + n)
+
+    def add_step(self, st: TaskStep, actions: np.ndarray | None = None) -> int:
+        """Append the real transitions of a :class:`TaskStep`; returns how many.
+
+        ``actions``: what to store as the actions (default ``st.actions``; a continuous
+        learner stores its actions before they are rescaled to the action space's bounds).
+        """
+        valid, w = st.valid, st.wrapper
+        if not valid.any():
+            return 0
+        self.add(
+            obs=st.obs[valid],
+            next_obs=st.next_obs[valid],
+            actions=(st.actions if actions is None else actions)[valid],
+            heads=st.heads[valid],
+            next_heads=st.next_heads[valid],
+            rewards=st.reward[valid],
+            terminated=st.terminated[valid],
+            base_rewards=np.asarray(st.info["base_reward"], np.float32)[valid],
+            base_terminated=w.last_base_terminated[valid],
+            columns=w.last_columns[valid],
+        )
+        return int(valid.sum())
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` uniform indices of stored transitions."""
+        return rng.integers(0, self.size, size=n)
+
+
+class Relabelled(NamedTuple):
+    """The automaton part of ``B`` stored transitions, in ``K`` automaton states each.
+
+    Attributes:
+        heads, next_heads: ``[B, K]`` the global joint states before and after.
+        rewards: ``[B, K]`` float32, goal reward plus the base reward.
+        terminated: ``[B, K]`` the automata's or the base environment's termination.
+    """
+
+    heads: np.ndarray
+    next_heads: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+
+
+def relabel(
+    product: ProductTasks, buffer: ReplayBuffer, idx: np.ndarray, counterfactual: bool
+) -> Relabelled:
+    """Stored transitions ``idx`` as they were (``K = 1``) or in every acting state (CRM).
+
+    With ``counterfactual``, each transition is replayed in each of the ``K`` acting joint
+    states of ``product`` (the reward-machine papers' CRM): the successor, goal reward and
+    termination come from the :class:`~rl.counterfactual.Counterfactual` table on the
+    transition's letter column, plus the base environment's reward and termination, as the
+    wrapper would have produced them in that state.
+    """
+    b = buffer
+    if counterfactual:
+        table, acting = product.table, product.acting
+        cols = b.columns[idx][:, None]
+        heads = np.broadcast_to(acting, (len(idx), len(acting)))
+        nxt = table.next[acting[None, :], cols]
+        rew = table.rewards[acting[None, :], cols] + b.base_rewards[idx][:, None]
+        term = table.terminated[acting[None, :], cols] | b.base_terminated[idx][:, None]
+    else:
+        heads, nxt = b.heads[idx][:, None], b.next_heads[idx][:, None]
+        rew, term = b.rewards[idx][:, None], b.terminated[idx][:, None]
+    return Relabelled(
+        np.ascontiguousarray(heads),
+        np.ascontiguousarray(nxt),
+        np.asarray(rew, dtype=np.float32),
+        np.ascontiguousarray(term),
+    )
+
+
 P = TypeVar("P")
 
 
@@ -183,7 +303,7 @@ class ProductLearner(Generic[P]):
     Args:
         tasks: see :class:`ProductTasks`.
         seed: seeds the first reset of every task (``seed + 1000 * task``) and :attr:`rng`.
-        start_letters: see :class:`ProductTasks`.
+        start_letters, action_kind: see :class:`ProductTasks`.
 
     Attributes:
         product: the tasks.
@@ -200,9 +320,10 @@ class ProductLearner(Generic[P]):
         *,
         seed: int,
         start_letters: Sequence[int] | None,
+        action_kind: type[spaces.Space[Any]] = spaces.Discrete,
     ) -> None:
         """Build the tables of the tasks (the subclass then calls :meth:`reset_tasks`)."""
-        self.product = ProductTasks(tasks, start_letters)
+        self.product = ProductTasks(tasks, start_letters, action_kind)
         self.seed = int(seed)
         self.rng = np.random.default_rng(self.seed)
         self.global_step = 0

@@ -11,7 +11,7 @@ cheap.
   vector environment, seed, outputs, shaping -- and ``agent``, the config of the trainer.
 * one config per trainer, registered in :data:`ALGORITHMS` under its ``--algo`` name (and
   its ``--options`` value): :class:`A2CConfig` (``a2c``), :class:`PPOConfig` (``ppo``),
-  :class:`DQNConfig` (``dqn``), :class:`QConfig` (``q``) and :class:`HRMConfig` (``q`` with
+  :class:`DQNConfig` (``dqn``), :class:`SACConfig` (``sac``), :class:`QConfig` (``q``) and :class:`HRMConfig` (``q`` with
   ``--options automaton``: tabular Q-learning of the automaton's options).  Settings that
   several trainers share (``learning_rate``, ``gamma``, ``counterfactual``...) are one flag
   whose default depends on the trainer.
@@ -47,6 +47,7 @@ from ldlf.rl.agents.config import (
     HRMConfig,
     PPOConfig,
     QConfig,
+    SACConfig,
     TabularConfig,
     check_choices,
     check_positive,
@@ -59,6 +60,7 @@ __all__ = [
     "PPOConfig",
     "ActorCriticConfig",
     "DQNConfig",
+    "SACConfig",
     "TabularConfig",
     "QConfig",
     "HRMConfig",
@@ -82,7 +84,7 @@ VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
 #: ``Args.options`` values: primitive actions, or the options of the goal automaton's edges
 OPTIONS: tuple[str, ...] = ("none", "automaton")
 #: the trainers that learn off-policy from the batched product (no shaping, no sync vector)
-OFF_POLICY: tuple[str, ...] = ("dqn", "q")
+OFF_POLICY: tuple[str, ...] = ("dqn", "sac", "q")
 
 
 @dataclass(frozen=True)
@@ -118,6 +120,9 @@ ALGORITHMS: dict[str, Algorithm] = {
         Algorithm("a2c", A2CConfig, "ldlf.rl.training.train:build_a2c", "synchronous A2C"),
         Algorithm("ppo", PPOConfig, "ldlf.rl.training.train:build_ppo", "PPO, clipped"),
         Algorithm("dqn", DQNConfig, "ldlf.rl.training.train:build_dqn", "DQN, multi-head Q"),
+        Algorithm(
+            "sac", SACConfig, "ldlf.rl.training.train:build_sac", "SAC for Box actions, multi-head"
+        ),
         Algorithm("q", QConfig, "ldlf.rl.training.train:build_q", "tabular Q-learning"),
         Algorithm(
             "q",

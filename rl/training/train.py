@@ -79,6 +79,7 @@ __all__ = [
     "build_a2c",
     "build_ppo",
     "build_dqn",
+    "build_sac",
     "build_q",
     "build_hrm",
     "make_vector_env",
@@ -264,6 +265,20 @@ def build_dqn(envs: VectorEnv, args: Args) -> Agent:
     from ldlf.rl.agents.dqn import DQN
 
     agent = DQN(
+        _batched(envs), args.agent, network=args.network, hidden=args.hidden, seed=args.seed
+    )
+    return _initialised(agent, args)
+
+
+def build_sac(envs: VectorEnv, args: Args) -> Agent:
+    """The :class:`~rl.agents.sac.SAC` of ``args`` on the batched product (``--algo sac``).
+
+    Raises:
+        ldlf.ConfigError: an environment without bounded Box actions.
+    """
+    from ldlf.rl.agents.sac import SAC
+
+    agent = SAC(
         _batched(envs), args.agent, network=args.network, hidden=args.hidden, seed=args.seed
     )
     return _initialised(agent, args)
