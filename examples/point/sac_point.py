@@ -18,21 +18,70 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import json
-import sys
 import time
 from pathlib import Path
+from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from vector import greedy_success, make_point_task  # noqa: E402
+from ldlf.rl.agents.offpolicy import greedy_success
+from ldlf.rl.agents.sac import SAC, SACConfig
+from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-from ldlf.rl.agents.sac import SAC, SACConfig  # noqa: E402
-
-RESULTS = Path(__file__).resolve().parent / "results"
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+#: the goal: a, then b, then c, never the hazard
+SPEC = HERE / "abc.ltlf"
 VARIANTS = {"crm": True, "plain": False}
+
+
+def _point_module() -> Any:
+    """``point.py`` next to this script (the user's environment, not part of ldlf)."""
+    spec = importlib.util.spec_from_file_location("point", HERE / "point.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+point = _point_module()
+
+
+class RegionLabeler:
+    """The batched form of ``point.labeler``: row ``i`` holds the regions point ``i`` is in.
+
+    The off-policy learners read the letters of a
+    :class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`, whose labeler returns a
+    boolean matrix ``[num_envs, len(atoms)]``; the disks are ``point.REGIONS``.
+    """
+
+    def __init__(self) -> None:
+        """One column per region."""
+        self.atoms: tuple[str, ...] = tuple(point.REGIONS)
+        r = np.array([point.REGIONS[a] for a in self.atoms], dtype=np.float64)
+        self._centres, self._radii2 = r[:, :2], r[:, 2] ** 2
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
+        """``[num_envs, len(atoms)]`` from the observations' ``(x, y)``."""
+        xy = np.asarray(obs, dtype=np.float64).reshape(-1, 2)
+        d2 = ((xy[:, None, :] - self._centres[None, :, :]) ** 2).sum(axis=2)
+        return d2 <= self._radii2[None, :]
+
+
+def make_point_task(
+    num_envs: int, *, continuous: bool = True, max_episode_steps: int = 200
+) -> VectorTemporalGoalWrapper:
+    """The product of ``num_envs`` time-limited point environments with ``abc.ltlf``."""
+
+    def make() -> gym.Env[Any, Any]:
+        return gym.wrappers.TimeLimit(point.PointRegions(continuous=continuous), max_episode_steps)
+
+    base = gym.vector.SyncVectorEnv([make] * num_envs)
+    return VectorTemporalGoalWrapper(base, str(SPEC), RegionLabeler())
 
 
 def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str, object]:
@@ -52,10 +101,7 @@ def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str
 
     def evaluate(ag: SAC, p: object) -> bool:
         rate = greedy_success(
-            lambda x, h: ag.act(x, h, deterministic=True),
-            lambda q: ag.product.global_ids(0, q),
-            evals,
-            seed=10_000 + seed,
+            lambda x, h: ag.act(x, h, deterministic=True), ag.product, evals, seed=10_000 + seed
         )
         rows.append(
             {

@@ -36,6 +36,7 @@ __all__ = [
     "EpisodeTracker",
     "moving_mean",
     "steps_to_threshold",
+    "greedy_success",
 ]
 
 
@@ -273,7 +274,7 @@ def relabel(
     if counterfactual:
         table, acting = product.table, product.acting
         cols = b.columns[idx][:, None]
-        heads = np.broadcast_to(acting, (len(idx), len(acting)))
+        heads = np.tile(acting, (len(idx), 1))
         nxt = table.next[acting[None, :], cols]
         rew = table.rewards[acting[None, :], cols] + b.base_rewards[idx][:, None]
         term = table.terminated[acting[None, :], cols] | b.base_terminated[idx][:, None]
@@ -461,3 +462,40 @@ def steps_to_threshold(
     means = (csum[window:] - csum[:-window]) / window  # window ending at episode i + window - 1
     hit = np.flatnonzero(means >= threshold - 1e-12)
     return None if hit.size == 0 else int(episodes[int(hit[0]) + window - 1].step)
+
+
+def greedy_success(
+    act: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    product: ProductTasks,
+    env: VectorTemporalGoalWrapper,
+    seed: int,
+    *,
+    task: int = 0,
+    max_steps: int = 100_000,
+) -> float:
+    """The success rate of one greedy episode per sub-environment of a separate ``env``.
+
+    Args:
+        act: ``act(obs [N, d], heads [N]) -> actions``, the learner's greedy policy (e.g.
+            ``lambda x, h: sac.act(x, h, deterministic=True)``).
+        product: the learner's tasks (``learner.product``): its joint ids of the automaton
+            states ``env`` reports (the same goals: the same DFAs, whatever ``env``'s own
+            numbering of the joint states).
+        env: the evaluation product (its own environments, never trained on).
+        seed: seeds its reset.
+        task: the task of ``product`` that ``env`` is.
+        max_steps: a bound on the vector steps (an episode still running then is a failure).
+    """
+    obs, _ = env.reset(seed=seed)
+    n = env.num_envs
+    done = np.zeros(n, dtype=bool)
+    ok = np.zeros(n, dtype=bool)
+    for _ in range(max_steps):
+        x = np.asarray(obs["obs"], np.float32).reshape(n, -1)
+        obs, _, term, trunc, info = env.step(act(x, product.global_ids(task, obs["automata"])))
+        end = (np.asarray(term) | np.asarray(trunc)) & ~done
+        ok |= end & np.asarray(info["satisfied"]).all(axis=1)
+        done |= end
+        if done.all():
+            break
+    return float(ok.mean())

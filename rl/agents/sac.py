@@ -147,13 +147,15 @@ def temperature_loss(
 
 
 def to_bounds(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Actions in ``[-1, 1]`` rescaled into the Box ``[low, high]`` (clipped for rounding).
+    """Actions in ``[-1, 1]`` rescaled into the Box ``[low, high]`` (-1 is ``low``, 1 ``high``).
 
     Example:
         >>> to_bounds(np.array([[-1.0, 0.0, 1.0]]), np.array([0, -2, 5]), np.array([1, 2, 9]))
         array([[0., 0., 9.]])
     """
-    out = low + (np.asarray(actions, dtype=np.float64) + 1.0) * 0.5 * (high - low)
+    a = np.asarray(actions, dtype=np.float64)
+    # a weighted mean of the bounds: exactly a bound at +-1, whatever the rounding
+    out = low * (0.5 - 0.5 * a) + high * (0.5 + 0.5 * a)
     return np.clip(out, low, high)
 
 
