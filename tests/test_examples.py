@@ -22,9 +22,13 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 #: scripts of an optional extra: smoke-run where it is installed (CI has its own venv for Ray)
-NEEDS = {"rllib/train_rllib.py": "ray"}
+NEEDS = {"rllib/train_rllib.py": "ray", "pointmaze/pointmaze.py": "gymnasium_robotics"}
 #: script (relative to examples/) -> arguments for a smoke run; "{out}" is a fresh folder
 SMOKE: dict[str, list[str]] = {
+    "continuous/sac_crm.py": [
+        *("--task", "point", "--seeds", "0", "--budget", "1500", "--eval-every", "500"),
+        *("--eval-envs", "4", "--learning-starts", "500", "--out", "{out}"),
+    ],
     "golden/generate.py": ["{golden_source}", "{out}"],
     "office/past_goal.py": [],
     "office/train_offpolicy.py": ["--seeds", "1", "--steps", "2000", "--out", "{out}"],
@@ -68,6 +72,8 @@ SMOKE: dict[str, list[str]] = {
     "rllib/train_rllib.py": [
         *("--env-runners", "0", "--envs-per-runner", "2", "--iterations", "1", "--batch", "64"),
     ],
+    "point/point.py": [],
+    "pointmaze/pointmaze.py": [],
     "sapientino/render_map.py": [
         str(EXAMPLES / "maps" / "two_colors.txt"),
         *("--random", "0", "--steps", "20", "--out", "{out}"),

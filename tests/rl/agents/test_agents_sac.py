@@ -35,32 +35,35 @@ from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 torch.set_num_threads(1)
 
-SCRIPT = Path(__file__).resolve().parents[3] / "examples" / "point" / "sac_point.py"
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+SPEC = str(EXAMPLES / "point" / "abc.ltlf")
 
 
-def _script() -> Any:
-    spec = importlib.util.spec_from_file_location("sac_point", SCRIPT)
+def _example(relative: str) -> Any:
+    spec = importlib.util.spec_from_file_location(Path(relative).stem, EXAMPLES / relative)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-point_script = _script()
+#: the benchmark script (its batched point task) and the user's point environment
+bench = _example("continuous/sac_crm.py")
+point = _example("point/point.py")
 
 
 def point_task(n: int = 2, low: float | None = None, high: float | None = None) -> Any:
     """The point task; with ``low``/``high``, its velocity Box rescaled to those bounds."""
     if low is None:
-        return point_script.make_point_task(n, max_episode_steps=30)
+        return bench.make_point_task(n, max_episode_steps=30)
 
     def make() -> gym.Env[Any, Any]:
-        env = point_script.point.PointRegions(continuous=True)
+        env = point.PointRegions(continuous=True)
         lo, hi = np.full(2, low, np.float32), np.full(2, high, np.float32)
         return gym.wrappers.TimeLimit(gym.wrappers.RescaleAction(env, lo, hi), 30)
 
     base = gym.vector.SyncVectorEnv([make] * n)
-    return VectorTemporalGoalWrapper(base, str(point_script.SPEC), point_script.RegionLabeler())
+    return VectorTemporalGoalWrapper(base, SPEC, bench.PointLabeler(point.REGIONS))
 
 
 # --- the losses, by hand ----------------------------------------------------------------
@@ -173,7 +176,7 @@ def test_actions_inside_the_box_bounds(bounds: tuple[float, float], seed: int) -
 
 def test_unbounded_or_discrete_action_spaces_are_refused() -> None:
     with pytest.raises(ConfigError, match="expected tasks with the same Box action space"):
-        SAC(point_script.make_point_task(2, continuous=False))
+        SAC(bench.make_point_task(2, continuous=False))
     class Unbounded(gym.ActionWrapper[Any, Any, Any]):
         def __init__(self, env: gym.Env[Any, Any]) -> None:
             super().__init__(env)
@@ -183,10 +186,10 @@ def test_unbounded_or_discrete_action_spaces_are_refused() -> None:
             return action
 
     def make() -> gym.Env[Any, Any]:
-        return Unbounded(point_script.point.PointRegions(continuous=True))
+        return Unbounded(point.PointRegions(continuous=True))
 
     env = VectorTemporalGoalWrapper(
-        gym.vector.SyncVectorEnv([make] * 2), str(point_script.SPEC), point_script.RegionLabeler()
+        gym.vector.SyncVectorEnv([make] * 2), SPEC, bench.PointLabeler(point.REGIONS)
     )
     with pytest.raises(ConfigError, match="expected a Box action space with finite bounds"):
         SAC(env)
@@ -295,3 +298,20 @@ def test_sac_config_is_validated() -> None:
         SACConfig(init_alpha=0.0)
     with pytest.raises(ConfigError, match="--vector batched"):
         Args(agent=SACConfig(), vector="sync")
+
+
+def test_pointmaze_task_labels_its_regions_and_trains() -> None:
+    pytest.importorskip("gymnasium_robotics")
+    pytest.importorskip("mujoco")
+    maze = _example("pointmaze/pointmaze.py")
+    xy = np.array([[1.0, -1.0, 0, 0], [-1.0, 1.0, 0, 0], [-1.0, -1.0, 0, 0], [0.0, -1.0, 0, 0]])
+    rows = maze.RegionLabeler()(xy, {})
+    assert [set(np.array(maze.RegionLabeler.atoms)[r]) for r in rows] == [{"a"}, {"b"}, {"c"}, set()]
+    assert [maze.labeler(o, {}) for o in xy] == [{"a"}, {"b"}, {"c"}, set()]
+    env = maze.make_task(2, max_episode_steps=20)
+    obs, _ = env.reset(seed=0)
+    assert obs["obs"].shape == (2, 4) and not maze.RegionLabeler()(obs["obs"], {}).any()
+    agent = SAC(env, SACConfig(learning_starts=20, batch_size=8), hidden=(8,), start_letters=[0])
+    agent.learn(60)
+    assert agent.num_updates > 0 and len(agent.episodes) >= 2  # 20-step episodes
+    assert len(agent.product.acting) == 2  # "a not yet", "a seen, b not yet"

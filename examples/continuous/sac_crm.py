@@ -1,17 +1,26 @@
-"""SAC with and without counterfactual experience (CRM) on the Box-action point task.
+"""SAC with and without counterfactual experience (CRM) on Box-action tasks: steps to 0.9.
 
-The task: ``PointRegions(continuous=True)`` (a point in the unit square, velocity actions in
-``[-1, 1]^2``), goal ``abc.ltlf`` (a, then b, then c, never the hazard), 200-step episodes.
+Two tasks (``--task``):
+
+* ``point`` -- ``examples/point/point.py``'s ``PointRegions(continuous=True)`` (a point in
+  the unit square, velocity actions in ``[-1, 1]^2``), goal ``examples/point/abc.ltlf``
+  (a, then b, then c, never the hazard), 200-step episodes;
+* ``pointmaze`` -- gymnasium-robotics' ``PointMaze_UMaze-v3`` (MuJoCo, the ``robotics``
+  extra) as ``examples/pointmaze/pointmaze.py`` sets it up, goal
+  ``examples/pointmaze/reach_a_then_b.ltlf`` (a, then b, never c), 300-step episodes.
+
 Each (variant, seed) run trains :class:`~ldlf.rl.agents.sac.SAC` and every ``--eval-every``
 environment steps measures the *greedy* success rate (deterministic actions: the squashed
 mean of the actor's head) on a separate evaluation product (``--eval-envs`` episodes, its
 own seed); a run stops at the first evaluation reaching ``--threshold`` or at its budget.
+Runs go one at a time in this process (``nice`` it; one torch thread).
 
-Writes ``results/sac_point_evals.csv`` (one row per evaluation) and
-``results/sac_point.json`` (per run: steps to the threshold or None, CPU seconds; per
-variant: median and IQR over the runs that reached it, how many did).
+Writes ``examples/<task>/results/sac_<task>_evals.csv`` (one row per evaluation) and
+``sac_<task>.json`` (per run: steps to the threshold or None, CPU seconds; per variant:
+median and IQR over the runs that reached it, how many did); runs already in the JSON are
+kept (a run of the same variant and seed is replaced).
 
-Run: ``nice -n 10 python examples/point/sac_point.py --seeds 0 1 2``.
+Run: ``nice -n 10 python examples/continuous/sac_crm.py --task point --seeds 0 1 2``.
 """
 
 from __future__ import annotations
@@ -32,26 +41,26 @@ from ldlf.rl.agents.offpolicy import greedy_success
 from ldlf.rl.agents.sac import SAC, SACConfig
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "results"
-#: the goal: a, then b, then c, never the hazard
-SPEC = HERE / "abc.ltlf"
+EXAMPLES = Path(__file__).resolve().parents[1]
 VARIANTS = {"crm": True, "plain": False}
+#: per task: episode length, the letter episodes start on (None: any)
+TASKS: dict[str, dict[str, Any]] = {
+    "point": {"max_episode_steps": 200, "start_letters": [0]},
+    "pointmaze": {"max_episode_steps": 300, "start_letters": [0]},
+}
 
 
-def _point_module() -> Any:
-    """``point.py`` next to this script (the user's environment, not part of ldlf)."""
-    spec = importlib.util.spec_from_file_location("point", HERE / "point.py")
+def load_example(relative: str) -> Any:
+    """The example module ``examples/<relative>`` (the user's code, not part of ldlf)."""
+    path = EXAMPLES / relative
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-point = _point_module()
-
-
-class RegionLabeler:
+class PointLabeler:
     """The batched form of ``point.labeler``: row ``i`` holds the regions point ``i`` is in.
 
     The off-policy learners read the letters of a
@@ -59,10 +68,10 @@ class RegionLabeler:
     boolean matrix ``[num_envs, len(atoms)]``; the disks are ``point.REGIONS``.
     """
 
-    def __init__(self) -> None:
-        """One column per region."""
-        self.atoms: tuple[str, ...] = tuple(point.REGIONS)
-        r = np.array([point.REGIONS[a] for a in self.atoms], dtype=np.float64)
+    def __init__(self, regions: dict[str, tuple[float, float, float]]) -> None:
+        """One column per region disk ``(centre x, centre y, radius)``."""
+        self.atoms: tuple[str, ...] = tuple(regions)
+        r = np.array([regions[a] for a in self.atoms], dtype=np.float64)
         self._centres, self._radii2 = r[:, :2], r[:, 2] ** 2
 
     def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
@@ -76,18 +85,28 @@ def make_point_task(
     num_envs: int, *, continuous: bool = True, max_episode_steps: int = 200
 ) -> VectorTemporalGoalWrapper:
     """The product of ``num_envs`` time-limited point environments with ``abc.ltlf``."""
+    point = load_example("point/point.py")
 
     def make() -> gym.Env[Any, Any]:
         return gym.wrappers.TimeLimit(point.PointRegions(continuous=continuous), max_episode_steps)
 
     base = gym.vector.SyncVectorEnv([make] * num_envs)
-    return VectorTemporalGoalWrapper(base, str(SPEC), RegionLabeler())
+    spec = EXAMPLES / "point" / "abc.ltlf"
+    return VectorTemporalGoalWrapper(base, str(spec), PointLabeler(point.REGIONS))
+
+
+def make_task(task: str, num_envs: int) -> VectorTemporalGoalWrapper:
+    """The batched product of ``task`` with ``num_envs`` sub-environments."""
+    steps = int(TASKS[task]["max_episode_steps"])
+    if task == "point":
+        return make_point_task(num_envs, max_episode_steps=steps)
+    maze: Any = load_example("pointmaze/pointmaze.py").make_task(num_envs, steps)
+    return maze
 
 
 def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str, object]:
     """One training run; its evaluations and steps to the threshold."""
-    env = make_point_task(a.num_envs, max_episode_steps=a.max_episode_steps)
-    evals = make_point_task(a.eval_envs, max_episode_steps=a.max_episode_steps)
+    env, evals = make_task(a.task, a.num_envs), make_task(a.task, a.eval_envs)
     cfg = SACConfig(
         counterfactual=VARIANTS[variant],
         batch_size=a.batch_size,
@@ -96,7 +115,8 @@ def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str
         learning_starts=a.learning_starts,
     )
     # episodes start outside every region: the unlabelled letter
-    agent = SAC(env, cfg, hidden=tuple(a.hidden), seed=seed, start_letters=[0])
+    start = TASKS[a.task]["start_letters"]
+    agent = SAC(env, cfg, hidden=tuple(a.hidden), seed=seed, start_letters=start)
     rows: list[dict[str, object]] = []
 
     def evaluate(ag: SAC, p: object) -> bool:
@@ -152,6 +172,7 @@ def summary(runs: list[dict[str, object]]) -> dict[str, object]:
 def main() -> None:
     """Run the variants and seeds, one at a time; write the CSV and the JSON."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--task", choices=list(TASKS), default="point")
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--budget", type=int, default=300_000, help="steps per run (CRM)")
@@ -160,17 +181,17 @@ def main() -> None:
     p.add_argument("--eval-envs", type=int, default=50)
     p.add_argument("--eval-every", type=int, default=5_000)
     p.add_argument("--threshold", type=float, default=0.9)
-    p.add_argument("--max-episode-steps", type=int, default=200)
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--train-freq", type=int, default=4)
     p.add_argument("--learning-rate", type=float, default=1e-3)
     p.add_argument("--learning-starts", type=int, default=1_000)
     p.add_argument("--hidden", type=int, nargs="+", default=[64, 64])
-    p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--out", type=Path, default=None, help="default: examples/<task>/results")
     a = p.parse_args()
     torch.set_num_threads(1)
-    a.out.mkdir(parents=True, exist_ok=True)
-    path = a.out / "sac_point.json"
+    out = EXAMPLES / a.task / "results" if a.out is None else a.out
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"sac_{a.task}.json"
     runs: list[dict[str, object]] = json.loads(path.read_text())["runs"] if path.exists() else []
     for seed in a.seeds:
         for v in a.variants:
@@ -182,7 +203,7 @@ def main() -> None:
             tmp = path.with_suffix(".tmp")
             tmp.write_text(json.dumps(record, indent=1) + "\n")
             tmp.replace(path)
-            with open(a.out / "sac_point_evals.csv", "w", newline="") as fh:
+            with open(out / f"sac_{a.task}_evals.csv", "w", newline="") as fh:
                 w = csv.DictWriter(fh, fieldnames=list(runs[0]["evals"][0]))  # type: ignore[index]
                 w.writeheader()
                 for r in runs:
