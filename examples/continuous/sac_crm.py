@@ -108,6 +108,7 @@ def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str
     """One training run; its evaluations and steps to the threshold."""
     env, evals = make_task(a.task, a.num_envs), make_task(a.task, a.eval_envs)
     cfg = SACConfig(
+        gamma=a.gamma,
         counterfactual=VARIANTS[variant],
         batch_size=a.batch_size,
         train_freq=a.train_freq,
@@ -163,7 +164,9 @@ def summary(runs: list[dict[str, object]]) -> dict[str, object]:
             "runs": len(mine),
             "reached": len(hits),
             "median": float(np.median(hits)) if hits else None,
-            "iqr": [float(np.percentile(hits, 25)), float(np.percentile(hits, 75))] if hits else None,
+            "iqr": [float(np.percentile(hits, 25)), float(np.percentile(hits, 75))]
+            if hits
+            else None,
             "budgets": sorted({int(r["budget"]) for r in mine}),  # type: ignore[call-overload]
         }
     return out
@@ -183,8 +186,9 @@ def main() -> None:
     p.add_argument("--threshold", type=float, default=0.9)
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--train-freq", type=int, default=4)
+    p.add_argument("--gamma", type=float, default=SACConfig().gamma)
     p.add_argument("--learning-rate", type=float, default=1e-3)
-    p.add_argument("--learning-starts", type=int, default=1_000)
+    p.add_argument("--learning-starts", type=int, default=5_000)
     p.add_argument("--hidden", type=int, nargs="+", default=[64, 64])
     p.add_argument("--out", type=Path, default=None, help="default: examples/<task>/results")
     a = p.parse_args()

@@ -241,20 +241,27 @@ class SACConfig:
 
     Multi-head actor and twin critics (one head per automaton state, the run's ``network``
     and ``hidden``), automatic entropy tuning, counterfactual experience (CRM) on.  Defaults
-    measured on the point task (``examples/point/sac_point.py``).
+    measured on the Box-action point task (``examples/continuous/sac_crm.py``): with
+    ``gamma`` 0.99 the critics' values of moving towards and away from the next region
+    differed by about 1 % and no greedy episode succeeded in 25k steps; with 0.9 greedy
+    success appeared from 35k steps (the same effect as DQN's, ``rl.agents.dqn``).  A
+    uniform warm-up of 5000 steps fills the buffer with region visits before the policy
+    narrows.
 
     Attributes: see the ``help`` of each field (``ldlf train --help``).
     """
 
     learning_rate: float = setting(1e-3, "optimiser step size")
-    gamma: float = setting(0.99, "discount factor")
+    gamma: float = setting(0.9, "discount factor")
     buffer_size: int = setting(100_000, "off-policy: replay capacity (transitions)")
     batch_size: int = setting(
         64, "off-policy: transitions per minibatch (times the acting automaton states with CRM)"
     )
-    learning_starts: int = setting(1_000, "off-policy: environment steps before the first update (random actions until then)")
+    learning_starts: int = setting(
+        5_000, "off-policy: environment steps before the first update (random actions until then)"
+    )
     train_freq: int = setting(
-        8, "off-policy: environment steps (over all sub-environments) per gradient step"
+        4, "off-policy: environment steps (over all sub-environments) per gradient step"
     )
     tau: float = setting(0.005, "SAC: soft target update rate (target += tau (online - target))")
     init_alpha: float = setting(0.2, "SAC: initial entropy temperature")

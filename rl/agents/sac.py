@@ -203,8 +203,14 @@ class SACNetwork(nn.Module):
         chigh = np.concatenate([high.ravel(), np.ones(act_dim)])
         self.critic1, self.critic2 = (
             make_q_network(
-                kind, obs_dim + act_dim, 1, num_heads, hidden=hidden, obs_low=clow,
-                obs_high=chigh, seed=seed + i,
+                kind,
+                obs_dim + act_dim,
+                1,
+                num_heads,
+                hidden=hidden,
+                obs_low=clow,
+                obs_high=chigh,
+                seed=seed + i,
             )  # fmt: skip
             for i in (1, 2)
         )
@@ -223,7 +229,9 @@ class SACNetwork(nn.Module):
         return mean, log_std
 
     @staticmethod
-    def value(critic: QNetwork, obs: torch.Tensor, actions: torch.Tensor, head: torch.Tensor) -> torch.Tensor:
+    def value(
+        critic: QNetwork, obs: torch.Tensor, actions: torch.Tensor, head: torch.Tensor
+    ) -> torch.Tensor:
         """``critic``'s value ``[B]`` of ``(obs, actions)`` in each sample's head."""
         return critic(torch.cat([obs, actions], dim=1), head).squeeze(1)
 
@@ -347,9 +355,11 @@ class SAC(ProductLearner[SACProgress]):
 
         ``deterministic``: the greedy policy, the squashed mean of each head.
         """
-        return to_bounds(self.act_unit(obs, heads, deterministic), self.low, self.high).reshape(
-            (len(heads), *self.action_shape)
-        ).astype(np.float32)
+        return (
+            to_bounds(self.act_unit(obs, heads, deterministic), self.low, self.high)
+            .reshape((len(heads), *self.action_shape))
+            .astype(np.float32)
+        )
 
     def act_unit(self, obs: np.ndarray, heads: np.ndarray, deterministic: bool) -> np.ndarray:
         """The policy's actions in ``[-1, 1]`` ``[N, n]`` (before rescaling to the Box)."""

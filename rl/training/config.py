@@ -11,8 +11,9 @@ cheap.
   vector environment, seed, outputs, shaping -- and ``agent``, the config of the trainer.
 * one config per trainer, registered in :data:`ALGORITHMS` under its ``--algo`` name (and
   its ``--options`` value): :class:`A2CConfig` (``a2c``), :class:`PPOConfig` (``ppo``),
-  :class:`DQNConfig` (``dqn``), :class:`SACConfig` (``sac``), :class:`QConfig` (``q``) and :class:`HRMConfig` (``q`` with
-  ``--options automaton``: tabular Q-learning of the automaton's options).  Settings that
+  :class:`DQNConfig` (``dqn``), :class:`SACConfig` (``sac``), :class:`QConfig` (``q``) and
+  :class:`HRMConfig` (``q`` with ``--options automaton``: tabular Q-learning of the
+  automaton's options).  Settings that
   several trainers share (``learning_rate``, ``gamma``, ``counterfactual``...) are one flag
   whose default depends on the trainer.
 

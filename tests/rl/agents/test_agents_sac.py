@@ -20,7 +20,6 @@ from ldlf.errors import ConfigError
 from ldlf.rl.agents.offpolicy import greedy_success, relabel
 from ldlf.rl.agents.sac import (
     SAC,
-    SACBatch,
     SACConfig,
     actor_loss,
     critic_loss,
@@ -70,7 +69,11 @@ def point_task(n: int = 2, low: float | None = None, high: float | None = None) 
 
 
 def test_squashed_sample_by_hand() -> None:
-    mean, log_std, noise = torch.tensor([[0.5]]), torch.tensor([[math.log(2.0)]]), torch.tensor([[1.0]])
+    mean, log_std, noise = (
+        torch.tensor([[0.5]]),
+        torch.tensor([[math.log(2.0)]]),
+        torch.tensor([[1.0]]),
+    )
     a, logp = squashed_sample(mean, log_std, noise)
     u = 0.5 + 2.0 * 1.0
     gauss = -0.5 * 1.0**2 - math.log(2.0) - 0.5 * math.log(2 * math.pi)
@@ -131,7 +134,9 @@ def test_agent_critic_loss_with_gamma_zero_is_the_error_to_the_rewards() -> None
     heads = b.heads.reshape(-1)
     q = [net.value(c, obs, act, heads).view(-1, k) for c in net.critics]
     expected = sum(((qi - b.rewards) ** 2).mean() for qi in q)
-    assert agent.critic_losses(b).detach().item() == pytest.approx(float(expected.detach()), rel=1e-6)
+    assert agent.critic_losses(b).detach().item() == pytest.approx(
+        float(expected.detach()), rel=1e-6
+    )
 
 
 # --- actions inside the bounds ------------------------------------------------------------
@@ -139,9 +144,7 @@ def test_agent_critic_loss_with_gamma_zero_is_the_error_to_the_rewards() -> None
 
 @settings(max_examples=20, deadline=None)
 @given(
-    st.floats(-5, 5).flatmap(
-        lambda lo: st.tuples(st.just(lo), st.floats(lo + 0.01, lo + 10))
-    ),
+    st.floats(-5, 5).flatmap(lambda lo: st.tuples(st.just(lo), st.floats(lo + 0.01, lo + 10))),
     st.lists(st.floats(-1, 1), min_size=2, max_size=2),
 )
 def test_to_bounds_stays_inside_any_box(bounds: tuple[float, float], unit: list[float]) -> None:
@@ -177,6 +180,7 @@ def test_actions_inside_the_box_bounds(bounds: tuple[float, float], seed: int) -
 def test_unbounded_or_discrete_action_spaces_are_refused() -> None:
     with pytest.raises(ConfigError, match="expected tasks with the same Box action space"):
         SAC(bench.make_point_task(2, continuous=False))
+
     class Unbounded(gym.ActionWrapper[Any, Any, Any]):
         def __init__(self, env: gym.Env[Any, Any]) -> None:
             super().__init__(env)
@@ -306,7 +310,12 @@ def test_pointmaze_task_labels_its_regions_and_trains() -> None:
     maze = _example("pointmaze/pointmaze.py")
     xy = np.array([[1.0, -1.0, 0, 0], [-1.0, 1.0, 0, 0], [-1.0, -1.0, 0, 0], [0.0, -1.0, 0, 0]])
     rows = maze.RegionLabeler()(xy, {})
-    assert [set(np.array(maze.RegionLabeler.atoms)[r]) for r in rows] == [{"a"}, {"b"}, {"c"}, set()]
+    assert [set(np.array(maze.RegionLabeler.atoms)[r]) for r in rows] == [
+        {"a"},
+        {"b"},
+        {"c"},
+        set(),
+    ]
     assert [maze.labeler(o, {}) for o in xy] == [{"a"}, {"b"}, {"c"}, set()]
     env = maze.make_task(2, max_episode_steps=20)
     obs, _ = env.reset(seed=0)
