@@ -169,6 +169,19 @@ def summary(runs: list[dict[str, object]]) -> dict[str, object]:
             else None,
             "budgets": sorted({int(r["budget"]) for r in mine}),  # type: ignore[call-overload]
         }
+    # per seed: plain steps / CRM steps ("at least" when the run without CRM never got there)
+    ratios: dict[str, str] = {}
+    for seed in sorted({int(r["seed"]) for r in runs}):  # type: ignore[call-overload]
+        got = {r["variant"]: r for r in runs if r["seed"] == seed}
+        crm, plain = got.get("crm"), got.get("plain")
+        if crm is None or plain is None or crm["steps_to_threshold"] is None:
+            continue
+        c = int(crm["steps_to_threshold"])  # type: ignore[call-overload]
+        if plain["steps_to_threshold"] is None:
+            ratios[str(seed)] = f">= {int(plain['budget']) / c:.2f}"  # type: ignore[call-overload]
+        else:
+            ratios[str(seed)] = f"{int(plain['steps_to_threshold']) / c:.2f}"  # type: ignore[call-overload]
+    out["plain_over_crm_steps"] = ratios
     return out
 
 
@@ -180,6 +193,14 @@ def main() -> None:
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--budget", type=int, default=300_000, help="steps per run (CRM)")
     p.add_argument("--plain-budget", type=int, default=None, help="steps per run without CRM")
+    p.add_argument(
+        "--plain-factor",
+        type=float,
+        default=None,
+        help="stop a run without CRM at this many times the steps its seed's CRM run took "
+        "(enough to tell whether CRM needs FACTOR x fewer steps)",
+    )
+    p.add_argument("--skip-done", action="store_true", help="keep the runs already recorded")
     p.add_argument("--num-envs", type=int, default=4)
     p.add_argument("--eval-envs", type=int, default=50)
     p.add_argument("--eval-every", type=int, default=5_000)
@@ -199,7 +220,19 @@ def main() -> None:
     runs: list[dict[str, object]] = json.loads(path.read_text())["runs"] if path.exists() else []
     for seed in a.seeds:
         for v in a.variants:
+            if a.skip_done and any((r["variant"], r["seed"]) == (v, seed) for r in runs):
+                continue
             budget = a.budget if v == "crm" or a.plain_budget is None else a.plain_budget
+            crm_hit = next(
+                (
+                    r["steps_to_threshold"]
+                    for r in runs
+                    if (r["variant"], r["seed"]) == ("crm", seed)
+                ),
+                None,
+            )
+            if v == "plain" and a.plain_factor is not None and crm_hit is not None:
+                budget = min(budget, int(np.ceil(a.plain_factor * int(crm_hit))))  # type: ignore[call-overload]
             runs = [r for r in runs if (r["variant"], r["seed"]) != (v, seed)]
             runs.append(run(v, seed, budget, a))
             settings = {k: (str(x) if isinstance(x, Path) else x) for k, x in vars(a).items()}

@@ -117,7 +117,8 @@ def critic_target(
 
     Example:
         >>> t = torch.tensor
-        >>> critic_target(t([1.0]), t([False]), t([2.0]), t([3.0]), t([-1.0]), 0.5, 0.1).item()
+        >>> y = critic_target(t([1.0]), t([False]), t([2.0]), t([3.0]), t([-1.0]), 0.5, 0.1)
+        >>> round(y.item(), 4)   # 1 + 0.5 (2 + 0.1)
         2.05
     """
     soft = torch.minimum(next_q1, next_q2) - alpha * next_log_prob
