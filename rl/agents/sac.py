@@ -20,7 +20,8 @@ Actions: the actor's ``tanh`` output lies in ``[-1, 1]``; it is stored in the re
 as is and rescaled to the Box's bounds ``low + (a + 1) (high - low) / 2`` for the
 environment (every bound must be finite).  Before ``learning_starts`` the actions are
 uniform in the Box.  :meth:`SAC.act` with ``deterministic=True`` is the greedy policy: the
-squashed mean.
+squashed mean; :meth:`SAC.policy` the same as a :class:`~rl.agents.policy.Policy` over
+product observations (``ldlf evaluate``, the evaluations of ``ldlf train``).
 
 Seeded: the environments' first reset, the buffer sampling and the uniform warm-up actions
 (one numpy generator), the weights and the policy's noise (torch generators).
@@ -42,6 +43,7 @@ from torch import nn
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import SACConfig
 from ldlf.rl.agents.offpolicy import ProductLearner, ReplayBuffer, relabel
+from ldlf.rl.agents.policy import Observation, acting_mode
 from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
 from ldlf.rl.agents.rollout import EpisodeRecord
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
@@ -52,6 +54,7 @@ __all__ = [
     "SACBatch",
     "SACNetwork",
     "SACProgress",
+    "SACPolicy",
     "squashed_sample",
     "critic_target",
     "critic_loss",
@@ -237,6 +240,52 @@ class SACNetwork(nn.Module):
         return critic(torch.cat([obs, actions], dim=1), head).squeeze(1)
 
 
+class SACPolicy:
+    """The policy of a live :class:`SACNetwork`: the squashed mean (greedy) or a sample.
+
+    Args:
+        network: the networks (shared, not copied).
+        observe: the agent's reading of the base observations ``obs["obs"]`` -> ``[N, d]``.
+        heads: the acting head of each row, from ``obs["automata"]`` -> ``[N]``.
+        low, high: the Box's bounds (actions are rescaled into them).
+        shape: the shape of one action.
+        greedy: ``tanh`` of the mean (True), or a sample of the squashed Gaussian (False).
+        seed: seeds the sampling (its own generator: acting never moves the training's).
+    """
+
+    def __init__(
+        self,
+        network: SACNetwork,
+        observe: Callable[[np.ndarray], np.ndarray],
+        heads: Callable[[np.ndarray], np.ndarray],
+        low: np.ndarray,
+        high: np.ndarray,
+        shape: tuple[int, ...],
+        *,
+        greedy: bool = True,
+        seed: int = 0,
+    ) -> None:
+        """Keep the network (see the class docstring)."""
+        self.network, self.observe, self.heads = network, observe, heads
+        self.low, self.high, self.shape = low, high, shape
+        self.greedy = bool(greedy)
+        self.generator = torch.Generator().manual_seed(int(seed))
+
+    def act(self, obs: Observation, episode_start: np.ndarray) -> np.ndarray:
+        """Actions ``[N, *shape]`` inside the Box for the rows of ``obs``."""
+        x = torch.as_tensor(self.observe(obs["obs"]), dtype=torch.float32)
+        h = torch.as_tensor(np.asarray(self.heads(obs["automata"]), dtype=np.int64))
+        with acting_mode(self.network):
+            mean, log_std = self.network.policy(x, h)
+            if self.greedy:
+                unit = torch.tanh(mean)
+            else:
+                noise = torch.randn(mean.shape, generator=self.generator)
+                unit = squashed_sample(mean, log_std, noise)[0]
+        out = to_bounds(unit.numpy(), self.low, self.high)
+        return out.reshape((len(out), *self.shape)).astype(np.float32)
+
+
 @dataclass(frozen=True)
 class SACProgress:
     """What :meth:`SAC.learn` reports every ``log_every`` steps.
@@ -360,6 +409,23 @@ class SAC(ProductLearner[SACProgress]):
             to_bounds(self.act_unit(obs, heads, deterministic), self.low, self.high)
             .reshape((len(heads), *self.action_shape))
             .astype(np.float32)
+        )
+
+    def policy(self, greedy: bool = True, seed: int = 0, task: int = 0) -> SACPolicy:
+        """The policy of the live networks on task ``task`` (see :mod:`rl.agents.policy`).
+
+        ``greedy=True``: the squashed mean of the acting head (the figure reported);
+        ``False``: a sample of it, as in training.
+        """
+        return SACPolicy(
+            self.network,
+            self.observe,
+            lambda automata: self.product.global_ids(task, automata),
+            self.low,
+            self.high,
+            self.action_shape,
+            greedy=greedy,
+            seed=seed,
         )
 
     def act_unit(self, obs: np.ndarray, heads: np.ndarray, deterministic: bool) -> np.ndarray:

@@ -324,3 +324,23 @@ def test_pointmaze_task_labels_its_regions_and_trains() -> None:
     agent.learn(60)
     assert agent.num_updates > 0 and len(agent.episodes) >= 2  # 20-step episodes
     assert len(agent.product.acting) == 2  # "a not yet", "a seen, b not yet"
+
+
+def test_policy_is_the_greedy_actor_and_leaves_training_draws_alone() -> None:
+    agent = SAC(point_task(3, -2.0, 3.0), SACConfig(learning_starts=10), hidden=(8,), seed=0)
+    agent.learn(30)
+    obs = {
+        "obs": np.random.default_rng(0).uniform(0, 1, (5, 2)).astype(np.float32),
+        "automata": np.zeros((5, 1), dtype=np.int64),
+    }
+    start = np.ones(5, dtype=bool)
+    greedy = agent.policy(greedy=True).act(obs, start)
+    heads = agent.product.global_ids(0, obs["automata"])
+    assert np.array_equal(greedy, agent.act(obs["obs"], heads, deterministic=True))
+    state = agent.generator.get_state()
+    sampled = agent.policy(greedy=False, seed=1).act(obs, start)
+    assert torch.equal(state, agent.generator.get_state())
+    assert sampled.shape == (5, 2) and ((sampled >= -2.0) & (sampled <= 3.0)).all()
+    assert not np.array_equal(sampled, greedy)
+    again = agent.policy(greedy=False, seed=1).act(obs, start)
+    assert np.array_equal(sampled, again)
