@@ -30,6 +30,7 @@ import csv
 import importlib.util
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -104,8 +105,18 @@ def make_task(task: str, num_envs: int) -> VectorTemporalGoalWrapper:
     return maze
 
 
-def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str, object]:
-    """One training run; its evaluations and steps to the threshold."""
+def run(
+    variant: str,
+    seed: int,
+    budget: int,
+    a: argparse.Namespace,
+    saved: Callable[[dict[str, object]], None],
+) -> dict[str, object]:
+    """One training run; its evaluations and steps to the threshold.
+
+    ``saved(record)`` after every evaluation, with the run so far (``"finished": False``), so
+    that an interrupted run still has its evaluations on disk.
+    """
     env, evals = make_task(a.task, a.num_envs), make_task(a.task, a.eval_envs)
     cfg = SACConfig(
         gamma=a.gamma,
@@ -136,22 +147,28 @@ def run(variant: str, seed: int, budget: int, a: argparse.Namespace) -> dict[str
             }
         )
         print(rows[-1], flush=True)
+        saved(record(finished=False))
         return rate < a.threshold
+
+    def record(finished: bool) -> dict[str, object]:
+        hit = next((r["step"] for r in rows if float(r["greedy_success"]) >= a.threshold), None)  # type: ignore[arg-type]
+        return {
+            "variant": variant,
+            "seed": seed,
+            "budget": budget,
+            "finished": finished,
+            "steps_to_threshold": hit,
+            "steps_run": agent.global_step,
+            "final_greedy_success": rows[-1]["greedy_success"] if rows else None,
+            "cpu_seconds": round(time.process_time() - cpu0, 1),
+            "evals": rows,
+        }
 
     cpu0 = time.process_time()
     agent.learn(budget, evaluate, log_every=a.eval_every)
-    hit = next((r["step"] for r in rows if float(r["greedy_success"]) >= a.threshold), None)  # type: ignore[arg-type]
     env.close()
     evals.close()
-    return {
-        "variant": variant,
-        "seed": seed,
-        "budget": budget,
-        "steps_to_threshold": hit,
-        "final_greedy_success": rows[-1]["greedy_success"] if rows else None,
-        "cpu_seconds": round(time.process_time() - cpu0, 1),
-        "evals": rows,
-    }
+    return record(finished=True)
 
 
 def summary(runs: list[dict[str, object]]) -> dict[str, object]:
@@ -177,8 +194,9 @@ def summary(runs: list[dict[str, object]]) -> dict[str, object]:
         if crm is None or plain is None or crm["steps_to_threshold"] is None:
             continue
         c = int(crm["steps_to_threshold"])  # type: ignore[call-overload]
-        if plain["steps_to_threshold"] is None:
-            ratios[str(seed)] = f">= {int(plain['budget']) / c:.2f}"  # type: ignore[call-overload]
+        if plain["steps_to_threshold"] is None:  # not reached in the steps it ran
+            ran = int(plain.get("steps_run", plain["budget"]))  # type: ignore[call-overload]
+            ratios[str(seed)] = f">= {ran / c:.2f}"
         else:
             ratios[str(seed)] = f"{int(plain['steps_to_threshold']) / c:.2f}"  # type: ignore[call-overload]
     out["plain_over_crm_steps"] = ratios
@@ -218,9 +236,25 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"sac_{a.task}.json"
     runs: list[dict[str, object]] = json.loads(path.read_text())["runs"] if path.exists() else []
+    settings = {k: (str(x) if isinstance(x, Path) else x) for k, x in vars(a).items()}
+
+    def write(done: list[dict[str, object]]) -> None:
+        doc = {"settings": settings, "summary": summary(done), "runs": done}
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(doc, indent=1) + "\n")
+        tmp.replace(path)
+        rows = [e for r in done for e in r["evals"]]  # type: ignore[attr-defined]
+        if rows:
+            with open(out / f"sac_{a.task}_evals.csv", "w", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+
     for seed in a.seeds:
         for v in a.variants:
-            if a.skip_done and any((r["variant"], r["seed"]) == (v, seed) for r in runs):
+            if a.skip_done and any(
+                (r["variant"], r["seed"]) == (v, seed) and r.get("finished", True) for r in runs
+            ):
                 continue
             budget = a.budget if v == "crm" or a.plain_budget is None else a.plain_budget
             crm_hit = next(
@@ -234,17 +268,9 @@ def main() -> None:
             if v == "plain" and a.plain_factor is not None and crm_hit is not None:
                 budget = min(budget, int(np.ceil(a.plain_factor * int(crm_hit))))  # type: ignore[call-overload]
             runs = [r for r in runs if (r["variant"], r["seed"]) != (v, seed)]
-            runs.append(run(v, seed, budget, a))
-            settings = {k: (str(x) if isinstance(x, Path) else x) for k, x in vars(a).items()}
-            record = {"settings": settings, "summary": summary(runs), "runs": runs}
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(record, indent=1) + "\n")
-            tmp.replace(path)
-            with open(out / f"sac_{a.task}_evals.csv", "w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(runs[0]["evals"][0]))  # type: ignore[index]
-                w.writeheader()
-                for r in runs:
-                    w.writerows(r["evals"])  # type: ignore[arg-type]
+            before = list(runs)
+            runs.append(run(v, seed, budget, a, lambda partial: write([*before, partial])))  # noqa: B023
+            write(runs)
     print(json.dumps(summary(runs), indent=1))
 
 
