@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import re
+from collections.abc import Callable, Sequence
+
 __all__ = [
     "LdlfError",
     "SourceError",
     "ParseError",
     "SpecError",
     "AutomatonError",
+    "AutomatonTextError",
     "MixedReadingError",
     "StateLimitError",
     "ConfigError",
@@ -49,9 +53,10 @@ class SourceError(LdlfError, ValueError):
         super().__init__(self.render())
 
     def located(self) -> str:
-        """``FILE:LINE:COL: message`` (``<string>`` when there is no file)."""
+        """``FILE:LINE:COL: message`` (``<string>`` when there is no file, no COL if unknown)."""
         where = self.filename if self.filename is not None else "<string>"
-        return f"{where}:{self.line}:{self.column}: {self.message}"
+        column = f"{self.column}:" if self.column else ""
+        return f"{where}:{self.line}:{column} {self.message}"
 
     def excerpt(self) -> str:
         """The offending line with a caret under the column (empty if unknown)."""
@@ -105,6 +110,23 @@ class AutomatonError(LdlfError):
     """An automaton construction or operation that cannot be carried out (e.g. state limit)."""
 
 
+class AutomatonTextError(AutomatonError, SourceError):
+    """Automaton text (MONA, JSON, reward machine) that is malformed, located by file and line.
+
+    Example:
+        >>> str(AutomatonTextError("expected a number, actually: 'x'", line=3, filename="a.dfa"))
+        "a.dfa:3: expected a number, actually: 'x'"
+        >>> str(AutomatonTextError("expected a field 'atoms'", filename="a.json"))
+        "a.json: expected a field 'atoms'"
+    """
+
+    def render(self, *, excerpt: bool = True) -> str:
+        """As :meth:`SourceError.render`; without a line, ``FILE: message``."""
+        if not self.line and self.filename is not None:
+            return f"{self.filename}: {self.message}"
+        return super().render(excerpt=excerpt)
+
+
 class MixedReadingError(LdlfError, ValueError):
     """A formula built through the factory that mixes past (PPLTL) and future operators.
 
@@ -143,4 +165,25 @@ class ConfigError(LdlfError, ValueError):
 
     Raised where a value is checked before any work starts (environments, wrappers, goal
     lists, training configurations); the message says what was expected and what was given.
+    It names the settings by their field names (``num_envs``); :attr:`fields` lists those
+    names so that a front end can show its own (the command line's ``--num-envs``).
+
+    Attributes:
+        fields: the configuration fields the message names, in the message's words.
+
+    Example:
+        >>> e = ConfigError("expected num_envs >= 1, actually: 0", fields=["num_envs"])
+        >>> e.naming(lambda f: "--" + f.replace("_", "-"))
+        'expected --num-envs >= 1, actually: 0'
     """
+
+    def __init__(self, *args: object, fields: Sequence[str] = ()) -> None:
+        super().__init__(*args)
+        self.fields = tuple(fields)
+
+    def naming(self, name_of: Callable[[str], str]) -> str:
+        """The message with every field of :attr:`fields` called ``name_of(field)``."""
+        text = str(self)
+        for f in sorted(self.fields, key=len, reverse=True):
+            text = re.sub(rf"(?<![\w-]){re.escape(f)}(?![\w-])", name_of(f), text)
+        return text

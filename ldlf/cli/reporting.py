@@ -12,7 +12,7 @@ from __future__ import annotations
 import traceback
 from typing import TextIO
 
-from ldlf.errors import LdlfError, SourceError, StateLimitError
+from ldlf.errors import ConfigError, LdlfError, SourceError, StateLimitError
 
 __all__ = [
     "EXIT_OK",
@@ -20,8 +20,10 @@ __all__ = [
     "EXIT_USAGE",
     "EXIT_BUG",
     "BUG_HINT",
+    "flag_of",
     "format_error",
     "error_message",
+    "printable",
     "report_bug",
 ]
 
@@ -31,8 +33,31 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
 EXIT_BUG = 70
 BUG_HINT = "this is a bug in ldlf, not in your input: please report it with the traceback above"
 
-#: library parameter -> the command-line flag that sets it
-_FLAGS = {"max_states": "--max-states"}
+
+def flag_of(name: str) -> str:
+    """The flag that sets a library parameter or config field: ``num_envs`` -> ``--num-envs``.
+
+    Example:
+        >>> flag_of("max_states")
+        '--max-states'
+    """
+    return "--" + name.replace("_", "-")
+
+
+def printable(text: str) -> str:
+    r"""``text`` with every control or unprintable character escaped, line breaks kept.
+
+    Messages echo what the user gave (file names, fields of a damaged file, formula text);
+    a raw NUL, escape sequence or lone surrogate in them would garble the terminal or make
+    the message unwritable, so each such character is shown as its Python escape.
+
+    Example:
+        >>> printable("runs/a\x00b: bad\nnext line \x1b[31m \udcff")
+        'runs/a\\x00b: bad\nnext line \\x1b[31m \\udcff'
+    """
+    if text.replace("\n", "").isprintable():
+        return text
+    return "".join(c if c == "\n" or c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def format_error(err: SourceError, *, excerpt: bool = True) -> str:
@@ -48,7 +73,7 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
             G(a ->)
                  ^
     """
-    return err.render(excerpt=excerpt)
+    return printable(err.render(excerpt=excerpt))
 
 
 def error_message(e: LdlfError | OSError) -> str:
@@ -57,17 +82,23 @@ def error_message(e: LdlfError | OSError) -> str:
     Example:
         >>> error_message(StateLimitError("expected at most 2 states"))
         'expected at most 2 states (raise --max-states)'
+        >>> error_message(ConfigError("expected num_envs >= 1", fields=["num_envs"]))
+        'expected --num-envs >= 1'
         >>> error_message(FileNotFoundError(2, "No such file or directory", "g.ltlf"))
         'g.ltlf: No such file or directory'
     """
     if isinstance(e, StateLimitError):
-        return e.hint(_FLAGS["max_states"])
-    if isinstance(e, SourceError):
-        return e.render()
-    if isinstance(e, OSError):
+        text = e.hint(flag_of("max_states"))
+    elif isinstance(e, ConfigError):
+        text = e.naming(flag_of)
+    elif isinstance(e, SourceError):
+        text = e.render()
+    elif isinstance(e, OSError):
         text = e.strerror or str(e)
-        return f"{e.filename}: {text}" if e.filename else text
-    return str(e)
+        text = f"{e.filename}: {text}" if e.filename else text
+    else:
+        text = str(e)
+    return printable(text)
 
 
 def report_bug(command: str, err: TextIO) -> int:

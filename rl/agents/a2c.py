@@ -1,12 +1,12 @@
 """Synchronous advantage actor-critic (A2C) over a vector of product-MDP environments.
 
 The loop follows cleanrl's and Stable-Baselines3's A2C (the rollout machinery is
-:mod:`rl.agents.rollout`'s): collect ``n_steps`` transitions from every sub-environment with
+:mod:`ldlf.rl.agents.rollout`'s): collect ``n_steps`` transitions from every sub-environment with
 the current policy, compute n-step returns or GAE(λ) advantages, then one gradient step on
 ``policy_loss + vf_coef * value_loss - ent_coef * entropy`` with the gradient norm clipped.
 With ``gae_lambda = 1`` the advantages are the n-step returns of the rollout minus the values
 (SB3's default A2C).  With ``config.counterfactual`` the value loss gains the counterfactual
-critics' term (:mod:`rl.agents.counterfactual_critic`), weighted by ``vf_coef`` too.
+critics' term (:mod:`ldlf.rl.agents.counterfactual_critic`), weighted by ``vf_coef`` too.
 """
 
 from __future__ import annotations
@@ -14,13 +14,14 @@ from __future__ import annotations
 import torch
 
 from ldlf.rl.agents.config import A2CConfig
+from ldlf.rl.agents.flat_batch import flatten_rollout
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
 
 __all__ = ["A2C", "A2CConfig"]
 
 
 class A2C(RolloutAgent):
-    """Synchronous A2C (see the module docstring and :class:`~rl.agents.rollout.RolloutAgent`).
+    """Synchronous A2C (see the module docstring and :class:`~ldlf.rl.agents.rollout.RolloutAgent`).
 
     Example:
         >>> import gymnasium as gym
@@ -43,12 +44,9 @@ class A2C(RolloutAgent):
     def update(self, rollout: Rollout, learning_rate: float | None = None) -> UpdateStats:
         """One gradient step on a rollout of :meth:`collect`; returns the loss terms."""
         c = self.config
-        adv, returns = self.advantages(rollout)
-        valid = rollout.valid.reshape(-1)
-        obs = rollout.obs.reshape(-1, self.network.obs_dim)[valid]
-        auto = rollout.automata.reshape(-1, rollout.automata.shape[-1])[valid]
-        actions = rollout.actions.reshape(-1)[valid]
-        adv, returns = adv.reshape(-1)[valid], returns.reshape(-1)[valid]
+        batch = flatten_rollout(rollout, *self.advantages(rollout))
+        obs, auto, actions = batch.obs, batch.automata, batch.actions
+        adv, returns = batch.advantages, batch.returns
         if c.normalize_advantage and adv.numel() > 1:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         lr = self._set_lr(learning_rate)

@@ -3,8 +3,8 @@
 Every trainer that ``ldlf train`` runs offers ``agent.policy(greedy=True, seed=0) ->``
 :class:`Policy`: an object that maps a *batch* of product observations (the
 ``{"obs": [N, ...], "automata": [N, m]}`` of a vector of
-:class:`~rl.wrapper.TemporalGoalWrapper` environments, or of the batched
-:class:`~rl.vector_wrapper.VectorTemporalGoalWrapper`) to ``N`` actions.  It acts on the
+:class:`~ldlf.rl.wrapper.TemporalGoalWrapper` environments, or of the batched
+:class:`~ldlf.rl.vector_wrapper.VectorTemporalGoalWrapper`) to ``N`` actions.  It acts on the
 agent's *live* weights or tables (no copy: a policy taken during training follows the
 learning) but owns its random generator, so that acting never moves the training's draws:
 a run evaluated along the way learns exactly what it learns unevaluated.
@@ -107,7 +107,7 @@ def random_argmax(values: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 class ActorCriticPolicy:
-    """The policy of an :class:`~rl.agents.networks.ActorCritic` (A2C, PPO).
+    """The policy of an :class:`~ldlf.rl.agents.networks.ActorCritic` (A2C, PPO).
 
     Args:
         network: the actor-critic (its logits per automaton state's head).

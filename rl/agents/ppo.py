@@ -1,6 +1,6 @@
 """Proximal policy optimisation (PPO, clipped) over a vector of product-MDP environments.
 
-The same rollout machinery as A2C (:mod:`rl.agents.rollout`) and the same multi-head
+The same rollout machinery as A2C (:mod:`ldlf.rl.agents.rollout`) and the same multi-head
 networks; only the update differs (Schulman et al. 2017, as in cleanrl's ``ppo.py`` and
 Stable-Baselines3's PPO): after each rollout of ``n_steps`` from every sub-environment,
 ``update_epochs`` passes over the valid transitions in ``num_minibatches`` shuffled
@@ -14,7 +14,7 @@ advantages ``A`` from GAE(λ) (standardised per minibatch when ``normalize_advan
 (else the plain squared error).  With ``target_kl`` set, an update stops its epochs once the
 approximate KL ``mean((ρ - 1) - log ρ)`` of a minibatch exceeds it.  With
 ``config.counterfactual`` each minibatch also trains the critics on its steps'
-counterfactual targets (:mod:`rl.agents.counterfactual_critic`, targets computed once per
+counterfactual targets (:mod:`ldlf.rl.agents.counterfactual_critic`, targets computed once per
 rollout), weighted by ``vf_coef``.
 """
 
@@ -23,6 +23,7 @@ from __future__ import annotations
 import torch
 
 from ldlf.rl.agents.config import PPOConfig
+from ldlf.rl.agents.flat_batch import flatten_rollout
 from ldlf.rl.agents.rollout import Rollout, RolloutAgent, UpdateStats
 
 __all__ = ["PPO", "PPOConfig", "ppo_loss"]
@@ -64,7 +65,7 @@ def ppo_loss(
 
 
 class PPO(RolloutAgent):
-    """Clipped PPO (see the module docstring and :class:`~rl.agents.rollout.RolloutAgent`).
+    """Clipped PPO (see the module docstring and :class:`~ldlf.rl.agents.rollout.RolloutAgent`).
 
     Example:
         >>> from ldlf.rl.envs import SapientinoVectorEnv, order_formula
@@ -86,14 +87,10 @@ class PPO(RolloutAgent):
     def update(self, rollout: Rollout, learning_rate: float | None = None) -> UpdateStats:
         """``update_epochs`` passes of minibatch steps on one rollout of :meth:`collect`."""
         c = self.config
-        adv, returns = self.advantages(rollout)
-        valid = rollout.valid.reshape(-1)
-        obs = rollout.obs.reshape(-1, self.network.obs_dim)[valid]
-        auto = rollout.automata.reshape(-1, rollout.automata.shape[-1])[valid]
-        actions = rollout.actions.reshape(-1)[valid]
-        old_logp = rollout.log_probs.reshape(-1)[valid]
-        old_values = rollout.values.reshape(-1)[valid]
-        adv, returns = adv.reshape(-1)[valid], returns.reshape(-1)[valid]
+        batch = flatten_rollout(rollout, *self.advantages(rollout))
+        obs, auto, actions = batch.obs, batch.automata, batch.actions
+        old_logp, old_values = batch.log_probs, batch.values
+        adv, returns = batch.advantages, batch.returns
         lr = self._set_lr(learning_rate)
         cf = None
         if self.counterfactual is not None:

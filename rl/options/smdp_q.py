@@ -15,9 +15,9 @@ import numpy as np
 
 from ldlf.rl.options.execution import Execution, env_stepper, execute_option
 from ldlf.rl.options.option import OptionBase
-from ldlf.rl.options.records import Episode
-from ldlf.rl.options.sampling import epsilon_greedy
-from ldlf.rl.options.schedules import VisitStepSize
+from ldlf.rl.tabular.records import TabularEpisode
+from ldlf.rl.tabular.sampling import epsilon_greedy
+from ldlf.rl.tabular.schedules import VisitStepSize
 
 __all__ = ["SMDPQLearning"]
 
@@ -27,7 +27,7 @@ class SMDPQLearning:
 
     Args:
         num_states: Number of states.
-        options: The option set (any :class:`~rl.options.option.OptionBase`).
+        options: The option set (any :class:`~ldlf.rl.options.option.OptionBase`).
         gamma: Discount factor.
         step_size: Constant step size, or ``None`` for ``1/n(s, o)``.
         epsilon: Exploration probability.
@@ -101,7 +101,7 @@ class SMDPQLearning:
         return float(error)
 
     def learn_from(self, option: int, execution: Execution) -> float:
-        """Updates from an :class:`~rl.options.execution.Execution` (skips truncated runs)."""
+        """Updates from an :class:`~ldlf.rl.options.execution.Execution` (skips truncated runs)."""
         if execution.truncated and not execution.terminated:
             return 0.0
         return self.update(
@@ -115,7 +115,7 @@ class SMDPQLearning:
 
     def run_episode(
         self, env: gym.Env, *, seed: int | None = None, max_steps: int = 10_000
-    ) -> Episode:
+    ) -> TabularEpisode:
         """Plays and learns from one episode.
 
         Args:
@@ -124,7 +124,7 @@ class SMDPQLearning:
             max_steps: Primitive-step budget of the episode.
 
         Returns:
-            The :class:`~ldlf.rl.options.records.Episode`.
+            The :class:`~ldlf.rl.tabular.records.TabularEpisode`.
         """
         state, _ = env.reset(seed=seed)
         step = env_stepper(env)
@@ -152,4 +152,4 @@ class SMDPQLearning:
             terminated = run.terminated
             if run.terminated or run.truncated:
                 break
-        return Episode(steps, total, ret, terminated, tuple(durations))
+        return TabularEpisode(steps, total, ret, terminated, tuple(durations))

@@ -4,7 +4,7 @@ The learning figures of the project are *greedy evaluation* success rates, never
 rate over the ε-greedy (or sampled) episodes of training, which flatters: a policy can
 succeed by exploring and loop forever when it acts greedily.
 
-* :func:`run_episodes` runs ``episodes`` episodes of a :class:`~rl.agents.policy.Policy`
+* :func:`run_episodes` runs ``episodes`` episodes of a :class:`~ldlf.rl.agents.policy.Policy`
   on a vector environment, ``num_envs`` at a time, each sub-environment for one episode;
   episode ``i`` is reset with seed ``seed + i`` (the chunk of episodes ``c*B..c*B+B-1`` is
   one ``reset(seed=seed + c*B)`` of the ``B`` sub-environments), so a figure does not depend
@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -285,6 +286,8 @@ class Evaluator:
     period: int = 0
     path: Path | None = None
     rows: list[EvalRow] = field(default_factory=list)
+    #: wall-clock seconds spent evaluating (building the environments included)
+    seconds: float = 0.0
     _envs: VectorEnv | None = None
 
     def due(self, step: int) -> bool:
@@ -296,6 +299,7 @@ class Evaluator:
 
     def evaluate(self, agent: Any) -> EvalRow:
         """Evaluate ``agent.policy(greedy=True)`` now; the row is kept and written."""
+        start = time.perf_counter()
         if self._envs is None:
             self._envs = self.make_envs()
         policy = agent.policy(greedy=True, seed=self.seed)
@@ -306,6 +310,7 @@ class Evaluator:
         self.rows.append(row)
         if self.path is not None:
             write_eval_csv(self.rows, self.path)
+        self.seconds += time.perf_counter() - start
         return row
 
     def close(self) -> None:

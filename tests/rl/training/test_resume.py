@@ -144,11 +144,14 @@ def test_a_failed_checkpoint_write_keeps_the_old_one(
 
 def test_a_tabular_q_run_resumed_equals_the_run_never_stopped(tmp_path: Path) -> None:
     run = ["--algo", "q", "--num-envs", "4", "--seed", "2", "--log-every", "0"]
-    run += ["--checkpoint-every", "100"]
+    run += ["--checkpoint-every", "100", "--eval-every", "1000", "--eval-episodes", "3"]
     assert main(["train", *run, "--steps", "12000", "--out", str(tmp_path / "full")]) == 0
     assert main(["train", *run, "--steps", "5000", "--out", str(tmp_path / "part")]) == 0
     assert main(["train", "--resume", str(tmp_path / "part"), "--steps", "12000"]) == 0
     _same_run(tmp_path / "full", tmp_path / "part")
+    # the greedy evaluations too: the rows up to the checkpoint kept, the later ones added
+    full = (tmp_path / "full" / "eval.csv").read_text()
+    assert (tmp_path / "part" / "eval.csv").read_text() == full and len(full.splitlines()) == 13
 
 
 def test_a_dqn_run_says_it_cannot_be_resumed_and_a_q_run_is_evaluated(
@@ -190,3 +193,18 @@ def test_ctrl_c_names_the_resume_command(
         f"ldlf train --resume {tmp_path}\n"
     )
     assert read_checkpoint(tmp_path).updates == 4
+
+
+def test_the_library_names_the_field_and_the_command_line_its_flag() -> None:
+    from ldlf.cli.reporting import error_message
+    from ldlf.errors import ConfigError
+    from ldlf.rl.training.config import Args
+    from ldlf.rl.training.resume import check_resumable
+
+    saved, again = Args(num_envs=4, out="run"), Args(num_envs=8, resume="run")
+    with pytest.raises(ConfigError) as caught:
+        check_resumable(saved, again)
+    assert "trained with num_envs 4, not 8" in str(caught.value)
+    assert "--" not in str(caught.value) and caught.value.fields == ("num_envs",)
+    assert "trained with --num-envs 4, not 8" in error_message(caught.value)
+    assert "(leave --num-envs out to keep it)" in error_message(caught.value)
