@@ -33,7 +33,7 @@ import copy
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -547,16 +547,3 @@ class SAC(ProductLearner[SACProgress]):
             cpu_seconds,
             self.num_updates,
         )
-
-    def learn(
-        self,
-        total_steps: int,
-        callback: Callable[[Any, SACProgress], bool | None] | None = None,
-        log_every: int = 10_000,
-    ) -> list[SACProgress]:
-        """Train until :attr:`global_step` reaches ``total_steps``.
-
-        ``callback(agent, progress)`` every ``log_every`` steps and at the end (returning
-        False stops).
-        """
-        return super().learn(total_steps, callback, log_every)

@@ -300,7 +300,7 @@ def test_sac_config_is_validated() -> None:
         SACConfig(tau=1.5)
     with pytest.raises(ConfigError, match="init_alpha > 0"):
         SACConfig(init_alpha=0.0)
-    with pytest.raises(ConfigError, match="--vector batched"):
+    with pytest.raises(ConfigError, match="expected vector batched with algo sac"):
         Args(agent=SACConfig(), vector="sync")
 
 
