@@ -226,15 +226,15 @@ def test_named_environments_train_with_the_automatic_learner(
     assert isinstance(vec, VectorTemporalGoalWrapper) and vec.num_envs == 4
 
 
-def test_four_rooms_trains_with_tabular_q_and_a2c_says_what_it_needs() -> None:
+def test_four_rooms_trains_with_tabular_q_and_with_a2c_on_its_one_hot_cell() -> None:
     torch.set_num_threads(1)
     spec = str(ROOT / "examples/four_rooms/rooms.ltlf")
     assert train(Args(env="four-rooms", spec=spec, steps=100, num_envs=2, agent=QConfig())).steps
     from ldlf.rl.training.config import A2CConfig
 
     a2c = Args(env="four-rooms", spec=spec, steps=64, num_envs=2, agent=A2CConfig(n_steps=8))
-    with pytest.raises(ConfigError, match="Box, actually: Discrete\\(104\\)"):
-        train(a2c)
+    res = train(a2c)  # a Discrete(104) cell: the encoder one-hot encodes it
+    assert res.steps >= 64 and res.network.encoder.describe() == "onehot(104)"
 
 
 def test_the_point_task_from_the_command_line_to_the_run_folder(
