@@ -56,6 +56,8 @@ TASKS: dict[str, tuple[dict[str, Any], int]] = {
     "three_colors": ({"map": str(ROOT / "examples/maps/three_colors.txt")}, 300_000),
     "three_colors_walls": ({"map": str(ROOT / "examples/maps/three_colors_walls.txt")}, 300_000),
     "three_colors_far": ({"map": str(ROOT / "examples/maps/three_colors_far.txt")}, 300_000),
+    "four_colors": ({"map": str(ROOT / "examples/maps/four_colors.txt")}, 1_000_000),
+    "five_colors": ({"map": str(ROOT / "examples/maps/five_colors.txt")}, 1_000_000),
     "point": (
         {
             "env": "examples.point.point:PointRegions",
@@ -67,10 +69,33 @@ TASKS: dict[str, tuple[dict[str, Any], int]] = {
 }
 
 
-def run(task: str, seed: int, budget: int | None, algo: str = "auto") -> dict[str, Any]:
-    settings, default_budget = TASKS[task]
-    steps = default_budget if budget is None else budget
-    agent = None if algo == "auto" else ALGORITHMS[algo].config()
+def run(
+    task: str,
+    seed: int,
+    budget: int | None,
+    algo: str = "auto",
+    eval_every: int = EVAL_EVERY,
+    agent: Any = None,
+    settings: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """One run until greedy success 0.9 (or the budget): its row of the results table.
+
+    Args:
+        task: a key of :data:`TASKS`, or any label when ``settings`` are given.
+        seed: the run's seed.
+        budget: the step budget (None: the task's).
+        algo: ``auto`` (the default choice) or an ``--algo`` name.
+        eval_every: steps between greedy evaluations.
+        agent: a learner's configuration instead of ``algo``'s defaults.
+        settings: the run's ``Args`` besides the defaults instead of the task's.
+    """
+    if settings is None:
+        settings, default_budget = TASKS[task]
+        steps = default_budget if budget is None else budget
+    else:
+        steps = int(budget or 0)
+    if agent is None and algo != "auto":
+        agent = ALGORITHMS[algo].config()
     out = Path(tempfile.mkdtemp(prefix="ldlf_measure_"))
     args, why = choose_learner(
         Args(
@@ -79,7 +104,7 @@ def run(task: str, seed: int, budget: int | None, algo: str = "auto") -> dict[st
             seed=seed,
             agent=agent,
             out=str(out),
-            eval_every=EVAL_EVERY,
+            eval_every=eval_every,
             eval_episodes=EVAL_EPISODES,
             checkpoint_every=0,
         )
@@ -109,9 +134,10 @@ def run(task: str, seed: int, budget: int | None, algo: str = "auto") -> dict[st
         "steps": res.steps,
         "greedy_steps_to_0.9": "" if greedy is None else greedy,
         "final_greedy_success": "" if last is None else f"{last.success_rate:.3f}",
+        "final_greedy_length": "" if last is None else f"{last.mean_length:.1f}",
         "training_steps_to_0.9": "" if trained is None else trained,
         "final_training_success": f"{res.success_rate(WINDOW):.3f}",
-        "eval_every": EVAL_EVERY,
+        "eval_every": eval_every,
         "eval_episodes": EVAL_EPISODES,
         "cpu_s": round(time.process_time() - start, 1),
     }
@@ -125,13 +151,14 @@ def main() -> None:
         "--steps", type=int, default=None, help="budget of every run (default: each task's)"
     )
     p.add_argument("--algo", default="auto", choices=["auto", "q", "dqn"], help="the trainer")
+    p.add_argument("--eval-every", type=int, default=EVAL_EVERY, help="steps between evaluations")
     p.add_argument("--out", type=Path, default=RESULTS / "defaults.csv")
     a = p.parse_args()
     torch.set_num_threads(1)
     rows = []
     for task in a.tasks:
         for seed in a.seeds:
-            row = run(task, seed, a.steps, a.algo)
+            row = run(task, seed, a.steps, a.algo, a.eval_every)
             print(
                 f"{task:<20} seed {seed}  {row['learner']:<18} greedy 0.9 at "
                 f"{row['greedy_steps_to_0.9'] or '-':>7} (final {row['final_greedy_success']}); "
@@ -140,12 +167,19 @@ def main() -> None:
                 flush=True,
             )
             rows.append(row)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    with open(a.out, "w", newline="") as fh:
+            write_rows(rows, a.out)  # after every run: a long sweep keeps what it measured
+    print(f"wrote {a.out}")
+
+
+def write_rows(rows: list[dict[str, Any]], out: Path) -> None:
+    """Write ``rows`` to the CSV file ``out`` (whole, replacing it)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    print(f"wrote {a.out}")
+    tmp.replace(out)
 
 
 if __name__ == "__main__":
