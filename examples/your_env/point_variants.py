@@ -15,6 +15,7 @@ Writes ``examples/your_env/results/point_variants.csv`` (rewritten after every r
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,8 @@ import torch
 
 from ldlf.rl.agents.config import DQNConfig
 
-import measure  # examples/your_env/measure.py (run from this folder or with it on sys.path)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import measure  # noqa: E402  (examples/your_env/measure.py: one run to greedy 0.9)
 
 #: variant -> DQNConfig fields besides the automatic choice's (encoding "scale")
 VARIANTS: dict[str, dict[str, Any]] = {

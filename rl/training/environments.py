@@ -105,13 +105,20 @@ def is_grid(space: spaces.Space[Any]) -> bool:
     if isinstance(space, spaces.Discrete):
         return int(space.n) <= GRID_CELLS
     if isinstance(space, spaces.MultiDiscrete):
-        return float(np.prod(np.asarray(space.nvec, dtype=np.float64))) <= GRID_CELLS
+        return _cells(np.asarray(space.nvec, dtype=np.float64)) <= GRID_CELLS
     if isinstance(space, spaces.Box) and np.issubdtype(space.dtype, np.integer):
         if not space.is_bounded():
             return False
-        cells = np.prod(space.high.astype(np.float64) - space.low.astype(np.float64) + 1)
-        return float(cells) <= GRID_CELLS
+        return (
+            _cells(space.high.astype(np.float64) - space.low.astype(np.float64) + 1) <= GRID_CELLS
+        )
     return False
+
+
+def _cells(sizes: np.ndarray) -> float:
+    """The product of ``sizes`` (``inf`` past float range, e.g. MiniGrid's 256 ** 2835)."""
+    with np.errstate(over="ignore"):
+        return float(np.prod(sizes))
 
 
 @dataclass(frozen=True)
