@@ -139,7 +139,7 @@ def compiler_section() -> str:
             + lydia_head["header"].replace("\n\n", " "),
             f"**LTLf2DFA and FLLOAT** ({link(res / 'compile.csv')}): "
             + peer_head["header"].replace("\n\n", " "),
-            "Reproduce: `pip install \".[bench]\"`, then `pip install --force-reinstall "
+            'Reproduce: `pip install ".[bench]"`, then `pip install --force-reinstall '
             '--no-deps "lark>=1.1,<2"` (FLLOAT pulls in `lark-parser`, which overwrites '
             "`lark`), `apt-get install -y mona`, and `python benchmarks/compile.py` (about "
             "15 minutes); `--lydia PATH` adds Lydia, built from source.",
@@ -158,11 +158,11 @@ def random_conjunctions_section() -> str:
     tools = sorted({r["tool"] for r in rows})
     solved = {t: sum(1 for v in by.values() if v.get(t, {}).get("status") == "ok") for t in tools}
     both = [
-        v
-        for v in by.values()
-        if all(v.get(t, {}).get("status") == "ok" for t in ("ldlf", "lydia"))
+        v for v in by.values() if all(v.get(t, {}).get("status") == "ok" for t in ("ldlf", "lydia"))
     ]
-    ratio = statistics.median(float(v["ldlf"]["cpu_ms"]) / float(v["lydia"]["cpu_ms"]) for v in both)
+    ratio = statistics.median(
+        float(v["ldlf"]["cpu_ms"]) / float(v["lydia"]["cpu_ms"]) for v in both
+    )
     agree = all(v["ldlf"]["states"] == v["lydia"]["states"] for v in both)
     sizes = sorted({int(s) for s, _ in by})
     return block(
@@ -170,13 +170,10 @@ def random_conjunctions_section() -> str:
             "## Random conjunctions of LTLf clauses",
             f"{len(by)} seeded instances, sizes {sizes[0]}–{sizes[-1]} "
             f"({link(path)}); CPU time, 10 s limit per instance.",
-            table(
-                ["tool", "solved"], [[t, f"{solved[t]} of {len(by)}"] for t in tools]
-            ),
+            table(["tool", "solved"], [[t, f"{solved[t]} of {len(by)}"] for t in tools]),
             f"Median CPU-time ratio ldlf / Lydia over the {len(both)} instances both solve: "
             f"{ratio:.2f}; state counts {'identical' if agree else 'DIFFER'} on all of them.",
-            "Reproduce: `python benchmarks/random_conjunctions.py --lydia PATH`. "
-            + HARDWARE_NOTE,
+            "Reproduce: `python benchmarks/random_conjunctions.py --lydia PATH`. " + HARDWARE_NOTE,
         ]
     )
 
@@ -248,7 +245,9 @@ def headline() -> str:
         return spread(vals, len(vals)) if vals else "not run"  # the log lists finished seeds
 
     rows.append(["tabular Q + counterfactual (`--algo q`)"] + [tab_cell(m, "q+crm") for m in MAPS])
-    rows.append(["tabular product Q (`--algo q --no-counterfactual`)"] + [tab_cell(m, "q") for m in MAPS])
+    rows.append(
+        ["tabular product Q (`--algo q --no-counterfactual`)"] + [tab_cell(m, "q") for m in MAPS]
+    )
 
     def hrm_cell(m: str) -> str:
         s = hrm.get(m)
@@ -304,7 +303,7 @@ def headline_section() -> str:
             f"`examples/train/offpolicy/runs/*.json` (`python examples/train/offpolicy_dqn.py`, "
             "8 envs); A2C "
             f"{link(ROOT / 'examples/train/policy_gradient/curves.csv')} "
-            "and its table (`python examples/train/policy_gradient.py`, 128 envs). " + HARDWARE_NOTE,
+            "(`python examples/train/policy_gradient.py`, 128 envs). " + HARDWARE_NOTE,
         ]
     )
 
@@ -320,8 +319,8 @@ def policy_gradient_section() -> str:
             "kind; `sb3-*` stock Stable-Baselines3 with its defaults on 16 wrapped envs. "
             "Budgets 400k steps (two colours), 1M (three colours).",
             PG_TABLE.read_text(encoding="utf-8").strip(),
-            f"Data: {link(PG_TABLE)} (written by the script), curves {link(path)}. Reproduce: `python examples/train/policy_gradient.py`. "
-            + HARDWARE_NOTE,
+            f"Data: `{rel(PG_TABLE)}` (written by the script), curves {link(path)}. "
+            "Reproduce: `python examples/train/policy_gradient.py`. " + HARDWARE_NOTE,
             "![two colours](../examples/train/policy_gradient/two_colors.png)",
             "![three colours](../examples/train/policy_gradient/three_colors.png)",
         ]
@@ -385,13 +384,22 @@ def hrm_section() -> str:
             "policies on 50 fresh episodes, evaluated every 15k steps (40k for four and five "
             "colours), so its figures are multiples of that.",
             table(
-                ["task", "steps to 0.9, training", "steps to 0.9, greedy",
-                 "final training success", "CPU s / run"],
+                [
+                    "task",
+                    "steps to 0.9, training",
+                    "steps to 0.9, greedy",
+                    "final training success",
+                    "CPU s / run",
+                ],
                 rows,
             ),
-            "Data: " + ", ".join(link(OPTIONS / f"hrm_sapientino_{t}.json")
-                                 for t in ("two_three", "four_five", "office"))
-            + ". Reproduce: `python examples/options/hrm_sapientino.py`. " + HARDWARE_NOTE,
+            "Data: "
+            + ", ".join(
+                link(OPTIONS / f"hrm_sapientino_{t}.json")
+                for t in ("two_three", "four_five", "office")
+            )
+            + ". Reproduce: `python examples/options/hrm_sapientino.py`. "
+            + HARDWARE_NOTE,
             "![HRM](../examples/options/figures/hrm_sapientino_two_three.png)",
         ]
     )
@@ -482,8 +490,13 @@ def options_section() -> str:
             "`python examples/options/termination_critic.py`); predictability is −H of the "
             "termination distribution in nats.",
             table(
-                ["agent", "predictability", "option duration", "planning value",
-                 "steps per episode"],
+                [
+                    "agent",
+                    "predictability",
+                    "option duration",
+                    "planning value",
+                    "steps per episode",
+                ],
                 tc_rows,
             ),
             "![termination critic](../examples/options/figures/termination_critic.png)",
@@ -502,8 +515,9 @@ def options_section() -> str:
             "### Interruption",
             f"{link(OPTIONS / 'interruption_four_rooms.json')}, "
             "`python examples/options/interruption_four_rooms.py`.",
-            table(["policy over options", "mean V", "mean V interrupted", "states improved"],
-                  it_rows),
+            table(
+                ["policy over options", "mean V", "mean V interrupted", "states improved"], it_rows
+            ),
             HARDWARE_NOTE,
         ]
     )
@@ -561,8 +575,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     stale = [p for p, t in want.items() if not p.exists() or p.read_text(encoding="utf-8") != t]
     if args.check:
         for p in stale:
-            print(f"{rel(p)} is out of date: run python benchmarks/results_pages.py",
-                  file=sys.stderr)
+            print(
+                f"{rel(p)} is out of date: run python benchmarks/results_pages.py", file=sys.stderr
+            )
         return 1 if stale else 0
     for p in stale:
         p.write_text(want[p], encoding="utf-8")

@@ -56,9 +56,7 @@ def blocks(page: Path) -> list[Block]:
 
 def unmarked(page: Path) -> list[Block]:
     """Blocks that neither run nor are text, and carry no ``no-run`` marker."""
-    return [
-        b for b in blocks(page) if b.lang not in RUN + NOT_CODE and b.no_run is None
-    ]
+    return [b for b in blocks(page) if b.lang not in RUN + NOT_CODE and b.no_run is None]
 
 
 def run_page(page: Path, scratch: Path) -> int:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 from codeblocks import ROOT, blocks, run_page, unmarked
 
 PAGES = sorted((ROOT / "docs").glob("*.md"))
@@ -29,7 +28,8 @@ def test_few_blocks_are_not_run() -> None:
 
 
 @pytest.mark.parametrize(
-    "page", [p for p in PAGES if any(b.lang in ("python", "sh") for b in blocks(p))],
+    "page",
+    [p for p in PAGES if any(b.lang in ("python", "sh") for b in blocks(p))],
     ids=lambda p: p.name,
 )
 def test_page_blocks_run(

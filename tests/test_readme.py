@@ -53,6 +53,6 @@ def test_readme_blocks_run_or_say_why_not() -> None:
 def test_readme_blocks_run(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The README's Python and ``sh`` blocks, in order, in a scratch folder (tests/codeblocks.py)."""
+    """The Python and ``sh`` blocks, in order, in a scratch folder (tests/codeblocks.py)."""
     monkeypatch.chdir(tmp_path)
     assert run_page(README, tmp_path) >= 3

@@ -74,7 +74,8 @@ class RoundedIndex:
     """Discrete observations: every coordinate rounded to an integer in ``[low, high]``.
 
     Args:
-        low, high: integer bounds of each coordinate.
+        low: the integer lower bound of each coordinate.
+        high: the integer upper bound of each coordinate.
 
     Raises:
         ConfigError: (when called) an observation off the integer grid or out of bounds.
