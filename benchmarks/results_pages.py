@@ -88,8 +88,8 @@ def link(path: Path) -> str:
 
 
 def block(lines: Iterable[str]) -> str:
-    """Paragraphs joined by blank lines."""
-    return "\n\n".join(lines)
+    """Paragraphs joined by blank lines (empty ones left out)."""
+    return "\n\n".join(line for line in lines if line)
 
 
 # --- the compiler --------------------------------------------------------------------
@@ -304,6 +304,109 @@ def headline_section() -> str:
             "8 envs); A2C "
             f"{link(ROOT / 'examples/train/policy_gradient/curves.csv')} "
             "(`python examples/train/policy_gradient.py`, 128 envs). " + HARDWARE_NOTE,
+        ]
+    )
+
+
+def _greedy_rows(path: Path) -> list[list[str]]:
+    """One row per learner of a ``rl.training.results`` table (steps to 0.9 greedy success)."""
+    rows = []
+    for r in _read_csv(path):
+        if not r["median"]:
+            rows.append([r["learner"], f"{r['reached']}/{r['runs']}", "not reached", "–", "–"])
+            continue
+        rows.append(
+            [
+                r["learner"],
+                f"{r['reached']}/{r['runs']}",
+                k(float(r["median"])),
+                f"{k(float(r['q25']))}–{k(float(r['q75']))}",
+                f"{k(float(r['iqm']))} [{k(float(r['iqm_low']))}, {k(float(r['iqm_high']))}]",
+            ]
+        )
+    return rows
+
+
+def greedy_section() -> str:
+    """Steps to 0.9 *greedy evaluation* success on the default two-colour map."""
+    res = ROOT / "benchmarks" / "results"
+    head = ["learner", "reached 0.9", "median steps", "IQR", "IQM [95 % bootstrap CI]"]
+    parts = [
+        "## Steps to 0.9 greedy evaluation success",
+        "`ldlf train`'s settings (128 envs, the built-in two-colour map), greedy "
+        "evaluations on separate environments during training (`eval.csv`); steps to the "
+        "first evaluation at or above 0.9, over seeds: median, interquartile range, and "
+        "rliable's interquartile mean with a bootstrap interval (`ldlf.rl.training.results`).",
+    ]
+    for name, what in (
+        ("greedy_vs_training_tabular_5seeds", "tabular learners, 5 seeds"),
+        ("greedy_vs_training", "every off-policy learner, seed 0"),
+        ("greedy_vs_training_a2c", "A2C, ldlf train's default trainer, seed 0"),
+    ):
+        path = res / f"{name}.csv"
+        if path.exists():
+            parts += [f"**{what.capitalize()}** ({link(path)}):", table(head, _greedy_rows(path))]
+    runs = res / "greedy_vs_training_runs.csv"
+    if runs.exists():
+        rows = [
+            [
+                r["learner"],
+                r["seed"],
+                k(float(r["train_steps_to_0.9"])) if r["train_steps_to_0.9"] else "not reached",
+                k(float(r["greedy_steps_to_0.9"])) if r["greedy_steps_to_0.9"] else "not reached",
+                r["final_train_success"],
+                r["final_greedy_success"],
+                f"{r['wall_s']} ({r['eval_wall_s']} evaluating)",
+            ]
+            for r in _read_csv(runs)
+        ]
+        parts += [
+            "The training rate against the greedy figure, per run "
+            f"({link(runs)}): the moving training success can stay below 0.9 while the "
+            "greedy policy is already perfect (ε-greedy exploration ends episodes early).",
+            table(
+                ["learner", "seed", "training rate 0.9 at", "greedy 0.9 at",
+                 "final training", "final greedy", "wall s"],
+                rows,
+            ),
+        ]
+    parts.append(
+        "Reproduce: `python benchmarks/greedy_vs_training.py --steps 100000 --seeds 0 1 2 3 4 "
+        "--out DIR` (`--learners a2c` for the A2C row). " + HARDWARE_NOTE.replace(
+            "times are CPU time of the process", "times are wall time"
+        )
+    )
+    return block(parts)
+
+
+def sb3_section() -> str:
+    """SB3 DQN with and without the counterfactual replay buffer."""
+    res = ROOT / "benchmarks" / "results"
+    path = res / "sb3_counterfactual.csv"
+    if not path.exists():
+        return ""
+    meta = _json(res / "sb3_counterfactual.json")
+    rows = [
+        [
+            r["task"],
+            r["arm"],
+            f"{r['reached']}/{r['seeds']}",
+            ("> " if r["median_is_lower_bound"] == "True" else "") + k(float(r["median_steps"])),
+            r["cpu_seconds"],
+            r["target_2x"],
+        ]
+        for r in _read_csv(path)
+    ]
+    return block(
+        [
+            "## Stable-Baselines3 DQN with the counterfactual replay buffer",
+            f"Steps to 0.9 greedy evaluation success, budget {k(meta['budget'])} steps, "
+            f"counterfactual ratio {meta['ratio']}, policy `{meta['policy']}`; `plain` is SB3's "
+            "`DictReplayBuffer`, `crm` `ldlf.rl.integrations.sb3.CounterfactualReplayBuffer`; "
+            "the target is ≥ 2× fewer steps with the buffer.",
+            table(["task", "arm", "reached 0.9", "median steps", "CPU s", "target 2×"], rows),
+            f"Data: {link(path)}. Reproduce: `python benchmarks/sb3_counterfactual.py`. "
+            + HARDWARE_NOTE,
         ]
     )
 
@@ -546,11 +649,13 @@ def page() -> str:
                 "if it differs. Figures measured before the data files existed are on "
                 "[Historical figures](historical.md).",
                 headline_section(),
+                greedy_section(),
                 compiler_section(),
                 random_conjunctions_section(),
                 hrm_section(),
                 dqn_section(),
                 policy_gradient_section(),
+                sb3_section(),
                 office_section(),
                 options_section(),
                 figures_section(),
