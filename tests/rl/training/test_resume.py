@@ -144,11 +144,14 @@ def test_a_failed_checkpoint_write_keeps_the_old_one(
 
 def test_a_tabular_q_run_resumed_equals_the_run_never_stopped(tmp_path: Path) -> None:
     run = ["--algo", "q", "--num-envs", "4", "--seed", "2", "--log-every", "0"]
-    run += ["--checkpoint-every", "100"]
+    run += ["--checkpoint-every", "100", "--eval-every", "1000", "--eval-episodes", "3"]
     assert main(["train", *run, "--steps", "12000", "--out", str(tmp_path / "full")]) == 0
     assert main(["train", *run, "--steps", "5000", "--out", str(tmp_path / "part")]) == 0
     assert main(["train", "--resume", str(tmp_path / "part"), "--steps", "12000"]) == 0
     _same_run(tmp_path / "full", tmp_path / "part")
+    # the greedy evaluations too: the rows up to the checkpoint kept, the later ones added
+    full = (tmp_path / "full" / "eval.csv").read_text()
+    assert (tmp_path / "part" / "eval.csv").read_text() == full and len(full.splitlines()) == 13
 
 
 def test_a_dqn_run_says_it_cannot_be_resumed_and_a_q_run_is_evaluated(
