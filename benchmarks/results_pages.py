@@ -345,7 +345,10 @@ def greedy_section() -> str:
     ):
         path = res / f"{name}.csv"
         if path.exists():
-            parts += [f"**{what.capitalize()}** ({link(path)}):", table(head, _greedy_rows(path))]
+            parts += [
+                f"**{what[0].upper() + what[1:]}** ({link(path)}):",
+                table(head, _greedy_rows(path)),
+            ]
     runs = res / "greedy_vs_training_runs.csv"
     if runs.exists():
         rows = [
@@ -365,16 +368,22 @@ def greedy_section() -> str:
             f"({link(runs)}): the moving training success can stay below 0.9 while the "
             "greedy policy is already perfect (ε-greedy exploration ends episodes early).",
             table(
-                ["learner", "seed", "training rate 0.9 at", "greedy 0.9 at",
-                 "final training", "final greedy", "wall s"],
+                [
+                    "learner",
+                    "seed",
+                    "training rate 0.9 at",
+                    "greedy 0.9 at",
+                    "final training",
+                    "final greedy",
+                    "wall s",
+                ],
                 rows,
             ),
         ]
     parts.append(
         "Reproduce: `python benchmarks/greedy_vs_training.py --steps 100000 --seeds 0 1 2 3 4 "
-        "--out DIR` (`--learners a2c` for the A2C row). " + HARDWARE_NOTE.replace(
-            "times are CPU time of the process", "times are wall time"
-        )
+        "--out DIR` (`--learners a2c` for the A2C row). "
+        + HARDWARE_NOTE.replace("times are CPU time of the process", "times are wall time")
     )
     return block(parts)
 
@@ -681,7 +690,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.check:
         for p in stale:
             print(
-                f"{rel(p)} is out of date: run python benchmarks/results_pages.py", file=sys.stderr
+                f"{rel(p) if p.is_relative_to(ROOT) else p} is out of date: "
+                "run python benchmarks/results_pages.py",
+                file=sys.stderr,
             )
         return 1 if stale else 0
     for p in stale:
