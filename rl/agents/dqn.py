@@ -16,8 +16,10 @@ that with ``counterfactual=True`` each sampled transition is replayed in *every*
 automaton state at training time (:class:`~ldlf.rl.counterfactual.Counterfactual`): a minibatch
 of ``B`` transitions is ``B x K`` Q-learning samples, the reward-machine papers' CRM for
 deep Q-learning.  The heads are the global joint-state ids of
-:class:`~ldlf.rl.agents.offpolicy.ProductTasks`; the networks are those of
-:mod:`ldlf.rl.agents.qnetworks` (shared, separate, flat).
+:class:`~ldlf.rl.agents.offpolicy.ProductTasks`; the networks are the
+:class:`~ldlf.rl.agents.networks.QNetwork` of :mod:`ldlf.rl.agents.networks` (shared,
+separate, flat), their input encoder chosen from the observation space (``encoding="auto"``,
+:mod:`ldlf.rl.agents.encoders`).
 
 The defaults are tuned by measurement on the Sapientino maps
 (``examples/train/dqn_crm.py``, README "Learning from the automaton: off-policy").  Three
@@ -27,12 +29,13 @@ settings decide whether DQN learns there at all:
   of "turn" and "move" differ by 1 % and approximation error flips the greedy choice into
   loops -- measured: two colours reached 0.9 at 37k steps with 0.99 and collapsed to 0.01
   (99 % of the episodes truncated after 400 steps); with 0.9 it stays at 0.97--1.0;
-* ``encoding = "onehot"``: the raw scaled ``(x, y)`` never reached 0.9 on two colours;
+* the one-hot input of the grid (``encoding="auto"`` on Sapientino's ``GridBox``, or
+  ``"onehot"``): the raw scaled ``(x, y)`` never reached 0.9 on two colours;
 * ε over a fixed ``exploration_steps`` (a fraction of the budget made a bigger budget learn
   later: 200k steps of near-random play for a 1M budget).
 
 Seeded: the environments' first reset, the buffer sampling and ε draws (one numpy
-generator), the weights (``make_q_network(seed=...)``).
+generator), the weights (:func:`q_network_for` with ``seed``).
 """
 
 from __future__ import annotations
@@ -44,16 +47,63 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
-from ldlf.rl.agents.offpolicy import ProductLearner
+from ldlf.rl.agents.encoders import flatten
+from ldlf.rl.agents.networks import QNetwork, build_network
+from ldlf.rl.agents.offpolicy import ProductLearner, ReplayBuffer, relabel
 from ldlf.rl.agents.policy import QNetworkPolicy
-from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
-__all__ = ["DQNConfig", "DQN", "DQNProgress", "ReplayBuffer", "QBatch", "dqn_loss"]
+__all__ = [
+    "DQNConfig",
+    "DQN",
+    "DQNProgress",
+    "ReplayBuffer",
+    "QBatch",
+    "dqn_loss",
+    "q_network_for",
+]
+
+
+def q_network_for(
+    obs_space: spaces.Space[Any],
+    num_actions: int,
+    num_heads: int,
+    config: DQNConfig,
+    *,
+    kind: str = "shared",
+    hidden: Sequence[int] = (64, 64),
+    seed: int | None = None,
+) -> QNetwork:
+    """The Q-network of a DQN: ``num_heads`` heads over ``obs_space`` (the product's ``"obs"``).
+
+    The encoding and normalisation are ``config``'s; the heads are the global joint ids of
+    :class:`~ldlf.rl.agents.offpolicy.ProductTasks` (``num_heads = ProductTasks.num_states``).
+    ``seed`` seeds the weights without touching the global torch generator.
+
+    Example:
+        >>> net = q_network_for(spaces.Box(0, 1, (2,)), 5, 3, DQNConfig(), seed=0)
+        >>> net.kind, net.num_heads, net.encoder.describe()
+        ('shared', 3, 'scale(2)')
+    """
+    net = build_network(
+        obs_space,
+        spaces.Discrete(int(num_actions)),
+        [int(num_heads)],
+        kind=kind,
+        heads=("q",),
+        hidden=hidden,
+        encoding=config.encoding,
+        normalize=config.normalize_obs,
+        activation="relu",
+        seed=seed,
+    )
+    assert isinstance(net, QNetwork)
+    return net
 
 
 class QBatch(NamedTuple):
@@ -82,8 +132,7 @@ def dqn_loss(
     """The Huber loss of a batch and the online values ``Q(s, q_k, a)`` ``[B, K]``.
 
     Example:
-        >>> from ldlf.rl.agents.qnetworks import make_q_network
-        >>> net = make_q_network("shared", 2, 3, 2, hidden=(4,), seed=0)
+        >>> net = q_network_for(spaces.Box(-1, 1, (2,)), 3, 2, DQNConfig(), hidden=(4,), seed=0)
         >>> z = torch.zeros(1, 2)
         >>> b = QBatch(z, z, torch.tensor([1]), torch.tensor([[0]]), torch.tensor([[1]]),
         ...            torch.tensor([[1.0]]), torch.tensor([[True]]))
@@ -104,43 +153,6 @@ def dqn_loss(
             best = nxt.max(dim=2).values
         y = batch.rewards + gamma * (~batch.terminated).float() * best
     return nn.functional.smooth_l1_loss(q, y), q
-
-
-class ReplayBuffer:
-    """Environment transitions of the product, with what counterfactuals need.
-
-    Stores per transition: observation, action, next observation, the actual joint states
-    before and after, the actual reward and termination, the base reward and base
-    termination, and the letter column.
-    """
-
-    def __init__(self, capacity: int, obs_dim: int) -> None:
-        """An empty buffer of ``capacity`` transitions."""
-        self.capacity, self.size, self._pos = int(capacity), 0, 0
-        c = self.capacity
-        self.obs = np.zeros((c, obs_dim), dtype=np.float32)
-        self.next_obs = np.zeros((c, obs_dim), dtype=np.float32)
-        self.actions = np.zeros(c, dtype=np.int64)
-        self.heads = np.zeros(c, dtype=np.int64)
-        self.next_heads = np.zeros(c, dtype=np.int64)
-        self.rewards = np.zeros(c, dtype=np.float32)
-        self.terminated = np.zeros(c, dtype=bool)
-        self.base_rewards = np.zeros(c, dtype=np.float32)
-        self.base_terminated = np.zeros(c, dtype=bool)
-        self.columns = np.zeros(c, dtype=np.int64)
-
-    def add(self, **arrays: np.ndarray) -> None:
-        """Append a batch of transitions (keyword arrays named as the attributes)."""
-        n = len(arrays["actions"])
-        idx = (self._pos + np.arange(n)) % self.capacity
-        for name, value in arrays.items():
-            getattr(self, name)[idx] = value
-        self._pos = int((self._pos + n) % self.capacity)
-        self.size = min(self.capacity, self.size + n)
-
-    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` uniform indices of stored transitions."""
-        return rng.integers(0, self.size, size=n)
 
 
 @dataclass(frozen=True)
@@ -207,33 +219,29 @@ class DQN(ProductLearner[DQNProgress]):
         """Build the networks, the buffer and reset the tasks."""
         self.config = c = DQNConfig() if config is None else config
         super().__init__(tasks, seed=seed, start_letters=start_letters)
-        space = self.product.tasks[0].single_observation_space["obs"]  # type: ignore[index]
-        obs_dim = int(np.prod(space.shape))
-        self.network = make_q_network(
-            network,
-            obs_dim,
+        self._obs_space = self.product.tasks[0].single_observation_space["obs"]  # type: ignore[index]
+        self.network = q_network_for(
+            self._obs_space,
             self.product.num_actions,
             self.product.num_states,
-            hidden=tuple(hidden),
-            obs_low=np.asarray(space.low, float).ravel(),
-            obs_high=np.asarray(space.high, float).ravel(),
-            encoding=c.encoding,
+            c,
+            kind=network,
+            hidden=hidden,
             seed=self.seed,
         )
         self.target = copy.deepcopy(self.network)
         for p in self.target.parameters():
             p.requires_grad_(False)
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=c.learning_rate)
-        self.buffer = ReplayBuffer(c.buffer_size, obs_dim)
+        self.buffer = ReplayBuffer(c.buffer_size, self.network.obs_dim)
         self._since_target = 0
         self._owed = 0  # environment steps not yet paid with gradient steps
         self._losses: list[float] = []
         self.reset_tasks()
 
-    def observe(self, obs: np.ndarray) -> np.ndarray:
-        """Observations as float32 rows ``[N, d]``."""
-        obs = np.asarray(obs, np.float32)
-        return obs.reshape(len(obs), -1)
+    def observe(self, obs: Any) -> np.ndarray:
+        """Observations as raw flat float32 rows ``[N, d]`` (see ``encoders.flatten``)."""
+        return flatten(self._obs_space, obs)
 
     @property
     def epsilon(self) -> float:
@@ -244,8 +252,10 @@ class DQN(ProductLearner[DQNProgress]):
 
     def act(self, obs: np.ndarray, heads: np.ndarray, epsilon: float) -> np.ndarray:
         """ε-greedy actions for observations ``[N, d]`` in joint states ``[N]``."""
+        x = torch.from_numpy(obs)
+        self.network.observe(x)  # running statistics, if the encoder keeps any
         with torch.no_grad():
-            q = self.network(torch.from_numpy(obs), torch.from_numpy(heads))
+            q = self.network(x, torch.from_numpy(heads))
         best = q.argmax(dim=1).numpy()
         explore = self.rng.random(len(best)) < epsilon
         return np.where(explore, self.rng.integers(0, q.shape[1], size=len(best)), best)
@@ -268,24 +278,15 @@ class DQN(ProductLearner[DQNProgress]):
     def batch(self, idx: np.ndarray) -> QBatch:
         """The Q-learning samples of stored transitions ``idx`` (all acting states with CRM)."""
         b = self.buffer
-        if self.config.counterfactual:
-            table, acting = self.product.table, self.product.acting
-            cols = b.columns[idx][:, None]
-            heads = np.broadcast_to(acting, (len(idx), len(acting)))
-            nxt = table.next[acting[None, :], cols]
-            rew = table.rewards[acting[None, :], cols] + b.base_rewards[idx][:, None]
-            term = table.terminated[acting[None, :], cols] | b.base_terminated[idx][:, None]
-        else:
-            heads, nxt = b.heads[idx][:, None], b.next_heads[idx][:, None]
-            rew, term = b.rewards[idx][:, None], b.terminated[idx][:, None]
+        r = relabel(self.product, b, idx, self.config.counterfactual)
         return QBatch(
             torch.from_numpy(b.obs[idx]),
             torch.from_numpy(b.next_obs[idx]),
             torch.from_numpy(b.actions[idx]),
-            torch.from_numpy(np.ascontiguousarray(heads)),
-            torch.from_numpy(np.ascontiguousarray(nxt)),
-            torch.from_numpy(np.asarray(rew, dtype=np.float32)),
-            torch.from_numpy(np.ascontiguousarray(term)),
+            torch.from_numpy(r.heads),
+            torch.from_numpy(r.next_heads),
+            torch.from_numpy(r.rewards),
+            torch.from_numpy(r.terminated),
         )
 
     def train_step(self) -> float:
@@ -308,21 +309,7 @@ class DQN(ProductLearner[DQNProgress]):
         for t in range(len(self.product.tasks)):
             x, q, _ = self._state[t]
             st = self.advance(t, self.act(x, q, eps), ended)
-            valid, w = st.valid, st.wrapper
-            if valid.any():
-                self.buffer.add(
-                    obs=st.obs[valid],
-                    next_obs=st.next_obs[valid],
-                    actions=st.actions[valid],
-                    heads=st.heads[valid],
-                    next_heads=st.next_heads[valid],
-                    rewards=st.reward[valid],
-                    terminated=st.terminated[valid],
-                    base_rewards=np.asarray(st.info["base_reward"], np.float32)[valid],
-                    base_terminated=w.last_base_terminated[valid],
-                    columns=w.last_columns[valid],
-                )
-            self._since_target += int(valid.sum())
+            self._since_target += self.buffer.add_step(st)
         if self.global_step >= c.learning_starts:
             self._owed += sum(w.num_envs for w in self.product.tasks)
             while self._owed >= c.train_freq:

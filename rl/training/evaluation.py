@@ -41,7 +41,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.policy import Policy
-from ldlf.rl.agents.rollout import EpisodeRecord
+from ldlf.rl.agents.records import EpisodeRecord
 
 __all__ = [
     "EVAL_COLUMNS",

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from gymnasium import spaces
 from PIL import Image
 
 from ldlf.cli import main
-from ldlf.rl.agents.networks import FlatActorCritic
+from ldlf.rl.agents.networks import ActorCritic
 from ldlf.rl.training.config import Args
 from ldlf.rl.training.evaluate import draw_trajectory, evaluate, load_run
 
@@ -21,17 +22,30 @@ torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[3]
 TWO = str(ROOT / "examples/maps/two_colors.txt")
-TINY = ["--num-envs", "2", "--max-episode-steps", "30", "--hidden", "8", "--log-every", "0"]
+# these runs are A2C's (the default trainer is chosen from the spaces: --algo auto)
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "30",
+    "--hidden",
+    "8",
+    "--log-every",
+    "0",
+]
 # two_colors.txt from the start (1, 1) facing east: to red (2, 5), beep, to green (6, 3), beep
 # (actions: 0 turn clockwise on screen, 1 anticlockwise, 2 forward, 3 no-op, 4 beep)
 SOLUTION = [2, 0, 2, 2, 2, 2, 4, 1, 2, 2, 2, 2, 1, 2, 2, 4]
 
 
-class Scripted(FlatActorCritic):
+class Scripted(ActorCritic):
     """Plays ``SOLUTION`` (one action per call, from the start of each episode)."""
 
     def __init__(self) -> None:
-        super().__init__(4, 5, [4], hidden=(2,))
+        box = spaces.Box(-np.inf, np.inf, (4,))
+        super().__init__(box, spaces.Discrete(5), [4], kind="flat", hidden=(2,))
         self.t = 0
 
     def forward(self, obs: torch.Tensor, automata: torch.Tensor) -> tuple[torch.Tensor, ...]:
