@@ -388,6 +388,52 @@ def greedy_section() -> str:
     return block(parts)
 
 
+def your_env_section() -> str:
+    """``ldlf train`` with its defaults (and ``--algo q``) on maps and an env never tuned on."""
+    folder = ROOT / "examples" / "your_env" / "results"
+    parts = [
+        "## `ldlf train` with its defaults, on tasks it was never tuned on",
+        "Steps to the first greedy evaluation at or above 0.9 success (20 greedy episodes "
+        "every 10k steps on separate environments), per run; a run stops there or at its "
+        "budget. `three_colors_walls` and `three_colors_far` are maps written for the "
+        "measurement, the point task a plain gymnasium env (`examples/point/`).",
+    ]
+    head = [
+        "task",
+        "learner",
+        "seed",
+        "greedy 0.9 at",
+        "final greedy",
+        "training rate 0.9 at",
+        "budget",
+    ]
+    for name, what in (("defaults", "`--algo auto` (the default)"), ("q_crm", "`--algo q`")):
+        path = folder / f"{name}.csv"
+        if not path.exists():
+            continue
+        rows = [
+            [
+                r["task"],
+                r["learner"],
+                r["seed"],
+                k(float(r["greedy_steps_to_0.9"])) if r["greedy_steps_to_0.9"] else "not reached",
+                r["final_greedy_success"] or "–",
+                k(float(r["training_steps_to_0.9"]))
+                if r["training_steps_to_0.9"]
+                else "not reached",
+                k(float(r["budget"])),
+            ]
+            for r in _read_csv(path)
+        ]
+        parts += [f"**{what}** ({link(path)}):", table(head, rows)]
+    parts.append(
+        "Reproduce: `python examples/your_env/measure.py --seeds 0 1` (and `--algo q --tasks "
+        "three_colors three_colors_walls three_colors_far --out "
+        "examples/your_env/results/q_crm.csv`). " + HARDWARE_NOTE
+    )
+    return block(parts) if len(parts) > 3 else ""
+
+
 def sb3_section() -> str:
     """SB3 DQN with and without the counterfactual replay buffer."""
     res = ROOT / "benchmarks" / "results"
@@ -659,6 +705,7 @@ def page() -> str:
                 "[Historical figures](historical.md).",
                 headline_section(),
                 greedy_section(),
+                your_env_section(),
                 compiler_section(),
                 random_conjunctions_section(),
                 hrm_section(),

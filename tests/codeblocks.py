@@ -3,7 +3,9 @@
 A page's blocks run in order, in one scratch folder that sees the repository's
 ``examples/``, sharing one namespace for the Python blocks, so a page reads as a tutorial:
 
-* ````python`` blocks are executed;
+* ````python`` blocks are executed; one with a ``title="name.py"`` (mkdocs-material shows
+  it as the file's name) is first written to that file, so later blocks and commands can
+  import it;
 * ````sh`` blocks hold ``ldlf`` commands, one a line, each run in process and expected to
   exit 0;
 * ````text`` blocks are output, diagrams or grammar excerpts, not code;
@@ -21,7 +23,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 NO_RUN = re.compile(r"<!--\s*no-run:\s*(\S.*?)\s*-->\s*$")
-FENCE = re.compile(r"^```([A-Za-z]*)[^\n]*\n(.*?)^```", re.S | re.M)
+FENCE = re.compile(r"^```([A-Za-z]*)([^\n]*)\n(.*?)^```", re.S | re.M)
+TITLE = re.compile(r'title="([^"]+)"')
 RUN = ("python", "sh")
 NOT_CODE = ("text",)
 
@@ -35,6 +38,7 @@ class Block:
     lang: str
     code: str
     no_run: str | None
+    title: str | None = None
 
     @property
     def where(self) -> str:
@@ -50,7 +54,17 @@ def blocks(page: Path) -> list[Block]:
         before = text[: m.start()].rstrip("\n").rsplit("\n", 1)[-1]
         marker = NO_RUN.search(before)
         line = text.count("\n", 0, m.start()) + 2
-        found.append(Block(page, line, m.group(1), m.group(2), marker and marker.group(1)))
+        title = TITLE.search(m.group(2))
+        found.append(
+            Block(
+                page,
+                line,
+                m.group(1),
+                m.group(3),
+                marker and marker.group(1),
+                title and title.group(1),
+            )
+        )
     return found
 
 
@@ -81,6 +95,8 @@ def run_page(page: Path, scratch: Path) -> int:
                 continue
             ran += 1
             if b.lang == "python":
+                if b.title is not None:
+                    (scratch / b.title).write_text(b.code, encoding="utf-8")
                 exec(compile(b.code, b.where, "exec"), namespace)
                 continue
             for i, command in enumerate(b.code.splitlines()):
