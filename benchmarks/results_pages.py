@@ -341,7 +341,7 @@ def greedy_section() -> str:
     for name, what in (
         ("greedy_vs_training_tabular_5seeds", "tabular learners, 5 seeds"),
         ("greedy_vs_training", "every off-policy learner, seed 0"),
-        ("greedy_vs_training_a2c", "A2C, ldlf train's default trainer, seed 0"),
+        ("greedy_vs_training_a2c", "A2C (`--algo a2c`), seed 0"),
     ):
         path = res / f"{name}.csv"
         if path.exists():
