@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import textwrap
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -369,3 +370,16 @@ def test_resolve_environment_reports_the_spaces() -> None:
     )
     assert env.observation_space == gym.spaces.Discrete(104) and env.grid
     assert env.start_letters is None  # episodes start in a room: not unlabelled
+
+
+@pytest.mark.parametrize(
+    "space",
+    [
+        gym.spaces.Box(0, 255, (2835,), np.uint8),  # MiniGrid's FlatObsWrapper: 256 ** 2835 cells
+        gym.spaces.MultiDiscrete([256] * 2835),
+    ],
+)
+def test_is_grid_of_a_huge_space_is_false_without_an_overflow_warning(space: gym.Space) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not is_grid(space)
