@@ -36,7 +36,7 @@ def _bad_files(tmp_path: Path) -> dict[str, tuple[Path, str]]:
         "plain pickle": (pickle.dumps({"w": [1, 2]}), "objects other than tensors"),
         "text": (b"hello world", "not a torch file"),
         "empty": (b"", "empty or truncated"),
-        "truncated": (data[: len(data) // 2], "not a torch file, or it is damaged"),
+        "truncated": (data[: len(data) // 2], "it is truncated or not a torch file"),
     }
     out = {}
     for name, (content, reason) in files.items():

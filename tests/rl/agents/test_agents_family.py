@@ -220,7 +220,8 @@ def test_ldlf_train_takes_the_encoding_and_evaluates_the_run(
 ) -> None:
     from ldlf.cli import main
 
-    tiny = ["--map", str(ROOT / "examples/maps/two_colors.txt"), "--num-envs", "2"]
+    tiny = ["--algo", "a2c", "--map", str(ROOT / "examples/maps/two_colors.txt")]
+    tiny += ["--num-envs", "2"]
     tiny += ["--max-episode-steps", "20", "--hidden", "8", "--log-every", "0", "--steps", "32"]
     for encoding, inputs in (("auto", 23), ("scale", 4)):
         out = tmp_path / encoding

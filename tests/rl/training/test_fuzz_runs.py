@@ -35,7 +35,18 @@ EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "300"))
 #: each example builds environments (evaluate, resume): a fifth of the text readers' budget
 FUZZ = settings(max_examples=max(1, EXAMPLES // 5))
 FILES = ("episodes.csv", "args.json", "model.pt", "checkpoint.pt")
-TINY = ["--num-envs", "2", "--max-episode-steps", "20", "--hidden", "8", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "20",
+    "--hidden",
+    "8",
+    "--log-every",
+    "0",
+]
 
 
 @pytest.fixture(scope="module")

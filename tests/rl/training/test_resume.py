@@ -210,10 +210,11 @@ def test_ctrl_c_names_the_resume_command(
 def test_the_library_names_the_field_and_the_command_line_its_flag() -> None:
     from ldlf.cli.reporting import error_message
     from ldlf.errors import ConfigError
-    from ldlf.rl.training.config import Args
+    from ldlf.rl.training.config import A2CConfig, Args
     from ldlf.rl.training.resume import check_resumable
 
-    saved, again = Args(num_envs=4, out="run"), Args(num_envs=8, resume="run")
+    saved = Args(num_envs=4, out="run", agent=A2CConfig())
+    again = Args(num_envs=8, resume="run", agent=A2CConfig())
     with pytest.raises(ConfigError) as caught:
         check_resumable(saved, again)
     assert "trained with num_envs 4, not 8" in str(caught.value)

@@ -32,7 +32,18 @@ from ldlf.rl.training.resume import CHECKPOINT_NAME, read_checkpoint
 torch.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[3]
-TINY = ["--num-envs", "2", "--max-episode-steps", "20", "--hidden", "8", "--log-every", "0"]
+TINY = [
+    "--algo",
+    "a2c",
+    "--num-envs",
+    "2",
+    "--max-episode-steps",
+    "20",
+    "--hidden",
+    "8",
+    "--log-every",
+    "0",
+]
 
 
 def _one_sentence(capsys: pytest.CaptureFixture[str], status: int, expected: int = 1) -> str:

@@ -100,7 +100,7 @@ def test_a_tabular_model_starts_a_new_run(tmp_path: Path) -> None:
         (["--algo", "q", "--vector", "sync"], 1, "expected --vector batched with --algo q"),
         (["--algo", "dqn", "--shaping", "1"], 1, "expected --shaping 0 with --algo dqn"),
         (["--algo", "q", "--learning-rate", "2"], 1, "learning_rate in (0, 1]"),
-        (["--algo", "dqn", "--network", "flat", "--batch-size", "0"], 1, "batch_size >= 1"),
+        (["--algo", "dqn", "--network", "flat", "--batch-size", "0"], 1, "--batch-size >= 1"),
     ],
 )
 def test_bad_combinations_exit_with_one_sentence(
@@ -113,7 +113,7 @@ def test_bad_combinations_exit_with_one_sentence(
 
 
 def test_args_refuse_a_config_of_other_options() -> None:
-    with pytest.raises(ConfigError, match="--options automaton"):
+    with pytest.raises(ConfigError, match="options automaton"):
         Args(agent=QConfig(), options="automaton")
     with pytest.raises(ConfigError, match="actually: --algo dqn"):
         algorithm("dqn", "automaton")
