@@ -55,7 +55,11 @@ def run(job: dict[str, object]) -> dict[str, object]:
     env = VectorTemporalGoalWrapper(
         base, [(order_formula(base.colors), 1.0)], IndexLabeler("beep_color_index", base.map_colors)
     )
-    cfg = DQNConfig(counterfactual=VARIANTS[str(job["variant"])])
+    cfg = DQNConfig(
+        counterfactual=VARIANTS[str(job["variant"])],
+        exploration=str(job["exploration"]),
+        bonus_beta=float(job["beta"]),  # type: ignore[arg-type]
+    )
     agent = DQN(env, cfg, seed=int(job["seed"]))  # type: ignore[call-overload]
     hit: dict[str, float] = {}
     after = float(job["after"])  # type: ignore[arg-type]
@@ -180,6 +184,10 @@ def main() -> None:
     ap.add_argument("--cpu-budget", type=float, default=900.0, help="CPU seconds per run")
     ap.add_argument("--after", type=float, default=0.25, help="go on after 0.9 (fraction)")
     ap.add_argument("--num-envs", type=int, default=8)
+    ap.add_argument(
+        "--exploration", default="epsilon", choices=("epsilon", "count"), help="DQNConfig's"
+    )
+    ap.add_argument("--beta", type=float, default=0.05, help="DQNConfig.bonus_beta (count)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--table-only", action="store_true")
     ap.add_argument("--verbose", action="store_true", help="progress every 50k steps")
@@ -196,6 +204,8 @@ def main() -> None:
             "cpu": args.cpu_budget,
             "after": args.after,
             "num_envs": args.num_envs,
+            "exploration": args.exploration,
+            "beta": args.beta,
             "verbose": args.verbose,
         }
         for m in args.maps

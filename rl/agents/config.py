@@ -216,10 +216,25 @@ class DQNConfig:
         "CRM: replay every transition in every acting automaton state (actor-critic: every "
         "critic head also learns from those counterfactual transitions)",
     )
+    exploration: str = setting(
+        "epsilon",
+        "DQN: epsilon-greedy only, or also a count bonus beta/sqrt(N) over (automaton state, "
+        "position cell) added to the reward (rl.agents.exploration)",
+        choices=("epsilon", "count"),
+    )
+    bonus_beta: float = setting(0.05, "DQN, exploration count: the bonus scale beta")
+    bonus_cell: float = setting(
+        1.0, "DQN, exploration count: the side of a position cell (observation units)"
+    )
 
     def __post_init__(self) -> None:
         """Validate the values."""
         check_positive(self, "buffer_size", "batch_size", "train_freq", "target_update")
+        if not self.bonus_beta >= 0 or not self.bonus_cell > 0:
+            raise ConfigError(
+                f"expected bonus_beta >= 0 and bonus_cell > 0, actually: "
+                f"{self.bonus_beta}, {self.bonus_cell}"
+            )
         check_unit(self, "gamma")
         check_choices(self)
         if not 0.0 <= self.epsilon_end <= self.epsilon_start <= 1.0:

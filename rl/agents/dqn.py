@@ -47,6 +47,7 @@ import torch
 from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
+from ldlf.rl.agents.exploration import CountBonus
 from ldlf.rl.agents.offpolicy import ProductLearner
 from ldlf.rl.agents.policy import QNetworkPolicy
 from ldlf.rl.agents.qnetworks import QNetwork, make_q_network
@@ -225,6 +226,15 @@ class DQN(ProductLearner[DQNProgress]):
             p.requires_grad_(False)
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=c.learning_rate)
         self.buffer = ReplayBuffer(c.buffer_size, obs_dim)
+        self.bonus: CountBonus | None = None
+        if c.exploration == "count":
+            self.bonus = CountBonus(
+                self.product.num_states,
+                np.asarray(space.low, float).ravel(),
+                np.asarray(space.high, float).ravel(),
+                beta=c.bonus_beta,
+                cell=c.bonus_cell,
+            )
         self._since_target = 0
         self._owed = 0  # environment steps not yet paid with gradient steps
         self._losses: list[float] = []
@@ -278,6 +288,8 @@ class DQN(ProductLearner[DQNProgress]):
         else:
             heads, nxt = b.heads[idx][:, None], b.next_heads[idx][:, None]
             rew, term = b.rewards[idx][:, None], b.terminated[idx][:, None]
+        if self.bonus is not None:
+            rew = rew + self.bonus.bonus(nxt, b.next_obs[idx], term)
         return QBatch(
             torch.from_numpy(b.obs[idx]),
             torch.from_numpy(b.next_obs[idx]),
@@ -322,6 +334,8 @@ class DQN(ProductLearner[DQNProgress]):
                     base_terminated=w.last_base_terminated[valid],
                     columns=w.last_columns[valid],
                 )
+                if self.bonus is not None:
+                    self.bonus.update(st.next_heads[valid], st.next_obs[valid])
             self._since_target += int(valid.sum())
         if self.global_step >= c.learning_starts:
             self._owed += sum(w.num_envs for w in self.product.tasks)
