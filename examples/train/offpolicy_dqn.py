@@ -10,7 +10,9 @@ finished run is written to ``<out>/runs/<map>_<variant>_<seed>.json``; the table
 (``dqn_table.md``, printed) and the curves (``dqn_<map>.png``) are built from every run file
 there, so runs made in several invocations add up (``--table-only`` rebuilds them).
 
-Run: ``python examples/train/offpolicy_dqn.py --maps two_colors three_colors --seeds 5``.
+Run: ``python examples/train/offpolicy_dqn.py --maps two_colors three_colors --seeds 5``;
+with the count bonus (``DQNConfig.exploration``): ``--exploration count --beta 0.05 --out
+examples/train/offpolicy/results/count_beta0.05``.
 """
 
 from __future__ import annotations

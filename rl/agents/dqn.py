@@ -31,6 +31,10 @@ settings decide whether DQN learns there at all:
 * ε over a fixed ``exploration_steps`` (a fraction of the budget made a bigger budget learn
   later: 200k steps of near-random play for a 1M budget).
 
+``exploration = "count"`` adds a count bonus over (automaton state, position cell) to every
+Q-learning sample's reward, each counterfactual sample reading the count of its own next
+automaton state (:mod:`ldlf.rl.agents.exploration`); the default ``"epsilon"`` is ε-greedy alone.
+
 Seeded: the environments' first reset, the buffer sampling and ε draws (one numpy
 generator), the weights (``make_q_network(seed=...)``).
 """

@@ -3,10 +3,14 @@ the bonus of counterfactual samples, and that the default leaves DQN unchanged."
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 import torch
 
+from ldlf.cli import main
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.dqn import DQN, DQNConfig
 from ldlf.rl.agents.exploration import CountBonus
@@ -15,6 +19,8 @@ from ldlf.rl.labelers import IndexLabeler
 from ldlf.rl.vector_wrapper import VectorTemporalGoalWrapper
 
 torch.set_num_threads(1)
+
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_bonus_on_a_hand_made_sequence() -> None:
@@ -89,3 +95,17 @@ def test_default_exploration_leaves_dqn_unchanged() -> None:
     l3, _ = run(DQNConfig(exploration="count", bonus_beta=0.2, **common))  # type: ignore[arg-type]
     assert l1 == l2 and all(torch.equal(a, b) for a, b in zip(p1, p2, strict=True))
     assert l1 != l3
+
+
+def test_ldlf_train_with_the_count_bonus(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    argv = ["train", "--algo", "dqn", "--exploration", "count", "--bonus-beta", "0.1"]
+    argv += ["--map", str(ROOT / "examples" / "maps" / "two_colors.txt"), "--steps", "600"]
+    argv += ["--num-envs", "2", "--learning-starts", "100", "--batch-size", "8", "--out", str(out)]
+    assert main(argv) == 0, capsys.readouterr().err
+    agent = json.loads((out / "args.json").read_text())["agent"]
+    assert agent["exploration"] == "count" and agent["bonus_beta"] == 0.1
+    assert main([*argv[:4], "--exploration", "visits", *argv[4:]]) == 2
+    assert "count" in capsys.readouterr().err
