@@ -23,6 +23,7 @@ __all__ = [
     "flag_of",
     "format_error",
     "error_message",
+    "printable",
     "report_bug",
 ]
 
@@ -43,6 +44,22 @@ def flag_of(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
+def printable(text: str) -> str:
+    r"""``text`` with every control or unprintable character escaped, line breaks kept.
+
+    Messages echo what the user gave (file names, fields of a damaged file, formula text);
+    a raw NUL, escape sequence or lone surrogate in them would garble the terminal or make
+    the message unwritable, so each such character is shown as its Python escape.
+
+    Example:
+        >>> printable("runs/a\x00b: bad\nnext line \x1b[31m \udcff")
+        'runs/a\\x00b: bad\nnext line \\x1b[31m \\udcff'
+    """
+    if text.replace("\n", "").isprintable():
+        return text
+    return "".join(c if c == "\n" or c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def format_error(err: SourceError, *, excerpt: bool = True) -> str:
     """``FILE:LINE:COL: message``, followed by the offending line and a caret.
 
@@ -56,7 +73,7 @@ def format_error(err: SourceError, *, excerpt: bool = True) -> str:
             G(a ->)
                  ^
     """
-    return err.render(excerpt=excerpt)
+    return printable(err.render(excerpt=excerpt))
 
 
 def error_message(e: LdlfError | OSError) -> str:
@@ -71,15 +88,17 @@ def error_message(e: LdlfError | OSError) -> str:
         'g.ltlf: No such file or directory'
     """
     if isinstance(e, StateLimitError):
-        return e.hint(flag_of("max_states"))
-    if isinstance(e, ConfigError):
-        return e.naming(flag_of)
-    if isinstance(e, SourceError):
-        return e.render()
-    if isinstance(e, OSError):
+        text = e.hint(flag_of("max_states"))
+    elif isinstance(e, ConfigError):
+        text = e.naming(flag_of)
+    elif isinstance(e, SourceError):
+        text = e.render()
+    elif isinstance(e, OSError):
         text = e.strerror or str(e)
-        return f"{e.filename}: {text}" if e.filename else text
-    return str(e)
+        text = f"{e.filename}: {text}" if e.filename else text
+    else:
+        text = str(e)
+    return printable(text)
 
 
 def report_bug(command: str, err: TextIO) -> int:

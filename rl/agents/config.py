@@ -26,10 +26,12 @@ __all__ = [
     "PPOConfig",
     "ActorCriticConfig",
     "DQNConfig",
+    "SACConfig",
     "TabularConfig",
     "QConfig",
     "HRMConfig",
     "NETWORK_KINDS",
+    "ENCODINGS",
     "OPTIMIZERS",
     "SHAPING_KINDS",
     "setting",
@@ -40,6 +42,13 @@ __all__ = [
 
 #: the network kinds of ``rl.agents.networks.make_network``
 NETWORK_KINDS: tuple[str, ...] = ("separate", "shared", "flat")
+#: the observation encodings of ``rl.agents.encoders.make_encoder`` ("auto": from the space)
+ENCODINGS: tuple[str, ...] = ("auto", "scale", "onehot", "cnn")
+_ENCODING_HELP = (
+    "observation encoding: auto (from the space: one-hot for Discrete/MultiDiscrete and "
+    "integer grids, a CNN for images, scaled vectors otherwise), scale, onehot or cnn"
+)
+_NORMALIZE_HELP = "running mean/variance normalisation of the scaled observation vectors"
 #: ``Args.vector`` values: gymnasium's SyncVectorEnv of wrapped envs, or the batched
 #: numpy SapientinoVectorEnv under rl.vector_wrapper.VectorTemporalGoalWrapper
 VECTOR_KINDS: tuple[str, ...] = ("sync", "batched")
@@ -50,7 +59,7 @@ OPTIMIZERS: tuple[str, ...] = ("rmsprop", "adam")
 #: ``Args.options`` values: primitive actions, or the options of the goal automaton's edges
 OPTIONS: tuple[str, ...] = ("none", "automaton")
 #: the trainers that learn off-policy from the batched product (no shaping, no sync vector)
-OFF_POLICY: tuple[str, ...] = ("dqn", "q")
+OFF_POLICY: tuple[str, ...] = ("dqn", "sac", "q")
 
 
 def setting(
@@ -127,6 +136,8 @@ class ActorCriticConfig:
         "CRM: replay every transition in every acting automaton state (actor-critic: every "
         "critic head also learns from those counterfactual transitions)",
     )
+    encoding: str = setting("auto", _ENCODING_HELP, choices=ENCODINGS)
+    normalize_obs: bool = setting(False, _NORMALIZE_HELP)
 
     def __post_init__(self) -> None:
         """Validate the values."""
@@ -183,7 +194,7 @@ class DQNConfig:
 
     The network kind and sizes are the run's (``Args.network``, ``Args.hidden``).  The
     defaults are tuned by measurement on the Sapientino maps (``examples/train/offpolicy_dqn.py``;
-    why γ 0.9, the one-hot input and a fixed exploration span: ``rl.agents.dqn``).
+    why γ 0.9, the one-hot input of the grid maps and a fixed exploration span: ``rl.agents.dqn``).
 
     Attributes: see the ``help`` of each field (``ldlf train --help``).
     """
@@ -204,11 +215,8 @@ class DQNConfig:
     exploration_steps: int = setting(
         20_000, "DQN: environment steps over which the exploration rate decays"
     )
-    encoding: str = setting(
-        "onehot",
-        "DQN: Q-network input, one-hot per observation coordinate or scaled to [-1, 1]",
-        choices=("onehot", "scale"),
-    )
+    encoding: str = setting("auto", _ENCODING_HELP, choices=ENCODINGS)
+    normalize_obs: bool = setting(False, _NORMALIZE_HELP)
     max_grad_norm: float = setting(10.0, "clip the gradient norm to this (<= 0: no clipping)")
     double: bool = setting(True, "DQN: double-DQN targets (the online network picks the action)")
     counterfactual: bool = setting(
@@ -249,6 +257,59 @@ class DQNConfig:
                 f"expected learning_starts and exploration_steps >= 0, actually: "
                 f"{self.learning_starts}, {self.exploration_steps}"
             )
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Soft actor-critic over the product for Box actions (``rl.agents.sac.SAC``, ``--algo sac``).
+
+    Multi-head actor and twin critics (one head per automaton state, the run's ``network``
+    and ``hidden``), automatic entropy tuning, counterfactual experience (CRM) on.  Defaults
+    measured on the Box-action point task (``examples/continuous/sac_crm.py``): with
+    ``gamma`` 0.99 the critics' values of moving towards and away from the next region
+    differed by about 1 % and no greedy episode succeeded in 25k steps; with 0.9 greedy
+    success appeared from 35k steps (the same effect as DQN's, ``rl.agents.dqn``).  A
+    uniform warm-up of 5000 steps fills the buffer with region visits before the policy
+    narrows.
+
+    Attributes: see the ``help`` of each field (``ldlf train --help``).
+    """
+
+    learning_rate: float = setting(1e-3, "optimiser step size")
+    gamma: float = setting(0.9, "discount factor")
+    buffer_size: int = setting(100_000, "off-policy: replay capacity (transitions)")
+    batch_size: int = setting(
+        64, "off-policy: transitions per minibatch (times the acting automaton states with CRM)"
+    )
+    learning_starts: int = setting(
+        5_000, "off-policy: environment steps before the first update (random actions until then)"
+    )
+    train_freq: int = setting(
+        4, "off-policy: environment steps (over all sub-environments) per gradient step"
+    )
+    tau: float = setting(0.005, "SAC: soft target update rate (target += tau (online - target))")
+    init_alpha: float = setting(0.2, "SAC: initial entropy temperature")
+    autotune: bool = setting(True, "SAC: tune the temperature to the target entropy")
+    target_entropy: float | None = setting(
+        None, "SAC: the entropy the temperature aims at (default: -action dimensions)"
+    )
+    counterfactual: bool = setting(
+        True,
+        "CRM: replay every transition in every acting automaton state (actor-critic: every "
+        "critic head also learns from those counterfactual transitions)",
+    )
+
+    def __post_init__(self) -> None:
+        """Validate the values."""
+        check_positive(self, "buffer_size", "batch_size", "train_freq")
+        check_unit(self, "gamma", "tau")
+        if not self.learning_rate > 0 or not self.init_alpha > 0:
+            raise ConfigError(
+                f"expected learning_rate and init_alpha > 0, actually: "
+                f"{self.learning_rate}, {self.init_alpha}"
+            )
+        if self.learning_starts < 0:
+            raise ConfigError(f"expected learning_starts >= 0, actually: {self.learning_starts}")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,10 @@ per grid square).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from gymnasium import spaces
 
 from ldlf.errors import ConfigError
 
@@ -64,6 +67,29 @@ class CountBonus:
         self.beta, self.cell, self.dims, self.low = float(beta), float(cell), dims, lo
         self.shape = tuple(int(s) for s in np.floor((hi - lo) / cell).astype(int) + 1)
         self.counts = np.zeros((num_states, int(np.prod(self.shape))), dtype=np.int64)
+
+    @classmethod
+    def for_space(
+        cls,
+        space: spaces.Space[Any],
+        num_states: int,
+        *,
+        beta: float,
+        cell: float = 1.0,
+        dims: int = 2,
+    ) -> CountBonus:
+        """The counts over the first ``dims`` coordinates of a ``Box`` observation space.
+
+        Raises:
+            ConfigError: not a ``Box``, or unbounded position coordinates.
+        """
+        if not isinstance(space, spaces.Box):
+            raise ConfigError(
+                "expected a Box observation space for the count bonus (its first "
+                f"{dims} coordinates are the position), actually: {space}"
+            )
+        low, high = np.asarray(space.low, float).ravel(), np.asarray(space.high, float).ravel()
+        return cls(num_states, low, high, beta=beta, cell=cell, dims=dims)
 
     def cells(self, obs: np.ndarray) -> np.ndarray:
         """The flat cell index of each observation row ``[N, d]`` (clipped to the grid)."""

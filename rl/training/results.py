@@ -139,8 +139,17 @@ class Summary:
             "iqm_high": finite(self.iqm_high),
             "confidence": self.confidence,
             "bootstrap_reps": self.reps,
-            "steps": {k: finite(v) for k, v in self.steps.items()},
+            "steps": {_portable(k): finite(v) for k, v in self.steps.items()},
         }
+
+
+def _portable(run: str) -> str:
+    """A run's name as recorded, naming no machine's folders.
+
+    A relative path is kept as given, an absolute one cut to its last two parts.
+    """
+    path = Path(run)
+    return run if not path.is_absolute() else str(Path(*path.parts[-2:]))
 
 
 #: what a run that never reaches the threshold counts as inside the statistics: a finite
