@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from gymnasium import spaces
 
 from ldlf.cli import main
 from ldlf.errors import ConfigError
@@ -44,6 +45,8 @@ def test_bad_bonus_settings() -> None:
         DQNConfig(exploration="count", bonus_beta=-1.0)
     with pytest.raises(ConfigError, match="expected finite bounds"):
         CountBonus(2, [0.0, -np.inf], [1.0, 1.0], beta=1.0)
+    with pytest.raises(ConfigError, match="expected a Box observation space"):
+        CountBonus.for_space(spaces.Discrete(3), 2, beta=1.0)
 
 
 def sapientino(n: int = 2) -> VectorTemporalGoalWrapper:
