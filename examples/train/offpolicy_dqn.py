@@ -61,6 +61,7 @@ def run(job: dict[str, object]) -> dict[str, object]:
         counterfactual=VARIANTS[str(job["variant"])],
         exploration=str(job["exploration"]),
         bonus_beta=float(job["beta"]),  # type: ignore[arg-type]
+        **({} if job["gamma"] is None else {"gamma": float(job["gamma"])}),  # type: ignore[arg-type]
     )
     agent = DQN(env, cfg, seed=int(job["seed"]))  # type: ignore[call-overload]
     hit: dict[str, float] = {}
@@ -190,6 +191,7 @@ def main() -> None:
         "--exploration", default="epsilon", choices=("epsilon", "count"), help="DQNConfig's"
     )
     ap.add_argument("--beta", type=float, default=0.05, help="DQNConfig.bonus_beta (count)")
+    ap.add_argument("--gamma", type=float, default=None, help="DQNConfig.gamma (default its)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--table-only", action="store_true")
     ap.add_argument("--verbose", action="store_true", help="progress every 50k steps")
@@ -208,6 +210,7 @@ def main() -> None:
             "num_envs": args.num_envs,
             "exploration": args.exploration,
             "beta": args.beta,
+            "gamma": args.gamma,
             "verbose": args.verbose,
         }
         for m in args.maps
