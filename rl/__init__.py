@@ -11,8 +11,9 @@ Example:
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ldlf.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from ldlf.rl.goals import DEFAULT_DFA_CACHE, DFACache, Goal, resolve_goals
@@ -57,11 +58,4 @@ __all__ = [
     "IndexLabeler",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    """Import the module that defines ``name`` on first use (gymnasium loads then)."""
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_LAZY[name]), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_attributes(__name__, _LAZY)
