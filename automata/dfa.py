@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -184,11 +185,17 @@ class DFA:
         products, such as the parity of many atoms, get long guards: the diagram itself,
         used by :meth:`step` and :meth:`successors`, stays small.)
         """
-        out = []
-        for t, cs in sorted(self.cubes(q).items()):
-            primes = {self._expand(q, c, t) for c in cs}
-            out.append((guard_text(merge_cubes(primes), self.atoms), t))
-        return out
+        return [(guard_text(cs, self.atoms), t) for t, cs in self.guard_cubes(q)]
+
+    def guard_cubes(self, q: int) -> list[tuple[int, list[Cube]]]:
+        """Per successor of ``q`` (sorted): the merged prime cubes of :meth:`transitions`."""
+        if self._ordered:
+            primes = self._path_primes(q)
+        else:
+            primes = {
+                t: {self._expand(q, c, t) for c in cs} for t, cs in self.cubes(q).items()
+            }
+        return [(t, merge_cubes(ps)) for t, ps in sorted(primes.items())]
 
     def _expand(self, q: int, cube: Cube, t: int) -> Cube:
         for lit in sorted(cube, reverse=True):
@@ -217,6 +224,102 @@ class DFA:
             else:
                 stack.append(hi if val else lo)
         return True
+
+    @cached_property
+    def _ordered(self) -> bool:
+        """Do the atom indices grow strictly along every diagram edge (compiled diagrams)?"""
+        if not self._rows:
+            return True
+        var, low, high = self._rows.columns()
+        for child in (low, high):
+            inner = child >= 0
+            if (var[child[inner]] <= var[inner]).any():
+                return False
+        return True
+
+    def _path_primes(self, q: int) -> dict[int, set[Cube]]:
+        """:meth:`_expand` of every path of an ordered diagram, without walking from the root.
+
+        A path's literals are dropped from the deepest up, exactly as :meth:`_expand` does;
+        in an ordered diagram the letters that agree with the other literals reach the
+        path's node of the dropped atom, so only its two children are checked, under the
+        literals already decided below it (memoised per path: they do not change).  The
+        cost is the sum of the path lengths plus the nodes checked, not a walk per literal.
+        """
+        rows = self._rows
+        var, lo, hi = rows.var, rows.lo, rows.hi
+        single = self._single_targets
+        out: dict[int, set[Cube]] = {}
+        path: list[tuple[int, bool]] = []  # (node, branch taken) from the root
+        stack: list[tuple[int, int, bool]] = [(self.roots[q], 0, False)]
+        while stack:
+            n, depth, branch = stack.pop()
+            del path[depth:]
+            if depth:
+                path[depth - 1] = (path[depth - 1][0], branch)
+            if n >= 0:
+                path.append((n, False))
+                stack.append((hi[n], depth + 1, True))
+                stack.append((lo[n], depth + 1, False))
+                continue
+            t = -1 - n
+            out.setdefault(t, set()).add(self._prime_of_path(path, t))
+        return out
+
+    def _prime_of_path(self, path: list[tuple[int, bool]], t: int) -> Cube:
+        """:meth:`_expand` of the path's cube, for an ordered diagram (see :meth:`_path_primes`)."""
+        rows = self._rows
+        var, lo, hi = rows.var, rows.lo, rows.hi
+        single = self._single_targets
+        assign: dict[int, bool] = {}
+        # per node below the atom being dropped: do all letters agreeing with ``assign``
+        # lead from it to t?  (They depend only on literals below it, which are decided.)
+        memo: dict[int, bool] = {}
+        deepest = -1  # the largest kept atom index (none yet)
+        for node, taken in reversed(path):
+            todo = [lo[node], hi[node]]
+            seen: list[int] = []  # marked True provisionally, unmarked if a path fails
+            ok = True
+            while todo:
+                m = todo.pop()
+                if m < 0:
+                    if -1 - m != t:
+                        ok = False
+                        break
+                    continue
+                r = memo.get(m)
+                if r is None and var[m] > deepest:  # no literal below: every path is free
+                    r = memo[m] = single[m] == t
+                if r is True:
+                    continue
+                if r is False:
+                    ok = False
+                    break
+                memo[m] = True
+                seen.append(m)
+                val = assign.get(var[m])
+                if val is None:
+                    todo.extend((lo[m], hi[m]))
+                else:
+                    todo.append(hi[m] if val else lo[m])
+            if not ok:
+                for m in seen:
+                    del memo[m]
+                assign[var[node]] = taken
+                deepest = max(deepest, var[node])
+        return frozenset(assign.items())
+
+    @cached_property
+    def _single_targets(self) -> list[int]:
+        """Per diagram row: the one state all its paths lead to, or -1 if several."""
+        rows = self._rows
+        lo, hi = rows.lo, rows.hi
+        single: list[int] = []
+        for i in range(len(rows)):
+            a = -1 - lo[i] if lo[i] < 0 else single[lo[i]]
+            b = -1 - hi[i] if hi[i] < 0 else single[hi[i]]
+            single.append(a if a == b else -1)
+        return single
 
     @property
     def num_transitions(self) -> int:

@@ -23,10 +23,18 @@ def merge_cubes(cubes: Iterable[Cube]) -> list[Cube]:
     changed = True
     while changed:
         changed = False
-        by_rest: dict[tuple[Cube, int], list[Cube]] = {}
+        # two cubes merge only if they test the same atoms: the rests of the others are
+        # never formed (a cube of n literals has n rests of n - 1 literals each)
+        by_atoms: dict[frozenset[int], list[Cube]] = {}
         for c in current:
-            for lit in c:
-                by_rest.setdefault((c - {lit}, lit[0]), []).append(c)
+            by_atoms.setdefault(frozenset(v for v, _ in c), []).append(c)
+        by_rest: dict[tuple[Cube, int], list[Cube]] = {}
+        for same in by_atoms.values():
+            if len(same) < 2:
+                continue
+            for c in same:
+                for lit in c:
+                    by_rest.setdefault((c - {lit}, lit[0]), []).append(c)
         merged: set[Cube] = set()
         used: set[Cube] = set()
         for (rest, _v), group in by_rest.items():
@@ -36,12 +44,35 @@ def merge_cubes(cubes: Iterable[Cube]) -> list[Cube]:
         if merged:
             current = (current - used) | merged
             changed = True
-        # absorption: a cube that contains another one adds nothing
-        kept = [c for c in current if not any(o < c for o in current)]
+        kept = _unabsorbed(current)
         if len(kept) != len(current):
-            current = set(kept)
+            current = kept
             changed = True
     return sorted(current, key=lambda c: (len(c), sorted(c)))
+
+
+def _unabsorbed(cubes: set[Cube]) -> set[Cube]:
+    """The cubes that contain no other one (a cube that contains another adds nothing).
+
+    Only cubes sharing a literal are compared: ``o`` is inside ``c`` when all of its
+    literals are among those of ``c``.
+    """
+    empty: Cube = frozenset()
+    if empty in cubes:
+        return {empty}
+    having: dict[tuple[int, bool], list[Cube]] = {}
+    for c in cubes:
+        for lit in c:
+            having.setdefault(lit, []).append(c)
+    kept = set()
+    for c in cubes:
+        shared: dict[Cube, int] = {}
+        for lit in c:
+            for o in having[lit]:
+                shared[o] = shared.get(o, 0) + 1
+        if not any(k == len(o) < len(c) for o, k in shared.items()):
+            kept.add(c)
+    return kept
 
 
 def guard_text(cubes: Sequence[Cube], atoms: Sequence[str]) -> str:

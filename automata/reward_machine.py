@@ -30,7 +30,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ldlf.automata.dfa import DFA
-from ldlf.automata.guards import merge_cubes
 from ldlf.automata.reading import DEFAULT_MAX_STATES, Located
 from ldlf.errors import AutomatonError, StateLimitError
 
@@ -94,8 +93,7 @@ def to_rm(dfa: DFA, reward: float = 1.0, *, reward_on: str = "accepting") -> str
     for q in dfa.states:
         if q in terminal:
             continue
-        for t, cs in sorted(dfa.cubes(q).items()):
-            primes = merge_cubes({dfa._expand(q, c, t) for c in cs})
+        for t, primes in dfa.guard_cubes(q):
             pays = t in dfa.accepting and (reward_on == "accepting" or q not in dfa.accepting)
             r = _number(reward if pays else 0.0)
             lines.append(f"({q},{t},'{_dnf(dfa, q, primes)}',ConstantRewardFunction({r}))")
