@@ -178,7 +178,7 @@ class Implication:
         if not b:
             return a
         key = self._conj_key
-        return self._absorb_into(sorted(a, key=key), sorted(b - a, key=key))
+        return self._absorb_across(sorted(a, key=key), sorted(b - a, key=key))
 
     def _conj_key(self, c: frozenset[F.Formula]) -> tuple[int, list[tuple[int, str, bytes]]]:
         k = self._conj_keys.get(c)
@@ -196,6 +196,26 @@ class Implication:
             kept = [k for k in kept if not imp(k, c)]
             kept.append(c)
         return frozenset(kept)
+
+    def _absorb_across(
+        self, kept: list[frozenset[F.Formula]], new: list[frozenset[F.Formula]]
+    ) -> frozenset[frozenset[F.Formula]]:
+        """:meth:`_absorb_into` when ``new`` is reduced: only pairs across are compared.
+
+        Every pair of a reduced DNF was compared (both ways, answered False and
+        memoised) when it was reduced, so comparing a new disjunct with the new ones kept
+        before it changes nothing: the result is that of :meth:`_absorb_into`, at the cost
+        of ``len(kept) * len(new)`` checks instead of ``(len(kept) + len(new))^2``.
+        """
+        imp = self.conj_implies
+        alive = list(kept)
+        added: list[frozenset[F.Formula]] = []
+        for c in new:
+            if any(imp(c, k) for k in alive):
+                continue
+            alive = [k for k in alive if not imp(k, c)]
+            added.append(c)
+        return frozenset(alive + added)
 
 
 def _key(f: F.Formula) -> tuple[int, str, bytes]:
