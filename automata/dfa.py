@@ -192,9 +192,7 @@ class DFA:
         if self._ordered:
             primes = self._path_primes(q)
         else:
-            primes = {
-                t: {self._expand(q, c, t) for c in cs} for t, cs in self.cubes(q).items()
-            }
+            primes = {t: {self._expand(q, c, t) for c in cs} for t, cs in self.cubes(q).items()}
         return [(t, merge_cubes(ps)) for t, ps in sorted(primes.items())]
 
     def _expand(self, q: int, cube: Cube, t: int) -> Cube:
@@ -246,9 +244,7 @@ class DFA:
         literals already decided below it (memoised per path: they do not change).  The
         cost is the sum of the path lengths plus the nodes checked, not a walk per literal.
         """
-        rows = self._rows
-        var, lo, hi = rows.var, rows.lo, rows.hi
-        single = self._single_targets
+        lo, hi = self._rows.lo, self._rows.hi
         out: dict[int, set[Cube]] = {}
         path: list[tuple[int, bool]] = []  # (node, branch taken) from the root
         stack: list[tuple[int, int, bool]] = [(self.roots[q], 0, False)]

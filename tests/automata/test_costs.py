@@ -60,3 +60,59 @@ def test_a_conjunction_of_3000_atoms_is_small() -> None:
         [sys.executable, "-c", MAXRSS, "3000"], capture_output=True, check=True, timeout=300
     )
     assert int(out.stdout) < 300_000, out.stdout  # kilobytes
+
+
+def _guards_peak(n: int) -> int:
+    dfa = automata.compile(" | ".join(f"x{i}" for i in range(n)))
+    tracemalloc.start()
+    try:
+        for q in dfa.states:
+            dfa.transitions(q)
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_the_guards_of_a_long_disjunction_are_linear() -> None:
+    # the paths of x0 | ... | x(n-1) were listed as n cubes of up to n literals, and each
+    # literal was tried by a walk from the root: n^3 work (800 atoms: over 100 s)
+    small, large = _guards_peak(400), _guards_peak(800)
+    assert large < 3 * small, (small, large)
+    dfa = automata.compile(" | ".join(f"x{i}" for i in range(800)))
+    atoms = sorted(f"x{i}" for i in range(800))
+    assert {g for g, _ in dfa.transitions(0)} == {
+        " | ".join(atoms),
+        " & ".join("!" + a for a in atoms),
+    }
+
+
+def _nested_stars(n: int) -> str:
+    r = "a"
+    for _ in range(n):
+        r = f"(({r};a)*)"
+    return f"<{r}>tt"
+
+
+def _implication_checks(n: int, monkeypatch: pytest.MonkeyPatch) -> int:
+    from ldlf.implication import Implication
+
+    count = 0
+    check = Implication.conj_implies
+
+    def counted(self: Implication, c: frozenset, e: frozenset) -> bool:  # type: ignore[type-arg]
+        nonlocal count
+        count += 1
+        return check(self, c, e)
+
+    with monkeypatch.context() as m:
+        m.setattr(Implication, "conj_implies", counted)
+        assert automata.compile(_nested_stars(n)).num_states == 1
+    return count
+
+
+def test_nested_stars_compare_each_pair_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    # every union compared its new disjuncts with each other again: n^3 checks (1.1 M at
+    # 150 levels, 8 s at 400); now the pairs across the operands only, about n^2
+    small, large = _implication_checks(100, monkeypatch), _implication_checks(200, monkeypatch)
+    assert large < 5 * small, (small, large)  # 4x for n^2, 8x for n^3
+    assert large < 60_000, large

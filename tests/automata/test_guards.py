@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from oracle_automata import letters
 from strategies_automata import rich_formulas
 
@@ -156,3 +157,94 @@ def test_guard_text() -> None:
     assert guard_text([], atoms) == "false"
     assert guard_text([frozenset()], atoms) == "true"
     assert guard_text([frozenset({(0, True), (1, False)})], atoms) == 'a & !"b c"'
+
+
+# --- the path-wise prime cubes are those of the walk from the root ------------------------
+def reference_merge(cubes: set[frozenset[tuple[int, bool]]]) -> list[frozenset[tuple[int, bool]]]:
+    """The merging of before: every cube split into its rests, absorption pair by pair."""
+    current = set(cubes)
+    changed = True
+    while changed:
+        changed = False
+        by_rest: dict[tuple[frozenset[tuple[int, bool]], int], list] = {}  # type: ignore[type-arg]
+        for c in current:
+            for lit in c:
+                by_rest.setdefault((c - {lit}, lit[0]), []).append(c)
+        merged, used = set(), set()
+        for (rest, _v), group in by_rest.items():
+            if len(group) == 2 and group[0] != group[1]:
+                merged.add(rest)
+                used.update(group)
+        if merged:
+            current = (current - used) | merged
+            changed = True
+        kept = [c for c in current if not any(o < c for o in current)]
+        if len(kept) != len(current):
+            current = set(kept)
+            changed = True
+    return sorted(current, key=lambda c: (len(c), sorted(c)))
+
+
+def reference_guards(dfa: DFA, q: int) -> list[tuple[int, list[frozenset[tuple[int, bool]]]]]:
+    """Each path's cube, expanded by walks from the root, then merged as before."""
+    return [
+        (t, reference_merge({dfa._expand(q, c, t) for c in cs}))
+        for t, cs in sorted(dfa.cubes(q).items())
+    ]
+
+
+@st.composite
+def ordered_dfas(draw: st.DrawFn) -> DFA:
+    """Random ordered diagrams: each row's children test later atoms, or are states."""
+    n_atoms = draw(st.integers(1, 5))
+    n_states = draw(st.integers(1, 4))
+    rows: list[tuple[int, int, int]] = []
+    for _ in range(draw(st.integers(0, 14))):
+        v = draw(st.integers(0, n_atoms - 1))
+        below = [-1 - s for s in range(n_states)] + [i for i, r in enumerate(rows) if r[0] > v]
+        lo, hi = draw(st.sampled_from(below)), draw(st.sampled_from(below))
+        if lo != hi:
+            rows.append((v, lo, hi))
+    entries = [-1 - s for s in range(n_states)] + list(range(len(rows)))
+    roots = tuple(draw(st.sampled_from(entries)) for _ in range(n_states))
+    atoms = tuple(f"p{i}" for i in range(n_atoms))
+    return DFA(atoms, rows, roots, frozenset(draw(st.sets(st.integers(0, n_states - 1)))))
+
+
+@SETTINGS
+@given(rich_formulas(("a", "b", "c", "d"), max_leaves=9))
+def test_path_primes_of_compiled_automata_are_the_walked_ones(f: Formula) -> None:
+    dfa = automata.compile(f)
+    assert dfa._ordered
+    for q in dfa.states:
+        assert dfa.guard_cubes(q) == reference_guards(dfa, q)
+
+
+@settings(SETTINGS, max_examples=200)
+@given(ordered_dfas())
+def test_path_primes_of_random_diagrams_are_the_walked_ones(dfa: DFA) -> None:
+    assert dfa._ordered
+    for q in dfa.states:
+        assert dfa.guard_cubes(q) == reference_guards(dfa, q)
+    check_guards(dfa)
+
+
+def test_unordered_diagrams_keep_the_walk() -> None:
+    # b tested above a and below it: not ordered, so the guards come from the walks
+    dfa = DFA(("a", "b"), [(1, -1, -2), (0, 0, -2), (1, 1, -1)], (2, -2), frozenset({1}))
+    assert not dfa._ordered
+    assert dfa.guard_cubes(0) == reference_guards(dfa, 0)
+    check_guards(dfa)
+
+
+@settings(SETTINGS, max_examples=300)
+@given(
+    st.sets(
+        st.frozensets(st.tuples(st.integers(0, 4), st.booleans()), max_size=5).filter(
+            lambda c: len({v for v, _ in c}) == len(c)
+        ),
+        max_size=12,
+    )
+)
+def test_merge_cubes_is_the_merging_of_before(cubes: set[frozenset[tuple[int, bool]]]) -> None:
+    assert merge_cubes(cubes) == reference_merge(cubes)
