@@ -32,6 +32,12 @@ CASES: list[tuple[str, list[str]]] = [
         ["compile", "-e", " | ".join(f"x{i}" for i in range(200)), "--format", "mona"],
     ),
     ("compile <((a;a)*;a)*...>tt x200", ["compile", "-e", _nest(200)]),
+    ("compile x0 | ... | x799 (dot)", ["compile", "-e", " | ".join(f"x{i}" for i in range(800))]),
+    (
+        "compile x0 | ... | x799 (json)",
+        ["compile", "-e", " | ".join(f"x{i}" for i in range(800)), "--format", "json"],
+    ),
+    ("compile <((a;a)*;a)*...>tt x400", ["compile", "-e", _nest(400)]),
 ]
 
 
