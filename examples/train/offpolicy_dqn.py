@@ -10,7 +10,9 @@ finished run is written to ``<out>/runs/<map>_<variant>_<seed>.json``; the table
 (``dqn_table.md``, printed) and the curves (``dqn_<map>.png``) are built from every run file
 there, so runs made in several invocations add up (``--table-only`` rebuilds them).
 
-Run: ``python examples/train/offpolicy_dqn.py --maps two_colors three_colors --seeds 5``.
+Run: ``python examples/train/offpolicy_dqn.py --maps two_colors three_colors --seeds 5``;
+with the count bonus (``DQNConfig.exploration``): ``--exploration count --beta 0.05 --out
+examples/train/offpolicy/results/count_beta0.05``.
 """
 
 from __future__ import annotations
@@ -55,7 +57,12 @@ def run(job: dict[str, object]) -> dict[str, object]:
     env = VectorTemporalGoalWrapper(
         base, [(order_formula(base.colors), 1.0)], IndexLabeler("beep_color_index", base.map_colors)
     )
-    cfg = DQNConfig(counterfactual=VARIANTS[str(job["variant"])])
+    cfg = DQNConfig(
+        counterfactual=VARIANTS[str(job["variant"])],
+        exploration=str(job["exploration"]),
+        bonus_beta=float(job["beta"]),  # type: ignore[arg-type]
+        **({} if job["gamma"] is None else {"gamma": float(job["gamma"])}),  # type: ignore[arg-type]
+    )
     agent = DQN(env, cfg, seed=int(job["seed"]))  # type: ignore[call-overload]
     hit: dict[str, float] = {}
     after = float(job["after"])  # type: ignore[arg-type]
@@ -180,6 +187,11 @@ def main() -> None:
     ap.add_argument("--cpu-budget", type=float, default=900.0, help="CPU seconds per run")
     ap.add_argument("--after", type=float, default=0.25, help="go on after 0.9 (fraction)")
     ap.add_argument("--num-envs", type=int, default=8)
+    ap.add_argument(
+        "--exploration", default="epsilon", choices=("epsilon", "count"), help="DQNConfig's"
+    )
+    ap.add_argument("--beta", type=float, default=0.05, help="DQNConfig.bonus_beta (count)")
+    ap.add_argument("--gamma", type=float, default=None, help="DQNConfig.gamma (default its)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--table-only", action="store_true")
     ap.add_argument("--verbose", action="store_true", help="progress every 50k steps")
@@ -196,6 +208,9 @@ def main() -> None:
             "cpu": args.cpu_budget,
             "after": args.after,
             "num_envs": args.num_envs,
+            "exploration": args.exploration,
+            "beta": args.beta,
+            "gamma": args.gamma,
             "verbose": args.verbose,
         }
         for m in args.maps
