@@ -34,6 +34,10 @@ settings decide whether DQN learns there at all:
 * ε over a fixed ``exploration_steps`` (a fraction of the budget made a bigger budget learn
   later: 200k steps of near-random play for a 1M budget).
 
+``exploration = "count"`` adds a count bonus over (automaton state, position cell) to every
+Q-learning sample's reward, each counterfactual sample reading the count of its own next
+automaton state (:mod:`ldlf.rl.agents.exploration`); the default ``"epsilon"`` is ε-greedy alone.
+
 Seeded: the environments' first reset, the buffer sampling and ε draws (one numpy
 generator), the weights (:func:`q_network_for` with ``seed``).
 """
@@ -52,6 +56,7 @@ from torch import nn
 
 from ldlf.rl.agents.config import DQNConfig
 from ldlf.rl.agents.encoders import flatten
+from ldlf.rl.agents.exploration import CountBonus
 from ldlf.rl.agents.networks import QNetwork, build_network
 from ldlf.rl.agents.offpolicy import ProductLearner, ReplayBuffer, relabel
 from ldlf.rl.agents.policy import QNetworkPolicy
@@ -234,6 +239,14 @@ class DQN(ProductLearner[DQNProgress]):
             p.requires_grad_(False)
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=c.learning_rate)
         self.buffer = ReplayBuffer(c.buffer_size, self.network.obs_dim)
+        self.bonus: CountBonus | None = None
+        if c.exploration == "count":
+            self.bonus = CountBonus.for_space(
+                self._obs_space,
+                self.product.num_states,
+                beta=c.bonus_beta,
+                cell=c.bonus_cell,
+            )
         self._since_target = 0
         self._owed = 0  # environment steps not yet paid with gradient steps
         self._losses: list[float] = []
@@ -279,13 +292,16 @@ class DQN(ProductLearner[DQNProgress]):
         """The Q-learning samples of stored transitions ``idx`` (all acting states with CRM)."""
         b = self.buffer
         r = relabel(self.product, b, idx, self.config.counterfactual)
+        rewards = r.rewards
+        if self.bonus is not None:
+            rewards = rewards + self.bonus.bonus(r.next_heads, b.next_obs[idx], r.terminated)
         return QBatch(
             torch.from_numpy(b.obs[idx]),
             torch.from_numpy(b.next_obs[idx]),
             torch.from_numpy(b.actions[idx]),
             torch.from_numpy(r.heads),
             torch.from_numpy(r.next_heads),
-            torch.from_numpy(r.rewards),
+            torch.from_numpy(rewards),
             torch.from_numpy(r.terminated),
         )
 
@@ -310,6 +326,8 @@ class DQN(ProductLearner[DQNProgress]):
             x, q, _ = self._state[t]
             st = self.advance(t, self.act(x, q, eps), ended)
             self._since_target += self.buffer.add_step(st)
+            if self.bonus is not None and st.valid.any():
+                self.bonus.update(st.next_heads[st.valid], st.next_obs[st.valid])
         if self.global_step >= c.learning_starts:
             self._owed += sum(w.num_envs for w in self.product.tasks)
             while self._owed >= c.train_freq:
