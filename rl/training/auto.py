@@ -9,8 +9,8 @@ DQN + CRM at 58-60k):
   :data:`~ldlf.rl.training.environments.GRID_CELLS` cells): HRM, tabular Q-learning of the
   goal automaton's options (``--algo q --options automaton``);
 * discrete actions and any other observation: DQN with counterfactual experience (CRM), the
-  observation scaled to [-1, 1] (``encoding scale``: the one-hot encoding is for small integer
-  coordinates);
+  observation encoded as its space asks (``encoding auto``: a float vector scaled to
+  [-1, 1], an image through a small CNN, see :mod:`ldlf.rl.agents.encoders`);
 * ``Box`` actions: ``sac`` when a trainer of that name is registered, else an error.
 
 A2C and PPO stay one flag away (``--algo a2c``, ``--algo ppo``).
@@ -74,4 +74,4 @@ def choose_learner(args: Args, env: RunEnvironment | None = None) -> tuple[Args,
             why += f" (the cells of the grid world {env.name})"
         return replace(args, agent=HRMConfig(), options="automaton"), why
     why = f"the observation {obs} is not a small discrete grid and the actions are discrete"
-    return replace(args, agent=DQNConfig(encoding="scale")), why
+    return replace(args, agent=DQNConfig()), why

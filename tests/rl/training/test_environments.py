@@ -271,7 +271,7 @@ def test_auto_chooses_dqn_with_scaled_inputs_for_the_point_task() -> None:
         spec=str(POINT / "abc.ltlf"),
     )
     chosen, why = choose_learner(args)
-    assert chosen.learner == "dqn shared + crm" and chosen.agent.encoding == "scale"
+    assert chosen.learner == "dqn shared + crm" and chosen.agent.encoding == "auto"
     assert "is not a small discrete grid" in why
 
 
