@@ -3,6 +3,8 @@ the multi-head Q-networks, seeded runs and a short learning run (slow)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 import torch
@@ -244,26 +246,44 @@ def test_bad_config() -> None:
         DQN(office(), DQNConfig(), network="wide")
 
 
-@pytest.mark.slow
-def test_dqn_with_counterfactual_experience_learns_two_colours() -> None:
-    """Seeded (seed 0, the tuned defaults, 8 envs): measured 0.9 success at ~45k steps
-    (README); the test allows 90k steps and fails if learning breaks (e.g. with the raw
-    scaled input it never gets there; γ = 0.99 also reaches 0.9 first and collapses later,
-    which this budget does not see)."""
+def dqn_steps_to_0_9(seed: int, budget: int) -> int | None:
+    """Two colours, DQN + counterfactual experience (tuned defaults, 8 envs): the step at
+    which the moving training success over 100 episodes first reaches 0.9 (the run stops
+    there), None if not within ``budget``."""
+    torch.set_num_threads(1)
     base = SapientinoVectorEnv(8, "examples/maps/two_colors.txt", max_episode_steps=400)
     env = VectorTemporalGoalWrapper(
         base,
         [(order_formula(base.colors), 1.0)],
         IndexLabeler("beep_color_index", base.map_colors),
     )
-    agent = DQN(env, DQNConfig(), seed=0)
+    agent = DQN(env, DQNConfig(), seed=seed)
 
     def hit(a: DQN) -> int | None:
         return steps_to_threshold(a.episodes, np.array([e.success for e in a.episodes]), 0.9)
 
-    agent.learn(90_000, lambda a, _: hit(a) is None, log_every=5_000)
-    first = hit(agent)
-    assert first is not None and first <= 90_000
+    agent.learn(budget, lambda a, _: hit(a) is None, log_every=5_000)
+    return hit(agent)
+
+
+#: about twice the median of seeds 0-4 (benchmarks/results/slow_tests.json)
+DQN_BUDGET = 90_000
+
+
+@pytest.mark.slow
+def test_dqn_with_counterfactual_experience_learns_two_colours(
+    seed_sweep: Callable[..., object],
+) -> None:
+    """At least 3 of seeds 0-4 reach 0.9 within the budget; it fails if learning breaks
+    (e.g. with the raw scaled input it never gets there; γ = 0.99 also reaches 0.9 first and
+    collapses later, which this budget does not see)."""
+    seed_sweep(
+        lambda seed: dqn_steps_to_0_9(seed, DQN_BUDGET),
+        seeds=5,
+        need=3,
+        budget=DQN_BUDGET,
+        what="DQN + counterfactual experience, two colours",
+    )
 
 
 def test_docstring_examples() -> None:

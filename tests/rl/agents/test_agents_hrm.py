@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
 from ldlf.errors import ConfigError
 from ldlf.rl.agents.config import HRMConfig
+from ldlf.rl.agents.hrm import HRM
+from ldlf.rl.agents.offpolicy import steps_to_threshold
 from ldlf.rl.envs.maps import parse_map
 from ldlf.rl.tabular.sampling import greedy_with_ties
 from ldlf.rl.training.hrm_tasks import make_sapientino_hrm
@@ -99,12 +103,32 @@ def test_learns_the_line_quickly() -> None:
     assert res.success_rate(100) >= 0.9
 
 
+def hrm_steps_to_0_9(seed: int, budget: int) -> int | None:
+    """Two colours, HRM's defaults: the step at which the moving training success over 100
+    episodes first reaches 0.9 (the run stops there), None if not within ``budget``."""
+    agent = make_sapientino_hrm(HRMConfig(), seed=seed)
+
+    def hit(a: HRM) -> int | None:
+        return steps_to_threshold(a.episodes, np.array([e.success for e in a.episodes]), 0.9)
+
+    agent.learn(budget, lambda a, _: hit(a) is None, callback_every=1_000)
+    return hit(agent)
+
+
+#: about twice the median of seeds 0-4 (benchmarks/results/slow_tests.json)
+HRM_BUDGET = 60_000
+
+
 @pytest.mark.slow
-def test_two_colours_reach_0_9_success_within_60k_steps() -> None:
-    # measured: 15k steps on seed 0 (examples/options/hrm_sapientino.py)
-    agent = make_sapientino_hrm(HRMConfig(), seed=0)
-    res = agent.learn(60_000)
-    assert res.success_rate(100) >= 0.9
+def test_two_colours_reach_0_9_success_on_most_seeds(seed_sweep: Callable[..., object]) -> None:
+    """At least 4 of seeds 0-4 (examples/options/hrm_sapientino.py)."""
+    seed_sweep(
+        lambda seed: hrm_steps_to_0_9(seed, HRM_BUDGET),
+        seeds=5,
+        need=4,
+        budget=HRM_BUDGET,
+        what="HRM, two colours",
+    )
 
 
 def test_optimistic_initial_values() -> None:

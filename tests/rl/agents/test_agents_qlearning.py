@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -132,22 +134,52 @@ def test_seeded_runs_repeat() -> None:
     assert runs[0][1] == runs[1][1]
 
 
-@pytest.mark.slow
-def test_counterfactual_q_learns_three_colours_within_300k_steps() -> None:
-    """Measured: 0.9 success at ~67k steps (seed 0, 16 envs)."""
-    agent = TabularQ(sapientino("three_colors", 16), QConfig(), seed=0)
-    agent.learn(300_000, lambda a, p: not p.success_rate >= 0.95, log_every=10_000)
-    ok = np.array([e.success for e in agent.episodes], float)
-    n = steps_to_threshold(agent.episodes, ok, 0.9)
-    assert n is not None and n <= 300_000
+def q_steps_to(agent: TabularQ, level: float, budget: int) -> int | None:
+    """Train until the moving training success over 100 episodes reaches ``level`` (the
+    step it did, None if not within ``budget``)."""
+
+    def hit(a: TabularQ) -> int | None:
+        return steps_to_threshold(a.episodes, np.array([e.success for e in a.episodes]), level)
+
+    agent.learn(budget, lambda a, _: hit(a) is None, log_every=2_000)
+    return hit(agent)
+
+
+def three_colours_steps_to_0_9(seed: int, budget: int) -> int | None:
+    """Q + counterfactual experience, three colours, 16 envs (see :func:`q_steps_to`)."""
+    return q_steps_to(TabularQ(sapientino("three_colors", 16), QConfig(), seed=seed), 0.9, budget)
+
+
+def coffee_steps_to_0_8(seed: int, budget: int) -> int | None:
+    """Q + counterfactual experience, office coffee, 4 envs, to 0.8 (ε-greedy episodes: a
+    random step onto a decoration still ends some of them)."""
+    return q_steps_to(TabularQ(office("coffee", 4), QConfig(), seed=seed), 0.8, budget)
+
+
+#: about twice the median of seeds 0-4 (benchmarks/results/slow_tests.json)
+THREE_COLOURS_BUDGET, COFFEE_BUDGET = 150_000, 60_000
 
 
 @pytest.mark.slow
-def test_counterfactual_q_learns_the_office_coffee_task() -> None:
-    agent = TabularQ(office("coffee", 4), QConfig(), seed=0)
-    agent.learn(60_000)
-    # ε-greedy episodes: a random step onto a decoration still ends some of them
-    assert np.mean([e.success for e in agent.episodes[-100:]]) >= 0.8
+def test_counterfactual_q_learns_three_colours(seed_sweep: Callable[..., object]) -> None:
+    seed_sweep(
+        lambda seed: three_colours_steps_to_0_9(seed, THREE_COLOURS_BUDGET),
+        seeds=5,
+        need=4,
+        budget=THREE_COLOURS_BUDGET,
+        what="Q + counterfactual experience, three colours",
+    )
+
+
+@pytest.mark.slow
+def test_counterfactual_q_learns_the_office_coffee_task(seed_sweep: Callable[..., object]) -> None:
+    seed_sweep(
+        lambda seed: coffee_steps_to_0_8(seed, COFFEE_BUDGET),
+        seeds=5,
+        need=4,
+        budget=COFFEE_BUDGET,
+        what="Q + counterfactual experience, office coffee",
+    )
 
 
 def test_docstring_examples() -> None:

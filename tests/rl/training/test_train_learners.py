@@ -6,6 +6,7 @@ import csv
 import json
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -121,11 +122,18 @@ def test_args_refuse_a_config_of_other_options() -> None:
 
 
 @pytest.mark.slow
-def test_q_with_counterfactual_experience_learns_two_colours(tmp_path: Path) -> None:
-    # measured: 0.9 first reached at 62k steps (seed 0), 0.98 at 100k, ~4 CPU-s
-    out = tmp_path / "run"
-    argv = ["train", "--algo", "q", "--counterfactual", "--map", TWO, "--num-envs", "16"]
-    status = main([*argv, "--steps", "100000", "--seed", "0", "--out", str(out)])
-    assert status == 0
-    meta = json.loads((out / "args.json").read_text())
-    assert meta["final_success_rate"] >= 0.9
+def test_q_with_counterfactual_experience_learns_two_colours(
+    tmp_path: Path, seed_sweep: Callable[..., object]
+) -> None:
+    """Through the command line: the final moving success (100 episodes) of a 100k-step run
+    is at least 0.9 on 4 of seeds 0-4 (benchmarks/results/slow_tests.json; ~4 CPU-s a run)."""
+    budget = 100_000
+
+    def run(seed: int) -> int | None:
+        out = tmp_path / f"run{seed}"
+        argv = ["train", "--algo", "q", "--counterfactual", "--map", TWO, "--num-envs", "16"]
+        assert main([*argv, "--steps", str(budget), "--seed", str(seed), "--out", str(out)]) == 0
+        meta = json.loads((out / "args.json").read_text())
+        return int(meta["steps"]) if meta["final_success_rate"] >= 0.9 else None
+
+    seed_sweep(run, seeds=5, need=4, budget=budget + 16, what="ldlf train --algo q, two colours")
