@@ -116,7 +116,7 @@ def hrm_steps_to_0_9(seed: int, budget: int) -> int | None:
 
 
 #: about twice the median of seeds 0-4 (benchmarks/results/slow_tests.json)
-HRM_BUDGET = 60_000
+HRM_BUDGET = 35_000
 
 
 @pytest.mark.slow

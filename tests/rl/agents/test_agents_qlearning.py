@@ -157,7 +157,7 @@ def coffee_steps_to_0_8(seed: int, budget: int) -> int | None:
 
 
 #: about twice the median of seeds 0-4 (benchmarks/results/slow_tests.json)
-THREE_COLOURS_BUDGET, COFFEE_BUDGET = 150_000, 60_000
+THREE_COLOURS_BUDGET, COFFEE_BUDGET = 150_000, 30_000
 
 
 @pytest.mark.slow
