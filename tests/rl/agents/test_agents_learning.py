@@ -48,7 +48,7 @@ def steps_to_level(map_name: str, seed: int, budget: int, **settings: Any) -> in
 
 
 #: the cases: (map, budget, settings); the figures are in benchmarks/results/slow_tests.json
-SHARED_HEADS = ("two_colors", 1_500_000, {"network": "shared"})
+SHARED_HEADS = ("two_colors", 1_000_000, {"network": "shared"})
 COUNTERFACTUAL = {"agent": A2CConfig(counterfactual=True), "shaping": 1.0}
 CF_PROGRESS_TWO = ("two_colors", 400_000, {**COUNTERFACTUAL, "shaping_kind": "progress"})
 CF_PROGRESS_THREE = ("three_colors", 1_000_000, {**COUNTERFACTUAL, "shaping_kind": "progress"})
