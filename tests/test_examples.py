@@ -96,6 +96,16 @@ SMOKE: dict[str, list[str]] = {
         *("--maps", "one_color", "--seeds", "1", "--envs", "2", "--steps", "1000"),
         *("--out", "{out}"),
     ],
+    "minigrid/labelers.py": [],  # a module of labelers: importing it must work
+    "options/recorded.py": [],  # a helper module of the options scripts
+    "your_env/measure.py": [
+        *("--tasks", "three_colors", "--seeds", "0", "--steps", "2000", "--eval-every", "1000"),
+        *("--out", "{out}/defaults.csv"),
+    ],
+    "your_env/point_variants.py": [
+        *("--variants", "default", "--seeds", "0", "--steps", "1500", "--eval-every", "1000"),
+        *("--out", "{out}/point.csv"),
+    ],
     "train/transfer.py": [
         *("--base-steps", "128", "--steps", "128", "--seeds", "0", "--num-envs", "2"),
         *("--window", "2", "--targets", str(EXAMPLES / "maps" / "two_colors_wall.txt")),

@@ -15,18 +15,15 @@ Writes ``examples/your_env/results/point_variants.csv`` (rewritten after every r
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
+import measure  # examples/your_env/measure.py, beside this script: one run to greedy 0.9
 import torch
 
 from ldlf.rl.agents.config import DQNConfig
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import measure  # noqa: E402  (examples/your_env/measure.py: one run to greedy 0.9)
-
-#: variant -> DQNConfig fields besides the automatic choice's (encoding "scale")
+#: variant -> DQNConfig fields besides the automatic choice's
 VARIANTS: dict[str, dict[str, Any]] = {
     "default": {},
     "gamma0.95": {"gamma": 0.95},

@@ -40,7 +40,8 @@ class CountBonus:
         >>> b = CountBonus(2, [0.0, 0.0], [2.0, 2.0], beta=1.0)
         >>> obs = np.array([[0.2, 0.3], [0.2, 0.4]], np.float32)
         >>> b.update(np.array([0, 0]), obs)
-        >>> b.bonus(np.array([[0, 1]]), obs[:1], np.array([[False, False]])).round(3).tolist()
+        >>> bonus = b.bonus(np.array([[0, 1]]), obs[:1], np.array([[False, False]]))
+        >>> bonus.astype(float).round(3).tolist()
         [[0.707, 1.0]]
     """
 
