@@ -398,6 +398,32 @@ def your_env_section() -> str:
         "budget. `three_colors_walls` and `three_colors_far` are maps written for the "
         "measurement, the point task a plain gymnasium env (`examples/point/`).",
     ]
+    summary = []
+    for name in ("defaults_5seeds", "defaults_more_colors"):
+        path = folder / f"{name}.csv"
+        if not path.exists():
+            continue
+        by_task: dict[tuple[str, str], list[str]] = {}
+        for r in _read_csv(path):
+            by_task.setdefault((r["task"], r["learner"]), []).append(r["greedy_steps_to_0.9"])
+        for (task, learner), cells in by_task.items():
+            hit = [float(c) for c in cells if c]
+            if len(hit) == len(cells):
+                q25, med, q75 = (
+                    statistics.quantiles(hit, n=4, method="inclusive") if len(hit) > 1 else hit * 3
+                )
+                figure = f"{k(med)} ({k(q25)}–{k(q75)})"
+            else:
+                figure = "not reached by every seed"
+            summary.append([task, learner, f"{len(hit)}/{len(cells)}", figure, link(path)])
+    if summary:
+        parts += [
+            "**`ldlf train --map MAP` with nothing else, over seeds 0-4**: steps to 0.9 greedy "
+            "success, median (interquartile range):",
+            table(
+                ["task", "learner chosen", "seeds reaching 0.9", "median (IQR)", "data"], summary
+            ),
+        ]
     head = [
         "task",
         "learner",
