@@ -11,6 +11,7 @@ import subprocess
 import sys
 import tracemalloc
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
@@ -44,15 +45,20 @@ def test_the_once_chain_is_small() -> None:
     assert automata.compile("O " * 2000 + "a").num_states == 2
 
 
+# The peak resident size of this process image, in kB: /proc's VmHWM belongs to the memory
+# of the program after exec (getrusage's ru_maxrss keeps the forking parent's peak, which is
+# the whole test session's)
 MAXRSS = """
-import resource, sys
+import sys
 from ldlf import automata
 d = automata.compile(" & ".join(f"x{i}" for i in range(int(sys.argv[1]))))
 assert d.witness() is not None
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+with open("/proc/self/status") as fh:
+    print(next(line.split()[1] for line in fh if line.startswith("VmHWM:")))
 """
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").is_file(), reason="needs Linux's /proc")
 def test_a_conjunction_of_3000_atoms_is_small() -> None:
     # quadratic before (one atom index per operand, one table per variable per product):
     # 5.6 GB at 10,000 atoms, about 500 MB at 3,000; now about 120 MB

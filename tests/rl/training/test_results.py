@@ -79,7 +79,7 @@ def test_tables_from_run_folders(tmp_path: Path) -> None:
     table = json.loads(files[1].read_text())
     assert (
         table["slow"]["median"] == 8000.0
-        and table["slow"]["steps"][str(tmp_path / "slow1")] is None
+        and table["slow"]["steps"][f"{tmp_path.name}/slow1"] is None  # no machine folders
     )
     assert np.isclose(table["fast"]["q25"], 1500.0)
 

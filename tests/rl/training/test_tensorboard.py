@@ -27,7 +27,7 @@ def _tags(folder: Path) -> set[str]:
 def test_tensorboard_writes_sb3_scalars_one_folder_per_run(tmp_path: Path) -> None:
     board = tmp_path / "tb"
     argv = ["train", *TINY, "--steps", "200", "--eval-every", "100", "--eval-episodes", "2"]
-    assert main([*argv, "--n-steps", "8", "--tensorboard", str(board)]) == 0
+    assert main([*argv, "--algo", "a2c", "--n-steps", "8", "--tensorboard", str(board)]) == 0
     assert main([*argv, "--algo", "q", "--tensorboard", str(board)]) == 0
     assert main([*argv, "--algo", "q", "--tensorboard", str(board)]) == 0
     assert sorted(p.name for p in board.iterdir()) == ["A2C_1", "Q_1", "Q_2"]
